@@ -1,0 +1,1 @@
+"""Seam's core: motion data, file formats, kinematics, codecs. numpy/scipy only."""
