@@ -1,0 +1,72 @@
+"""File formats: load() picks the reader from the content; save() writes by extension."""
+from __future__ import annotations
+
+import os
+
+from ..clip import Clip, Markers
+from . import ase, bvh, trc
+from .errors import FormatError
+
+__all__ = ["FormatError", "load", "loads", "save", "sniff"]
+
+READERS = {"bvh": bvh.parse, "ase": ase.parse, "trc": trc.parse}
+EXTENSIONS = {".bvh": "bvh", ".ase": "ase", ".trc": "trc"}
+
+
+def sniff(data: bytes, path=None) -> str | None:
+    """'bvh', 'ase' or 'trc' from the first bytes, else from the extension, else None."""
+    head = data[:4096]
+    if head[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(head) > 3 and head[1] == 0 and head[3] == 0):
+        head = ase.decode(head[: len(head) // 2 * 2]).encode("latin-1", "replace")
+    start = head.lstrip(b"\xef\xbb\xbf").lstrip()
+    if start[:9].upper() == b"HIERARCHY":
+        return "bvh"
+    if start[:19].upper() == b"*3DSMAX_ASCIIEXPORT":
+        return "ase"
+    if start.startswith(b"PathFileType"):
+        return "trc"
+    if path is not None:
+        return EXTENSIONS.get(os.path.splitext(os.fspath(path))[1].lower())
+    return None
+
+
+def loads(data: bytes, path="<bytes>") -> Clip | Markers:
+    kind = sniff(data, path)
+    if kind is None:
+        if not data.strip():
+            raise FormatError(path, 1, "file is empty")
+        if len(data) >= 512 and data[1:2] == b"\x50":
+            raise FormatError(path, 1, "this is a C3D file; Seam reads BVH, ASE and TRC")
+        raise FormatError(path, 1, "not a BVH, ASE or TRC file: expected HIERARCHY, "
+                                   "*3DSMAX_ASCIIEXPORT or PathFileType at the start")
+    try:
+        return READERS[kind](data, path)
+    except FormatError:
+        raise
+    except (ValueError, IndexError, KeyError, TypeError, ArithmeticError, UnicodeError,
+            MemoryError, RecursionError, np_linalg_error()) as e:
+        # a reader bug must still reach the person as a clear refusal, never a traceback
+        raise FormatError(path, None, f"could not read this {kind.upper()} file ({type(e).__name__}: {e})") from e
+
+
+def np_linalg_error():
+    import numpy as np
+    return np.linalg.LinAlgError
+
+
+def load(path) -> Clip | Markers:
+    """Read a capture file, choosing the reader from its content."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise FormatError(path, None, f"cannot open: {e.strerror or e}") from e
+    return loads(data, path)
+
+
+def save(clip: Clip, path) -> None:
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    if ext == ".bvh":
+        bvh.write(clip, path)
+    else:
+        raise ValueError(f"cannot save a clip as {ext or 'a file without extension'}: use .bvh")
