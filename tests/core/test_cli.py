@@ -1,0 +1,106 @@
+"""The `seam` command as a person runs it: a real subprocess, real files."""
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from core import fk
+from core.io import load
+from tests.conftest import ROOT, data_file
+
+
+def seam(*args):
+    return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_help_lists_every_command():
+    r = seam("--help")
+    assert r.returncode == 0
+    for cmd in ("info", "convert"):
+        assert f"  {cmd} " in r.stdout
+
+
+def test_info_json():
+    bvh = data_file("bvh", "fairmotion_01_01.bvh")
+    ase = data_file("ase", "assimp_MotionCaptureROM.ase")
+    trc = data_file("trc", "osim_subject01_walk1.trc")
+    r = seam("info", bvh, ase, trc, "--json")
+    assert r.returncode == 0, r.stderr
+    a, b, c = json.loads(r.stdout)
+    assert (a["format"], a["joints"], a["frames"], a["fps"], a["unit"]) == ("bvh", 38, 2752, 120.0, "CMU")
+    assert a["rotation_orders"] == {"ZYX": 31}
+    assert a["duration_s"] == pytest.approx(2752 * 0.0083333)
+    assert 140 < a["height_cm"] < 200
+    assert (b["format"], b["joints"], b["frames"], b["fps"]) == ("ase", 31, 1359, 30.0)
+    assert 150 < b["height_cm"] < 200
+    assert (c["format"], c["markers"], c["unit"]) == ("trc", 41, "mm")
+
+
+def test_info_text_and_bad_file(tmp_path):
+    bad = tmp_path / "broken.bvh"
+    bad.write_text("HIERARCHY\nROOT a\n{\n")
+    r = seam("info", data_file("bvh", "bvhio_example.bvh"), bad)
+    assert r.returncode == 1
+    assert "rotations  ZXY x18" in r.stdout
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"seam: {bad}:3: ")
+    assert "Traceback" not in r.stderr
+
+
+def test_convert_ase_to_bvh_keeps_positions(tmp_path):
+    src = data_file("ase", "assimp_MotionCaptureROM.ase")
+    out = tmp_path / "rom.bvh"
+    r = seam("convert", src, out)
+    assert r.returncode == 0, r.stderr
+    a, b = load(src), load(out)
+    assert b.n_frames == a.n_frames
+    ends = set(a.skeleton.end_sites)  # BVH End Sites have no names of their own
+    assert [n for j, n in enumerate(a.skeleton.names) if j not in ends] == \
+        [n for j, n in enumerate(b.skeleton.names) if j not in ends]
+    pa, pb = fk.positions(a), fk.positions(b)
+    assert np.abs(pa - pb).max() < 1e-6 * np.abs(pa).max()
+
+
+def test_convert_to_npy_and_csv(tmp_path):
+    src = data_file("bvh", "dme_example.bvh")
+    clip = load(src)
+    expected = fk.positions(clip)
+    r = seam("convert", src, tmp_path / "p.npy")
+    assert r.returncode == 0, r.stderr
+    arr = np.load(tmp_path / "p.npy")
+    assert arr.dtype == np.float64 and arr.shape == (clip.n_frames, clip.n_joints, 3)
+    np.testing.assert_allclose(arr, expected)
+    r = seam("convert", src, tmp_path / "p.csv")
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "p.csv") as f:
+        rows = list(csv.reader(f))
+    names = clip.skeleton.names
+    assert rows[0][:5] == ["frame", "time", f"{names[0]}.x", f"{names[0]}.y", f"{names[0]}.z"]
+    assert len(rows[0]) == 2 + 3 * clip.n_joints and len(rows) == clip.n_frames + 1
+    last = np.array(rows[-1], float)
+    assert last[0] == clip.n_frames - 1 and last[1] == pytest.approx((clip.n_frames - 1) * clip.frame_time)
+    np.testing.assert_allclose(last[2:].reshape(-1, 3), expected[-1], rtol=1e-8, atol=1e-7)
+
+
+def test_convert_trc_positions(tmp_path):
+    src = data_file("trc", "osim_leg39_swing_short.trc")
+    r = seam("convert", src, tmp_path / "m.npy")
+    assert r.returncode == 0, r.stderr
+    np.testing.assert_array_equal(np.load(tmp_path / "m.npy"), load(src).positions)
+    r = seam("convert", src, tmp_path / "m.bvh")
+    assert r.returncode == 1 and "markers, not a skeleton" in r.stderr
+
+
+def test_convert_refuses_bad_targets_and_keeps_existing_files(tmp_path):
+    src = data_file("bvh", "bvhio_example.bvh")
+    assert seam("convert", src, tmp_path / "x.txt").returncode == 2
+    bad = tmp_path / "bad.bvh"
+    bad.write_text("garbage")
+    keep = tmp_path / "keep.npy"
+    keep.write_bytes(b"precious")
+    r = seam("convert", bad, keep)
+    assert r.returncode == 1 and keep.read_bytes() == b"precious"
