@@ -104,6 +104,41 @@ def bvh_load_fk(path):
 
 
 LIBS = {"bvhio": bvhio_load_fk, "bvh": bvh_load_fk}
+LIB_TIMEOUT = 900.0  # seconds for one library run; beyond it the run is stopped and said so
+LONG_RUN = 60.0      # a library run this long is not repeated (its median would take hours)
+
+
+def _lib_child(name, path, runs, conn):
+    try:
+        times = []
+        for _ in range(runs):
+            t = time.perf_counter()
+            LIBS[name](path)
+            times.append(time.perf_counter() - t)
+            if times[-1] > LONG_RUN:
+                break
+        conn.send(("ok", times))
+    except Exception as e:  # a library that cannot read a file says so in the table
+        conn.send(("fails", f"{type(e).__name__}: {e}"[:80]))
+
+
+def lib_time(name, path, runs):
+    """Median seconds of `runs` runs of a library in a child process (with a time limit),
+    the number of runs made, or why there is no figure."""
+    import multiprocessing as mp
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe()
+    proc = ctx.Process(target=_lib_child, args=(name, path, runs, child))
+    proc.start()
+    if parent.poll(LIB_TIMEOUT * runs):
+        status, value = parent.recv()
+        proc.join()
+        if status == "ok":
+            return statistics.median(value), len(value)
+        return f"fails ({value})", 0
+    proc.kill()
+    proc.join()
+    return f"> {LIB_TIMEOUT:.0f} s (stopped)", 0
 
 
 def make_big(frames: int, folder: str) -> Path:
@@ -141,12 +176,14 @@ def measure(path: Path, runs: int, lib_runs: int, libs: bool):
            "frame us": t_frame * 1e6, "peak MB": peak / 1e6, "peak/arrays": peak / arrays,
            "seam s": t_load + t_fk}
     if libs:
-        for name, fn in LIBS.items():
-            try:
-                row[f"{name} s"] = median_time(lambda: fn(path), lib_runs)
-            except Exception as e:  # a library that cannot read a corpus file says so in the table
-                row[f"{name} s"] = f"fails ({type(e).__name__})"
-        best = [v for k, v in row.items() if k in ("bvhio s", "bvh s") and isinstance(v, float)]
+        stopped = []
+        for name in LIBS:
+            value, n = lib_time(name, path, lib_runs)
+            row[f"{name} s"] = value
+            row[f"{name} runs"] = n
+            if isinstance(value, str) and value.startswith(">"):
+                stopped.append(LIB_TIMEOUT)
+        best = [v for k, v in row.items() if k in ("bvhio s", "bvh s") and isinstance(v, float)] + stopped
         row["x fastest lib"] = min(best) / row["seam s"] if best else float("nan")
     return row
 
@@ -184,6 +221,8 @@ def main():
           f"{os.cpu_count()} cores")
     print_table(rows)
     big = rows[-1]
+    print("(a library run over 60 s is not repeated; one over 900 s is stopped, and the ratio "
+          "then counts it as 900 s: a lower bound)")
     print()
     print(f"targets on {big['file']}: load {big['load MB/s']:.0f} MB/s (>= 100); "
           f"FK {big['FK Mjf/s']:.1f} M joint-frames/s (>= 10); peak {big['peak/arrays']:.2f}x the "

@@ -1,0 +1,51 @@
+"""Clip Bin: the loaded clips with their metadata; show one on A or B; remove it.
+A file that failed to load stays listed with its error."""
+from __future__ import annotations
+
+from imgui_bundle import imgui
+
+from ..state import AppState
+
+ERROR_COLOR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
+
+
+def show(state: AppState, actions) -> None:
+    if imgui.button("Open..."):
+        actions.open_dialog()
+    imgui.same_line()
+    if imgui.button("Demo clips"):
+        actions.load_demos()
+    imgui.separator()
+    if not state.bin:
+        imgui.text_disabled("No clips. Open a BVH, ASE or TRC file,\nor drop files on the window.")
+        return
+    remove = None
+    for i, item in enumerate(state.bin):
+        imgui.push_id(f"bin{i}")
+        shown = [k for k, a in state.actors.items() if a.item is item]
+        label = f"{item.name}" + (f"  [{'/'.join(shown)}]" if shown else "")
+        if item.ok:
+            clicked, _ = imgui.selectable(f"{label}##sel", state.bin_selection == i)
+            if clicked:
+                state.bin_selection = i
+            s = item.summary()
+            imgui.text_disabled(f"{s['format']}  {s['joints']} {'markers' if s['format'] == 'TRC' else 'joints'}  "
+                                f"{s['frames']} frames")
+            imgui.text_disabled(f"{s['fps']:g} fps  {s['duration']:.2f} s  unit {s['unit']}")
+            if imgui.small_button(f"A##bin{i}"):
+                state.assign(item, "A")
+            imgui.same_line()
+            if imgui.small_button(f"B##bin{i}"):
+                state.assign(item, "B")
+            imgui.same_line()
+        else:
+            imgui.text_colored(ERROR_COLOR, f"{item.name}: not loaded")
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text_colored(ERROR_COLOR, item.error or "")
+            imgui.pop_text_wrap_pos()
+        if imgui.small_button(f"Remove##bin{i}"):
+            remove = item
+        imgui.separator()
+        imgui.pop_id()
+    if remove is not None:
+        state.remove(remove)

@@ -1,0 +1,118 @@
+"""Viewport: the two actors and the ground, rendered offscreen and shown as an image.
+Keys act only while the viewport is hovered or focused and no text field has the keyboard."""
+from __future__ import annotations
+
+import numpy as np
+from imgui_bundle import imgui
+
+from core.clip import Markers
+
+from ..render.renderer import Figure, Renderer
+from ..state import AppState
+
+ACTOR_SPEED = 1.0      # m/s while I J K L are held
+ORBIT_PER_PIXEL = 0.008
+
+
+def _bones(motion) -> np.ndarray:
+    if isinstance(motion, Markers):
+        return np.zeros((0, 2), int)
+    p = motion.skeleton.parents
+    j = np.flatnonzero(p >= 0)
+    return np.c_[p[j], j]
+
+
+def figures(state: AppState) -> list[tuple]:
+    """(actor, world positions, Figure) for every actor with a clip, at the current time."""
+    out = []
+    size = state.view.actor_size
+    points = state.view.mode == "points"
+    for a in state.active_actors():
+        f = a.frame_at(state.playback.time)
+        pos = a.world_positions(f, size)
+        markers = isinstance(a.motion, Markers)
+        fig = Figure(pos, np.zeros((0, 2), int) if (points or markers) else _bones(a.motion), a.color,
+                     joint_radius=(0.018 if points or markers else 0.024) * size,
+                     bone_radius=0.0 if points or markers else 0.017 * size)
+        out.append((a, pos, fig))
+    return out
+
+
+def handle_keys(state: AppState, dt: float) -> None:
+    io = imgui.get_io()
+    cam = state.view.camera
+    K = imgui.Key
+    if imgui.is_key_pressed(K.n, False):
+        state.view.mode = "points" if state.view.mode == "stick" else "stick"
+        state.status = f"Display: {'numbered points' if state.view.mode == 'points' else 'stick figure'}"
+    if imgui.is_key_pressed(K.f, False):
+        state.frame_camera()
+    fwd, right = cam.forward_ground(), cam.right_ground()
+    step = ACTOR_SPEED * dt
+    for key, (df, dr) in ((K.i, (1, 0)), (K.k, (-1, 0)), (K.j, (0, -1)), (K.l, (0, 1))):
+        if imgui.is_key_down(key):
+            d = (fwd * df + right * dr) * step
+            state.move_selected(d[0], d[2])
+    pan = max(1.0, 0.4 * cam.distance) * dt
+    for key, (df, dr) in ((K.w, (1, 0)), (K.s, (-1, 0)), (K.a, (0, -1)), (K.d, (0, 1))):
+        if imgui.is_key_down(key):
+            cam.pan(df * pan, dr * pan)
+    if imgui.is_key_down(K.up_arrow):
+        cam.dolly(cam.distance * 1.2 * dt)
+    if imgui.is_key_down(K.down_arrow):
+        cam.dolly(-cam.distance * 1.2 * dt)
+    if imgui.is_key_pressed(K.left_arrow):
+        state.step(-1)
+    if imgui.is_key_pressed(K.right_arrow):
+        state.step(1)
+
+
+def show(state: AppState, renderer: Renderer) -> None:
+    for label in ("A", "B"):
+        actor = state.actors[label]
+        imgui.push_style_color(imgui.Col_.check_mark, imgui.ImVec4(*actor.color, 1.0))
+        _, state.selected[label] = imgui.checkbox(f"Actor {label}", state.selected[label])
+        imgui.pop_style_color()
+        imgui.same_line()
+    imgui.text_disabled(f"| {'stick figure' if state.view.mode == 'stick' else 'numbered points'} (N)")
+    imgui.same_line()
+    if imgui.small_button("Frame (F)"):
+        state.frame_camera()
+
+    avail = imgui.get_content_region_avail()
+    w, h = int(max(avail.x, 8)), int(max(avail.y, 8))
+    renderer.ensure_size(w, h)
+    state.view.aspect = w / h
+    if state.frame_camera_pending and state.active_actors():
+        state.frame_camera()
+    figs = figures(state)
+    tex = renderer.render(state.view.camera, [f for _, _, f in figs], state.view.floor_size)
+    origin = imgui.get_cursor_screen_pos()
+    imgui.image(imgui.ImTextureRef(tex), imgui.ImVec2(w, h), imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
+    hovered = imgui.is_item_hovered()
+    io = imgui.get_io()
+    if (hovered or imgui.is_window_focused()) and not io.want_text_input:
+        handle_keys(state, io.delta_time)
+    if hovered:
+        if imgui.is_mouse_dragging(imgui.MouseButton_.right):
+            d = io.mouse_delta
+            state.view.camera.orbit(-d.x * ORBIT_PER_PIXEL, d.y * ORBIT_PER_PIXEL)
+        if io.mouse_wheel:
+            state.view.camera.zoom(io.mouse_wheel)
+    if state.view.mode == "points" or any(isinstance(a.motion, Markers) for a, _, _ in figs):
+        _labels(state, figs, origin, w, h)
+
+
+def _labels(state, figs, origin, w, h) -> None:
+    dl = imgui.get_window_draw_list()
+    cam = state.view.camera
+    for actor, pos, _ in figs:
+        if state.view.mode != "points" and not isinstance(actor.motion, Markers):
+            continue
+        px, front = cam.project(pos, w, h)
+        col = imgui.get_color_u32(imgui.ImVec4(*(0.5 + 0.5 * np.asarray(actor.color)), 1.0))
+        ok = front & np.isfinite(px).all(axis=1)
+        for j in np.flatnonzero(ok):
+            x, y = px[j]
+            if 0 <= x < w and 0 <= y < h:
+                dl.add_text(imgui.ImVec2(origin.x + x + 4, origin.y + y - 6), col, str(j))

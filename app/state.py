@@ -1,0 +1,256 @@
+"""AppState: everything the editor knows, as plain data (no GL, no imgui).
+
+Panels read it and change it through its methods; the frame loop's phases advance it.
+Every default sits here.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from core import fk
+from core.clip import Clip, Markers
+from core.io import FormatError, load
+
+from .render.camera import Camera
+
+ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
+SPEED_RANGE = (0.1, 4.0)
+SIZE_RANGE = (0.25, 3.0)
+FLOOR_RANGE = (2.0, 40.0)
+
+
+@dataclass
+class BinItem:
+    """One entry of the clip bin: a motion, or the error that stopped it from loading."""
+    name: str
+    path: str | None = None
+    motion: Clip | Markers | None = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.motion is not None
+
+    def summary(self) -> dict:
+        m = self.motion
+        if m is None:
+            return {}
+        return {"format": m.format.upper(), "joints": m.n_joints, "frames": m.n_frames,
+                "fps": m.display_fps, "duration": m.duration, "unit": m.unit}
+
+
+@dataclass
+class Actor:
+    """A dancer in the viewport: a bin item placed on the ground.
+
+    World space is metres, Y up. A clip's file-unit positions map to world by removing
+    its start position on the ground and its floor height, scaling to metres (and by the
+    actor-size dial), then adding the actor's own ground offset (moved with I J K L)."""
+    label: str
+    color: tuple
+    item: BinItem | None = None
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    origin: np.ndarray = field(default_factory=lambda: np.zeros(3))  # file units
+    _cached: tuple | None = None
+
+    @property
+    def motion(self):
+        return self.item.motion if self.item is not None else None
+
+    def frame_at(self, t: float) -> int:
+        m = self.motion
+        if m is None:
+            return 0
+        return int(min(m.n_frames - 1, max(0, math.floor(t * m.fps + 1e-6))))
+
+    def last_time(self) -> float:
+        m = self.motion
+        return (m.n_frames - 1) / m.fps if m is not None else 0.0
+
+    def local_positions(self, f: int) -> np.ndarray:
+        """(J, 3) positions of frame f in file units (FK of that frame only)."""
+        m = self.motion
+        if self._cached is not None and self._cached[0] == (id(m), f):
+            return self._cached[1]
+        pos = m.positions[f] if isinstance(m, Markers) else fk.frame(m, f)
+        self._cached = ((id(m), f), pos)
+        return pos
+
+    def world_positions(self, f: int, size: float) -> np.ndarray:
+        m = self.motion
+        scale = m.meters_per_unit * size
+        p = (self.local_positions(f) - self.origin) * scale
+        p[:, 0] += self.offset[0]
+        p[:, 2] += self.offset[1]
+        return p
+
+
+def placement(motion) -> np.ndarray:
+    """File-unit origin of a motion: its start on the ground (x, z of the first frame's
+    root or centroid) and its floor height (the lowest point over the clip, sampled)."""
+    n = motion.n_frames
+    idx = np.unique(np.linspace(0, n - 1, min(n, 120)).astype(int))
+    if isinstance(motion, Markers):
+        pos = motion.positions[idx]
+    else:
+        pos = fk.forward(motion.skeleton, motion.rotations[idx], motion.translations[idx])[1]
+    with np.errstate(all="ignore"):
+        start = np.nanmean(pos[0], axis=0)
+        floor = np.nanpercentile(np.nanmin(pos[..., 1], axis=1), 2)
+    origin = np.array([start[0], floor, start[2]])
+    return np.nan_to_num(origin)
+
+
+@dataclass
+class Playback:
+    time: float = 0.0
+    playing: bool = False
+    speed: float = 1.0
+    loop: bool = True
+
+
+@dataclass
+class ViewSettings:
+    mode: str = "stick"  # or "points" (joint numbers shown)
+    actor_size: float = 1.0
+    floor_size: float = 10.0
+    camera: Camera = field(default_factory=Camera)
+    aspect: float = 16 / 9  # of the viewport, as last drawn
+
+
+class AppState:
+    def __init__(self):
+        self.bin: list[BinItem] = []
+        self.actors = {k: Actor(k, c) for k, c in ACTOR_COLORS.items()}
+        self.actors["A"].offset[:] = (-0.75, 0.0)
+        self.actors["B"].offset[:] = (0.75, 0.0)
+        self.selected = {"A": True, "B": False}
+        self.bin_selection: int | None = None
+        self.playback = Playback()
+        self.view = ViewSettings()
+        self.status = "Ready"
+        self.pending_files: list[str] = []
+        self.frame_camera_pending = True
+        self.perf = {"python": 0.0, "gl": 0.0}
+
+    # --- the bin -------------------------------------------------------------------------
+
+    def open_files(self, paths) -> list[BinItem]:
+        """Load files into the bin; a file that fails becomes an entry with its error."""
+        items = []
+        for path in paths:
+            path = os.fspath(path)
+            name = os.path.basename(path)
+            try:
+                item = BinItem(name, path, motion=load(path))
+                self.status = f"Opened {name}"
+            except FormatError as e:
+                item = BinItem(name, path, error=str(e))
+                self.status = f"Could not open {name}: {e.message}"
+            except Exception as e:  # the editor must survive anything a file does to a reader
+                item = BinItem(name, path, error=f"{path}: {type(e).__name__}: {e}")
+                self.status = f"Could not open {name}"
+            self.bin.append(item)
+            items.append(item)
+        return items
+
+    def add_motion(self, motion, name: str | None = None) -> BinItem:
+        item = BinItem(name or motion.name, motion.source, motion=motion)
+        self.bin.append(item)
+        return item
+
+    def assign(self, item: BinItem, label: str) -> None:
+        if not item.ok:
+            self.status = f"{item.name} did not load: it cannot be shown"
+            return
+        actor = self.actors[label]
+        actor.item = item
+        actor.origin = placement(item.motion)
+        actor._cached = None
+        self.frame_camera_pending = True
+        self.status = f"{item.name} on {label}"
+
+    def remove(self, item: BinItem) -> None:
+        for actor in self.actors.values():
+            if actor.item is item:
+                actor.item = None
+                actor._cached = None
+        self.bin = [i for i in self.bin if i is not item]
+        self.bin_selection = None
+        self.status = f"Removed {item.name}"
+
+    # --- playback ------------------------------------------------------------------------
+
+    def active_actors(self) -> list[Actor]:
+        return [a for a in self.actors.values() if a.motion is not None]
+
+    @property
+    def end_time(self) -> float:
+        return max((a.last_time() for a in self.active_actors()), default=0.0)
+
+    def reference_actor(self) -> Actor | None:
+        """The actor whose frames the timeline steps through: a selected one if any."""
+        act = self.active_actors()
+        for a in act:
+            if self.selected.get(a.label):
+                return a
+        return act[0] if act else None
+
+    def advance(self, dt: float) -> None:
+        pb = self.playback
+        if not pb.playing:
+            return
+        end = self.end_time
+        pb.time += dt * pb.speed
+        if pb.time > end:
+            if pb.loop and end > 0:
+                pb.time = math.fmod(pb.time, end) if pb.time < 2 * end else 0.0
+            else:
+                pb.time = end
+                pb.playing = False
+
+    def set_frame(self, frame: int, actor: Actor | None = None) -> None:
+        actor = actor or self.reference_actor()
+        if actor is None:
+            self.playback.time = 0.0
+            return
+        n = actor.motion.n_frames
+        self.playback.time = min(max(frame, 0), n - 1) / actor.motion.fps
+
+    def step(self, frames: int) -> None:
+        ref = self.reference_actor()
+        if ref is not None:
+            self.playback.playing = False
+            self.set_frame(ref.frame_at(self.playback.time) + frames, ref)
+
+    # --- actors and camera ---------------------------------------------------------------
+
+    def move_selected(self, dx: float, dz: float) -> None:
+        """Move the selected actors on the ground by (dx, dz) metres in world axes."""
+        for label, on in self.selected.items():
+            if on:
+                self.actors[label].offset += (dx, dz)
+
+    def scene_bounds(self, samples: int = 24):
+        """World-space box around every active actor over its clip (a few frames)."""
+        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+        for a in self.active_actors():
+            n = a.motion.n_frames
+            for f in np.unique(np.linspace(0, n - 1, min(n, samples)).astype(int)):
+                p = a.world_positions(int(f), self.view.actor_size)
+                p = p[np.isfinite(p).all(axis=1)]
+                if len(p):
+                    lo = np.minimum(lo, p.min(0))
+                    hi = np.maximum(hi, p.max(0))
+        if not np.isfinite(lo).all():
+            return np.array([-1.0, 0.0, -1.0]), np.array([1.0, 1.8, 1.0])
+        return lo, hi
+
+    def frame_camera(self, aspect: float | None = None) -> None:
+        lo, hi = self.scene_bounds()
+        self.view.camera.frame_box(lo, hi, aspect or self.view.aspect)
+        self.frame_camera_pending = False

@@ -1,0 +1,254 @@
+"""The real editor, driven through the ImGui Test Engine as a person would use it."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from imgui_bundle import imgui
+from imgui_bundle.immapp import testing
+
+from app.main import Editor
+from app.panels import viewport
+from app.state import ACTOR_COLORS
+from core import fk
+from tests.app.conftest import color_pixels, read_png
+from tests.conftest import ROOT, data_file
+
+BVH_A = "fairmotion_01_01.bvh"
+BVH_B = "iclonecmu_005_02.bvh"
+
+
+def run(editor: Editor, test) -> None:
+    testing.run(test_function=test, runner_params=editor.params)
+
+
+def open_through_menu(ctx, path) -> None:
+    """File > Open...; with no native dialog here, the editor asks for a path."""
+    ctx.set_ref("##MainMenuBar")
+    ctx.menu_click("File/Open...")
+    ctx.yield_(2)
+    ctx.set_ref("Open file")
+    ctx.item_input_value("Path", str(path))  # typed, then Enter: the editor opens it
+    ctx.yield_(3)
+
+
+def hover_viewport(ctx) -> None:
+    ctx.set_ref("Viewport")
+    ctx.window_focus("")
+    info = ctx.window_info("")
+    w = info.window
+    ctx.mouse_move_to_pos(imgui.ImVec2(w.pos.x + w.size.x * 0.5, w.pos.y + w.size.y * 0.6))
+    ctx.yield_(2)
+
+
+def viewport_pixels(ctx, ed) -> np.ndarray:
+    ed.request_pixels()
+    ctx.yield_(2)
+    return ed.pixels
+
+
+def hold(ctx, key, frames=20) -> None:
+    ctx.key_down(key)
+    ctx.yield_(frames)
+    ctx.key_up(key)
+    ctx.yield_(1)
+
+
+def test_open_assign_and_move(shots, monkeypatch):
+    monkeypatch.setattr("shutil.which", lambda name: None)  # no native dialog: the path popup
+    ed = Editor(demo_clips=False, ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def test(ctx):
+        open_through_menu(ctx, data_file("bvh", BVH_A))
+        open_through_menu(ctx, data_file("bvh", BVH_B))
+        seen["bin"] = [i.name for i in st.bin]
+        # give them to A and B by hand, the other way round from the automatic placement
+        ctx.set_ref("Clip Bin")
+        ctx.item_click("**/B##bin0")
+        ctx.item_click("**/A##bin1")
+        ctx.yield_(3)
+        seen["A"], seen["B"] = st.actors["A"].item.name, st.actors["B"].item.name
+        testing.capture(ctx, str(shots / "01_two_clips.png"))
+        img = read_png(shots / "01_two_clips.png")
+        vp = ctx.window_info("//Viewport").window
+        y0, x0 = int(vp.pos.y), int(vp.pos.x)
+        crop = img[y0:y0 + int(vp.size.y), x0:x0 + int(vp.size.x)]
+        seen["pixels"] = {k: color_pixels(crop, c) for k, c in ACTOR_COLORS.items()}
+
+        # N toggles the display mode and changes the viewport's pixels
+        hover_viewport(ctx)
+        before = viewport_pixels(ctx, ed)
+        mode0 = st.view.mode
+        ctx.key_press(imgui.Key.n)
+        ctx.yield_(3)
+        seen["mode"] = (mode0, st.view.mode)
+        seen["mode_pixels_changed"] = float(np.abs(viewport_pixels(ctx, ed).astype(int) - before).mean())
+        testing.capture(ctx, str(shots / "02_numbered_points.png"))
+        ctx.key_press(imgui.Key.n)
+        ctx.yield_(2)
+
+        # select A only, I J K L move A and not B
+        ctx.set_ref("Viewport")
+        ctx.item_check("Actor A")
+        ctx.item_uncheck("Actor B")
+        hover_viewport(ctx)
+        a0, b0 = st.actors["A"].offset.copy(), st.actors["B"].offset.copy()
+        moves = {}
+        for key in (imgui.Key.i, imgui.Key.j, imgui.Key.k, imgui.Key.l):
+            p = st.actors["A"].offset.copy()
+            hold(ctx, key)
+            moves[key] = st.actors["A"].offset - p
+        seen["a_moved"] = np.linalg.norm(st.actors["A"].offset - a0) + sum(np.linalg.norm(m) for m in moves.values())
+        seen["b_moved"] = float(np.linalg.norm(st.actors["B"].offset - b0))
+        seen["moves"] = moves
+        seen["cam_fwd"] = st.view.camera.forward_ground()[[0, 2]]
+
+        # W A S D move the camera's target, Up/Down its distance
+        cam = st.view.camera
+        for name in "wsad":
+            t = cam.target.copy()
+            hold(ctx, getattr(imgui.Key, name), 10)
+            seen[f"cam_{name}"] = (cam.target - t)[[0, 2]]
+        d = cam.distance
+        hold(ctx, imgui.Key.up_arrow, 10)
+        seen["dolly_in"] = cam.distance - d
+        d = cam.distance
+        hold(ctx, imgui.Key.down_arrow, 10)
+        seen["dolly_out"] = cam.distance - d
+        testing.capture(ctx, str(shots / "03_moved.png"))
+
+    run(ed, test)
+    assert seen["bin"] == [BVH_A, BVH_B]
+    assert (seen["A"], seen["B"]) == (BVH_B, BVH_A)
+    assert seen["pixels"]["A"] > 200 and seen["pixels"]["B"] > 200, seen["pixels"]
+    assert seen["mode"] == ("stick", "points")
+    assert seen["mode_pixels_changed"] > 0.05
+    assert seen["a_moved"] > 0.2 and seen["b_moved"] == 0.0
+    fwd = seen["cam_fwd"]
+    i, k = seen["moves"][imgui.Key.i], seen["moves"][imgui.Key.k]
+    assert np.dot(i, fwd) > 0.1 and np.dot(k, fwd) < -0.1  # I away from the camera, K towards
+    assert np.dot(seen["cam_w"], fwd) > 0 and np.dot(seen["cam_s"], fwd) < 0
+    right = np.array([-fwd[1], fwd[0]])
+    assert np.dot(seen["cam_a"], right) < 0 < np.dot(seen["cam_d"], right)
+    assert seen["dolly_in"] < 0 < seen["dolly_out"]
+
+
+def test_scrub_shows_fk_of_that_frame_and_play_advances(shots):
+    ed = Editor([data_file("bvh", BVH_A), data_file("bvh", BVH_B)], ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def test(ctx):
+        ctx.yield_(3)
+        ctx.set_ref("Timeline")
+        bar = ctx.item_info("scrub").rect_full
+        ctx.mouse_move_to_pos(imgui.ImVec2(bar.min.x + (bar.max.x - bar.min.x) * 0.37, (bar.min.y + bar.max.y) / 2))
+        ctx.mouse_click(0)
+        ctx.yield_(3)
+        a = st.actors["A"]
+        f = a.frame_at(st.playback.time)
+        seen["frame"] = f
+        mx = imgui.get_io().mouse_pos.x  # where the mouse really is (whole pixels)
+        seen["expected_frame"] = int(round((mx - bar.min.x) / (bar.max.x - bar.min.x) * (a.motion.n_frames - 1)))
+        shown = {act.label: pos for act, pos, _ in viewport.figures(st)}
+        expect = (fk.frame(a.motion, f) - a.origin) * a.motion.meters_per_unit * st.view.actor_size
+        expect[:, [0, 2]] += a.offset
+        seen["pose_err"] = float(np.abs(shown["A"] - expect).max())
+        # an independent check of the FK itself: the world positions of all frames, row f
+        seen["fk_err"] = float(np.abs(fk.positions(a.motion)[f] - fk.frame(a.motion, f)).max())
+        b = st.actors["B"]
+        seen["b_frame"] = (b.frame_at(st.playback.time), int(np.floor(st.playback.time * b.motion.fps + 1e-6)))
+        testing.capture(ctx, str(shots / "04_scrubbed.png"))
+
+        ctx.item_input_value("Speed", 2.0)
+        t0 = st.playback.time
+        elapsed = [0.0]
+        ed.on_frame = lambda e: elapsed.__setitem__(0, elapsed[0] + (imgui.get_io().delta_time if e.state.playback.playing else 0))
+        ctx.item_click("###play")
+        ctx.yield_(40)
+        ctx.item_click("###play")
+        ed.on_frame = None
+        seen["advanced"] = st.playback.time - t0
+        seen["elapsed"] = elapsed[0]
+        seen["speed"] = st.playback.speed
+        ctx.key_press(imgui.Key.space)
+        ctx.yield_(2)
+        seen["space_plays"] = st.playback.playing
+        ctx.key_press(imgui.Key.space)
+        ctx.yield_(2)
+        f0 = a.frame_at(st.playback.time)
+        ctx.item_click("+1")
+        seen["step"] = a.frame_at(st.playback.time) - f0
+
+    run(ed, test)
+    assert abs(seen["frame"] - seen["expected_frame"]) <= 1
+    assert seen["pose_err"] < 1e-9 and seen["fk_err"] < 1e-9
+    assert seen["b_frame"][0] == seen["b_frame"][1]
+    assert seen["speed"] == pytest.approx(2.0)
+    assert seen["elapsed"] > 0.1
+    assert seen["advanced"] == pytest.approx(2.0 * seen["elapsed"], rel=0.15, abs=0.05)
+    assert seen["space_plays"] is True
+    assert seen["step"] == 1
+
+
+def test_dropped_broken_file_is_reported_and_editor_keeps_running(shots, tmp_path):
+    broken = tmp_path / "broken_take.bvh"
+    broken.write_text("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0\n")
+    ed = Editor(ini_path=None)  # demo clips
+    st = ed.state
+    seen = {}
+
+    def test(ctx):
+        ctx.yield_(2)
+        ed.on_drop([str(broken).encode()])  # what the window's drop callback calls
+        ctx.yield_(3)
+        seen["last"] = st.bin[-1]
+        seen["status"] = st.status
+        testing.capture(ctx, str(shots / "05_broken_dropped.png"))
+        ctx.set_ref("Timeline")
+        ctx.item_click("###play")
+        ctx.yield_(10)
+        seen["playing"] = st.playback.playing and st.playback.time > 0
+        ed.on_drop([str(data_file("trc", "osim_subject01_walk1.trc")).encode()])
+        ctx.yield_(3)
+        ctx.set_ref("Clip Bin")
+        ctx.item_click(f"**/A##bin{len(st.bin) - 1}")
+        ctx.yield_(3)
+        figs = viewport.figures(st)
+        seen["trc_bones"] = [len(f.bones) for a, _, f in figs if a.label == "A"][0]
+        testing.capture(ctx, str(shots / "06_trc_points.png"))
+
+    run(ed, test)
+    item = seen["last"]
+    assert not item.ok and item.name == "broken_take.bvh"
+    assert f"{broken}:4:" in item.error and "OFFSET" in item.error
+    assert "broken_take.bvh" in seen["status"]
+    assert seen["playing"]
+    assert seen["trc_bones"] == 0
+
+
+def test_layout_is_remembered(tmp_path):
+    ini = tmp_path / "seam.ini"
+    ed = Editor(ini_path=str(ini))
+
+    def test(ctx):
+        ctx.yield_(5)
+
+    run(ed, test)
+    text = ini.read_text()
+    assert "[Window][Viewport]" in text and "DockId" in text
+
+
+def test_screenshot_command(tmp_path):
+    out = tmp_path / "shot.png"
+    r = subprocess.run([sys.executable, "-m", "app.cli", "--screenshot", str(out), "--frame", "300",
+                        "--size", "960x540", str(data_file("bvh", BVH_A)), str(data_file("bvh", BVH_B))],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    img = read_png(out)
+    assert img.shape[:2] == (540, 960)
+    assert color_pixels(img, ACTOR_COLORS["A"]) > 100 and color_pixels(img, ACTOR_COLORS["B"]) > 100
