@@ -1,6 +1,6 @@
 """Frame time of the real editor playing two actors, against the floor of the stack.
 
-    xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python bench/app_frames.py [--frames 300]
+    xvfb-run -a -s "-screen 0 1920x1080x24 -noreset" .venv/bin/python bench/app_frames.py [--frames 300]
 
 The editor runs at 1280x720 with fairmotion_01_01 (31 joints) on A and iclonecmu_005_02
 (100 joints) on B, playing. In the same process, the floor: a bare hello_imgui window of

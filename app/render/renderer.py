@@ -26,46 +26,6 @@ class Figure:
     joint_colors: np.ndarray | None = None  # (J, 3) per-joint colours (overlays), else `color`
 
 
-def _icosphere(subdivisions: int = 2):
-    t = (1 + 5 ** 0.5) / 2
-    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
-         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
-    verts = [np.array(p, float) / np.linalg.norm(p) for p in v]
-    for _ in range(subdivisions):
-        cache, faces = {}, []
-
-        def mid(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in cache:
-                m = verts[a] + verts[b]
-                verts.append(m / np.linalg.norm(m))
-                cache[key] = len(verts) - 1
-            return cache[key]
-        for a, b, c in f:
-            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
-            faces += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
-        f = faces
-    p = np.array(verts, dtype="f4")
-    return np.c_[p, p].astype("f4"), np.array(f, dtype="i4")
-
-
-def _cylinder(sides: int = 14):
-    a = np.linspace(0, 2 * np.pi, sides, endpoint=False)
-    ring = np.c_[np.cos(a), np.sin(a)]
-    verts = []
-    for z in (0.0, 1.0):
-        for x, y in ring:
-            verts.append((x, y, z, x, y, 0.0))
-    idx = []
-    for i in range(sides):
-        j = (i + 1) % sides
-        idx += [(i, j, sides + i), (j, sides + j, sides + i)]
-    return np.array(verts, dtype="f4"), np.array(idx, dtype="i4")
-
-
 def _read_shader(name: str) -> str:
     return (SHADERS / name).read_text()
 
@@ -74,20 +34,23 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context | None = None):
         self.ctx = ctx or moderngl.create_context()
         self.gl_seconds = 0.0  # time spent in GL calls, for the frame-time bench
-        self.prog = self.ctx.program(vertex_shader=_read_shader("instanced.vert"),
-                                     fragment_shader=_read_shader("instanced.frag"))
+        self.bone_prog = self.ctx.program(vertex_shader=_read_shader("bones.vert"),
+                                          fragment_shader=_read_shader("bones.frag"))
         self.line_prog = self.ctx.program(vertex_shader=_read_shader("lines.vert"),
                                           fragment_shader=_read_shader("lines.frag"))
-        self._meshes = {}
-        for kind, (verts, idx) in (("sphere", _icosphere(2)), ("cylinder", _cylinder())):
-            vbo = self.ctx.buffer(verts.tobytes())
-            ibo = self.ctx.buffer(idx.tobytes())
-            inst = self.ctx.buffer(reserve=10 * 4 * 256, dynamic=True)
-            vao = self.ctx.vertex_array(self.prog, [
-                (vbo, "3f 3f", "in_position", "in_normal"),
-                (inst, "3f 3f 1f 3f/i", "i_a", "i_b", "i_radius", "i_color"),
-            ], index_buffer=ibo)
-            self._meshes[kind] = [vao, inst, 256]
+        self.sprite_prog = self.ctx.program(vertex_shader=_read_shader("sprites.vert"),
+                                            fragment_shader=_read_shader("sprites.frag"))
+        self._sprites = self.ctx.buffer(reserve=7 * 4 * 256, dynamic=True)
+        self._sprites_cap = 256
+        self._sprite_vao = self.ctx.vertex_array(self.sprite_prog, [
+            (self._sprites, "3f 1f 3f", "in_center", "in_radius", "in_color")])
+        corners = np.array([(0, -1), (1, -1), (0, 1), (1, 1)], "f4")
+        self._corners = self.ctx.buffer(corners.tobytes())
+        self._bones = self.ctx.buffer(reserve=10 * 4 * 256, dynamic=True)
+        self._bones_cap = 256
+        self._bone_vao = self.ctx.vertex_array(self.bone_prog, [
+            (self._corners, "2f", "in_corner"),
+            (self._bones, "3f 3f 1f 3f/i", "i_a", "i_b", "i_radius", "i_color")])
         self._grid = None
         self._grid_key = None
         self.fbo = None
@@ -126,35 +89,50 @@ class Renderer:
             cx = (0.75, 0.30, 0.30, 1.0) if abs(t) < 1e-9 else c
             cz = (0.30, 0.45, 0.80, 1.0) if abs(t) < 1e-9 else c
             lines += [(-half, 0, t, *cx), (half, 0, t, *cx), (t, 0, -half, *cz), (t, 0, half, *cz)]
-        ground = [(-half, -0.002, -half), (half, -0.002, -half), (half, -0.002, half),
-                  (-half, -0.002, -half), (half, -0.002, half), (-half, -0.002, half)]
-        ground = [(*p, 0.17, 0.18, 0.20, 1.0) for p in ground]
         lbuf = self.ctx.buffer(np.array(lines, "f4").tobytes())
-        gbuf = self.ctx.buffer(np.array(ground, "f4").tobytes())
         lvao = self.ctx.vertex_array(self.line_prog, [(lbuf, "3f 4f", "in_position", "in_color")])
-        gvao = self.ctx.vertex_array(self.line_prog, [(gbuf, "3f 4f", "in_position", "in_color")])
-        self._grid = ((lvao, gvao), lbuf, gbuf, lvao, gvao)
+        self._grid = (lvao, lbuf, lvao)
         self._grid_key = key
         return self._grid
 
     # --- drawing -------------------------------------------------------------------------
 
-    def _draw_instances(self, kind: str, data: np.ndarray) -> None:
-        if not len(data):
-            return
-        vao, inst, cap = self._meshes[kind]
+    @staticmethod
+    def _fill(buf, cap: int, data: np.ndarray, cols: list[int], width: int) -> int:
+        """Write rows of `data` (those columns) into a dynamic buffer; returns its capacity."""
         if len(data) > cap:
             cap = 1 << int(np.ceil(np.log2(len(data))))
-            inst.orphan(cap * 10 * 4)
-            self._meshes[kind][2] = cap
-        inst.write(data.astype("f4").tobytes())
-        self.prog["u_cylinder"].value = 1 if kind == "cylinder" else 0
-        vao.render(moderngl.TRIANGLES, instances=len(data))
+            buf.orphan(cap * width * 4)
+        buf.write(np.ascontiguousarray(data[:, cols], dtype="f4").tobytes())
+        return cap
+
+    def _set_camera(self, prog, camera: Camera) -> np.ndarray:
+        w, h = self.size
+        proj = camera.projection(w / h)
+        prog["u_view"].write(camera.view().T.astype("f4").tobytes())
+        prog["u_projection"].write(proj.T.astype("f4").tobytes())
+        prog["u_depth"].value = (float(proj[2, 2]), float(proj[2, 3]))
+        return proj
+
+    def _draw_bones(self, camera: Camera, bones: np.ndarray) -> None:
+        if not len(bones):
+            return
+        self._bones_cap = self._fill(self._bones, self._bones_cap, bones, list(range(10)), 10)
+        self._set_camera(self.bone_prog, camera)
+        self._bone_vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(bones))
+
+    def _draw_sprites(self, camera: Camera, spheres: np.ndarray, height: int) -> None:
+        if not len(spheres):
+            return
+        self._sprites_cap = self._fill(self._sprites, self._sprites_cap, spheres, [0, 1, 2, 6, 7, 8, 9], 7)
+        self._set_camera(self.sprite_prog, camera)
+        self.sprite_prog["u_pixels_per_unit"].value = height / (2 * np.tan(np.radians(camera.fov) / 2))
+        self._sprite_vao.render(moderngl.POINTS, vertices=len(spheres))
 
     @staticmethod
     def instances(figures: list[Figure]):
         """Instance rows (a, b, radius, colour) for the joints and for the bones."""
-        spheres, cylinders = [], []
+        joints, bones = [], []
         for fig in figures:
             p = fig.positions
             ok = np.isfinite(p).all(axis=1)
@@ -165,7 +143,7 @@ class Renderer:
             s[:, 3:6] = p[ok]
             s[:, 6] = fig.joint_radius
             s[:, 7:10] = np.minimum(np.asarray(col)[ok] * 1.15 + 0.05, 1.0)
-            spheres.append(s)
+            joints.append(s)
             if len(fig.bones) and fig.bone_radius > 0:
                 b = fig.bones[ok[fig.bones[:, 0]] & ok[fig.bones[:, 1]]]
                 c = np.empty((len(b), 10))
@@ -173,29 +151,25 @@ class Renderer:
                 c[:, 3:6] = p[b[:, 1]]
                 c[:, 6] = fig.bone_radius
                 c[:, 7:10] = np.asarray(fig.color) * 0.85
-                cylinders.append(c)
+                bones.append(c)
         cat = lambda xs: np.concatenate(xs) if xs else np.zeros((0, 10))
-        return cat(spheres), cat(cylinders)
+        return cat(joints), cat(bones)
 
     def render(self, camera: Camera, figures: list[Figure], floor_size: float) -> int:
         """Draw into the framebuffer; returns the texture's GL name for imgui.image."""
-        spheres, cylinders = self.instances(figures)
+        joints, bones = self.instances(figures)
         t0 = time.perf_counter()
         w, h = self.size
         vp = camera.view_projection(w / h).T.astype("f4").tobytes()  # column-major for GL
         self.fbo.use()
         self.ctx.viewport = (0, 0, w, h)
         self.fbo.clear(*BACKGROUND, depth=1.0)
-        self.ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
+        self.ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.PROGRAM_POINT_SIZE)
         self.line_prog["u_view_projection"].write(vp)
         grid = self._grid_vao(floor_size)
-        lvao, gvao = grid[0]
-        gvao.render(moderngl.TRIANGLES)
-        lvao.render(moderngl.LINES)
-        self.prog["u_view_projection"].write(vp)
-        self.prog["u_eye"].value = tuple(float(v) for v in camera.eye())
-        self._draw_instances("cylinder", cylinders)
-        self._draw_instances("sphere", spheres)
+        grid[0].render(moderngl.LINES)  # no filled ground: in software a full-frame fill costs like the figures
+        self._draw_bones(camera, bones)
+        self._draw_sprites(camera, joints, h)
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.screen.use()
         self.gl_seconds += time.perf_counter() - t0
