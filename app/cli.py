@@ -12,6 +12,9 @@ from core.allocator import reuse_freed_memory
 COMMANDS = {
     "info": "describe capture files (format, joints, frames, fps, unit, height, rotation orders)",
     "convert": "convert a clip: BVH/ASE -> .bvh, or world joint positions -> .npy / .csv",
+    "compress": "compress clips to .seamz (the Seam codec with an error bound, or the seed's codec)",
+    "decompress": "decompress a .seamz file to BVH",
+    "codec-stats": "size, error and speed of a codec on clips (the benchmark table)",
 }
 
 USAGE = """usage: seam [FILES...] [--screenshot OUT.png [--frame N] [--size WxH]]
@@ -153,7 +156,133 @@ def cmd_editor(argv) -> int:
     return editor.run(args.files, screenshot=args.screenshot, frame=args.frame, size=(w, h))
 
 
-HANDLERS = {"info": cmd_info, "convert": cmd_convert}
+# --- codec ------------------------------------------------------------------------------
+
+def _codec_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--codec", choices=("seam", "seed"), default="seam")
+    p.add_argument("--max-error-cm", type=float, default=0.01, metavar="E",
+                   help="the Seam codec's bound on the error of every joint at every frame (default 0.01)")
+    p.add_argument("--shell-cm", type=float, default=3.0, metavar="D",
+                   help="distance of the virtual vertices the error is measured on (default 3)")
+
+
+class _Progress:
+    """A one-line progress bar on stderr (only on a terminal, or when forced)."""
+
+    def __init__(self, total: int, enabled: bool | None = None):
+        self.total, self.done = max(total, 1), 0
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+
+    def show(self, label: str, part: float = 0.0) -> None:
+        if not self.enabled:
+            return
+        frac = min((self.done + part) / self.total, 1.0)
+        bar = "#" * int(30 * frac)
+        sys.stderr.write(f"\r[{bar:<30}] {self.done}/{self.total} {label[:40]:<40}")
+        sys.stderr.flush()
+
+    def end(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def cmd_compress(argv) -> int:
+    from core import codec, io
+    from core.clip import Markers
+    p = argparse.ArgumentParser(prog="seam compress", description=COMMANDS["compress"])
+    p.add_argument("inputs", nargs="+", metavar="IN")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="a .seamz file for one input, a folder for several")
+    _codec_args(p)
+    p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
+    args = p.parse_args(argv)
+    many = len(args.inputs) > 1 or os.path.isdir(args.output)
+    if many:
+        os.makedirs(args.output, exist_ok=True)
+    bar = _Progress(len(args.inputs), True if args.progress else None)
+    status = 0
+    for path in args.inputs:
+        name = os.path.splitext(os.path.basename(path))[0]
+        out = os.path.join(args.output, name + ".seamz") if many else args.output
+        bar.show(os.path.basename(path))
+        try:
+            clip = io.load(path)
+            if isinstance(clip, Markers):
+                raise io.FormatError(path, None, "a TRC file has no skeleton to compress")
+            data = codec.compress(clip, args.codec, args.max_error_cm, args.shell_cm,
+                                  progress=lambda f: bar.show(os.path.basename(path), f))
+            codec.container.save(out, data)
+        except io.FormatError as e:
+            bar.end()
+            _fail(str(e))
+            status = 1
+            continue
+        except OSError as e:
+            bar.end()
+            _fail(f"{out}: cannot write: {e.strerror or e}")
+            status = 1
+            continue
+        bar.done += 1
+        bar.show(os.path.basename(path))
+        if not bar.enabled:
+            from core.codec import metrics
+            size = metrics.size(clip, len(data))
+            print(f"{path} -> {out}: {len(data)} bytes, {size.ratio:.2f}:1, "
+                  f"{size.bits_per_joint_sample:.2f} bits per joint-sample")
+    bar.end()
+    return status
+
+
+def cmd_decompress(argv) -> int:
+    from core import io
+    from core.codec import container
+    p = argparse.ArgumentParser(prog="seam decompress", description=COMMANDS["decompress"])
+    p.add_argument("input", metavar="IN.seamz")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
+    args = p.parse_args(argv)
+    if not args.output.lower().endswith(".bvh"):
+        _fail(f"{args.output}: OUT must end in .bvh")
+        return 2
+    try:
+        clip = container.load(args.input).clip()
+    except io.FormatError as e:
+        _fail(str(e))
+        return 1
+    try:
+        io.save(clip, args.output)
+    except OSError as e:
+        _fail(f"{args.output}: cannot write: {e.strerror or e}")
+        return 1
+    print(f"{args.input} -> {args.output}: {clip.n_frames} frames, {clip.n_joints} joints")
+    return 0
+
+
+def cmd_codec_stats(argv) -> int:
+    from core import io
+    from core.codec.stats import STAT_COLUMNS, format_table, measure
+    p = argparse.ArgumentParser(prog="seam codec-stats", description=COMMANDS["codec-stats"])
+    p.add_argument("files", nargs="+", metavar="FILE")
+    _codec_args(p)
+    p.add_argument("--runs", type=int, default=3, help="runs for the speed figures (medians)")
+    p.add_argument("--json", action="store_true")
+    args = p.parse_args(argv)
+    rows, status = [], 0
+    for path in args.files:
+        try:
+            clip = io.load(path)
+            rows.append(measure(clip, args.codec, args.max_error_cm, args.shell_cm, runs=args.runs))
+        except io.FormatError as e:
+            _fail(str(e))
+            status = 1
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    elif rows:
+        print(format_table(rows, STAT_COLUMNS))
+    return status
+
+
+HANDLERS = {"info": cmd_info, "convert": cmd_convert, "compress": cmd_compress,
+            "decompress": cmd_decompress, "codec-stats": cmd_codec_stats}
 
 
 def main(argv=None) -> int:

@@ -20,7 +20,7 @@ def seam(*args):
 def test_help_lists_every_command():
     r = seam("--help")
     assert r.returncode == 0
-    for cmd in ("info", "convert"):
+    for cmd in ("info", "convert", "compress", "decompress", "codec-stats"):
         assert f"  {cmd} " in r.stdout
 
 
@@ -104,3 +104,40 @@ def test_convert_refuses_bad_targets_and_keeps_existing_files(tmp_path):
     keep.write_bytes(b"precious")
     r = seam("convert", bad, keep)
     assert r.returncode == 1 and keep.read_bytes() == b"precious"
+
+
+def test_compress_decompress_and_stats(tmp_path):
+    from core.codec import metrics
+    src = data_file("bvh", "dme_example.bvh")
+    out = tmp_path / "dme.seamz"
+    r = seam("compress", src, "-o", out, "--max-error-cm", "0.02")
+    assert r.returncode == 0, r.stderr
+    assert "bits per joint-sample" in r.stdout
+    back = tmp_path / "dme.bvh"
+    r = seam("decompress", out, "-o", back)
+    assert r.returncode == 0, r.stderr
+    assert metrics.error(load(src), load(back)).max <= 0.02
+    # several inputs into a folder, with the seed's codec
+    folder = tmp_path / "many"
+    r = seam("compress", src, data_file("bvh", "fairmotion_sinusoidal.bvh"), "-o", folder, "--codec", "seed")
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in folder.iterdir()) == ["dme_example.seamz", "fairmotion_sinusoidal.seamz"]
+    r = seam("codec-stats", src, "--max-error-cm", "0.05", "--runs", "1", "--json")
+    assert r.returncode == 0, r.stderr
+    row = json.loads(r.stdout)[0]
+    assert row["max_cm"] <= 0.05 and row["bytes"] > 0 and row["ratio"] > 1
+
+
+def test_decompress_refuses_a_damaged_file_and_keeps_the_target(tmp_path):
+    src = data_file("bvh", "fairmotion_sinusoidal.bvh")
+    out = tmp_path / "s.seamz"
+    assert seam("compress", src, "-o", out).returncode == 0
+    data = bytearray(out.read_bytes())
+    data[-20] ^= 0xFF  # inside the payload
+    bad = tmp_path / "bad.seamz"
+    bad.write_bytes(bytes(data))
+    keep = tmp_path / "keep.bvh"
+    keep.write_text("mine")
+    r = seam("decompress", bad, "-o", keep)
+    assert r.returncode == 1 and "checksum" in r.stderr and "Traceback" not in r.stderr
+    assert keep.read_text() == "mine"

@@ -1,0 +1,132 @@
+"""Codec table: the seed codec and the Seam codec on every BVH and animated ASE of the corpus.
+
+    .venv/bin/python bench/codec.py [--runs 5]
+
+Rows per clip: the seed codec; the Seam codec at the seed's own max error; for the clips
+of ../shared/docs/ACL_BASELINE.md, the Seam codec at ACL's max error on that clip; the Seam
+codec at 0.01 cm (ACL's default target). Every error is measured by core.codec.metrics on
+the BVH that `seam decompress` writes, read back. Bytes are the whole .seamz file (header,
+skeleton and all). Speeds are medians of --runs runs; one-frame decode is the median over
+200 random frames, each decoded alone.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from app import cli  # noqa: E402
+from core.allocator import reuse_freed_memory  # noqa: E402
+from core.codec import compress, container, metrics, seed  # noqa: E402
+from core.codec.stats import format_table  # noqa: E402
+from core.io import load  # noqa: E402
+
+DATA = ROOT.parent / "shared" / "data"
+# ACL 2.1 with default settings on these clips (../shared/docs/ACL_BASELINE.md)
+ACL = {"fairmotion_01_01": (265205, 0.0137), "bvh11_131_03": (99663, 0.0129),
+       "creativeinquiry_05_20-mb": (108843, 0.0147), "beemsoft_60_05_scaled": (123169, 0.0120),
+       "iclonecmu_005_02": (100373, 0.0417)}
+
+
+def median_time(fn, runs):
+    ts = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return statistics.median(ts)
+
+
+def row(clip, codec, bound, runs, tmp: Path, note=""):
+    t = time.perf_counter()
+    data = compress(clip, codec, bound if bound else 0.01)
+    encode_s = time.perf_counter() - t
+    if runs > 1:
+        encode_s = statistics.median([encode_s] + [median_time(lambda: compress(clip, codec, bound or 0.01), 1)
+                                                   for _ in range(min(runs, 3) - 1)])
+    seamz, bvh_out = tmp / f"{clip.name}.seamz", tmp / f"{clip.name}.bvh"
+    container.save(seamz, data)
+    if cli.main(["decompress", str(seamz), "-o", str(bvh_out)]) != 0:
+        raise RuntimeError("seam decompress failed")
+    err = metrics.error(clip, load(bvh_out))
+    size = metrics.size(clip, len(data))
+    js = clip.n_frames * metrics.joints_with_channels(clip)
+    decode_s = median_time(lambda: container.loads(data).clip(), runs)
+    dec = container.loads(data).decoder
+    frames = np.random.default_rng(0).integers(0, clip.n_frames, 200)
+    ft = []
+    for f in frames:
+        t = time.perf_counter()
+        dec.frame(int(f))
+        ft.append(time.perf_counter() - t)
+    acl = ACL.get(clip.name)
+    r = {"clip": clip.name, "codec": codec + note, "bound_cm": bound, "bytes": len(data),
+         "ratio": size.ratio, "bits_per_js": size.bits_per_joint_sample, "acl_eq_ratio": size.acl_equivalent_ratio,
+         "max_cm": err.max, "p99_cm": err.p99, "encode_s": encode_s, "decode_Mjs_per_s": js / decode_s / 1e6,
+         "frame_ms": statistics.median(ft) * 1000, "ACL_bytes": acl[0] if acl else None,
+         "ACL_max_cm": acl[1] if acl else None, "x_ACL_bytes": len(data) / acl[0] if acl else None}
+    if codec == "seed":
+        r["seed_payload_ratio"] = metrics.size(clip, len(seed.encode(clip)[0])).ratio
+    return r
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--only", nargs="*", help="clip names to run (default: all)")
+    args = ap.parse_args()
+    reuse_freed_memory()  # as the `seam` command does
+    paths = sorted((DATA / "bvh").glob("*.bvh")) + sorted(p for p in (DATA / "ase").glob("*") if
+                                                         p.suffix.lower() == ".ase" and "ThreeCubes" not in p.name)
+    rows, checks = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for path in paths:
+            clip = load(path)
+            if args.only and clip.name not in args.only:
+                continue
+            s = row(clip, "seed", None, args.runs, tmp)
+            rows.append(s)
+            at_seed = row(clip, "seam", round(s["max_cm"], 6), args.runs, tmp, " @seed err")
+            rows.append(at_seed)
+            checks.append((clip.name, "seam @ seed error, x smaller than seed", s["bytes"] / at_seed["bytes"], ">= 3"))
+            if clip.name in ACL:
+                at_acl = row(clip, "seam", ACL[clip.name][1], args.runs, tmp, " @ACL err")
+                rows.append(at_acl)
+                checks.append((clip.name, "seam @ ACL error / ACL bytes", at_acl["x_ACL_bytes"], "<= 0.8"))
+            r01 = row(clip, "seam", 0.01, args.runs, tmp)
+            rows.append(r01)
+            if clip.name in ACL:
+                checks.append((clip.name, "seam @ 0.01 cm / ACL bytes", r01["x_ACL_bytes"], "goal < 1"))
+            if clip.n_frames >= 400:
+                checks.append((clip.name, "seed ratio (payload, the thesis' count)", s["seed_payload_ratio"], "8 +- 10%"))
+            print(f"  {clip.name} done", file=sys.stderr)
+    cols = ["clip", "codec", "bound_cm", "bytes", "ratio", "bits_per_js", "acl_eq_ratio", "max_cm", "p99_cm",
+            "encode_s", "decode_Mjs_per_s", "frame_ms", "ACL_bytes", "ACL_max_cm", "x_ACL_bytes"]
+    print(f"runs {args.runs} (medians); errors on the BVH `seam decompress` wrote; bytes = the .seamz file")
+    print(format_table(rows, cols))
+    print()
+    print("| clip | check | value | target |")
+    print("|---|---|---|---|")
+    for name, what, value, target in checks:
+        print(f"| {name} | {what} | {value:.3f} | {target} |")
+    bounds_ok = all(r["max_cm"] <= r["bound_cm"] for r in rows if r["bound_cm"])
+    seam_rows = [r for r in rows if r["codec"].startswith("seam")]
+    big = [r for r in seam_rows if r["clip"] == "fairmotion_01_01" and r["bound_cm"] == 0.01]
+    print()
+    print(f"every Seam row within its bound: {bounds_ok}; decode of all frames: min "
+          f"{min(r['decode_Mjs_per_s'] for r in seam_rows):.1f}, median "
+          f"{statistics.median(r['decode_Mjs_per_s'] for r in seam_rows):.1f} M joint-samples/s (>= 10); "
+          f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)")
+
+
+if __name__ == "__main__":
+    main()

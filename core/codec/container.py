@@ -1,0 +1,167 @@
+"""The .seamz container: magic, version, header (skeleton, timing, codec and its
+parameters), payload, checksum. A damaged file is refused with a clear FormatError.
+
+    offset  size  what
+    0       8     magic b"SEAMZ\\r\\n\\x1a"
+    8       2     format version (little-endian u16)
+    10      4     header length H (u32)
+    14      H     header: zlib-compressed JSON
+    14+H    8     payload length P (u64)
+    22+H    P     payload (the codec's bytes)
+    22+H+P  8     checksum: BLAKE2b-64 of every byte before it
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import struct
+import zlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..clip import Clip
+from ..io.atomic import write_bytes
+from ..io.errors import FormatError
+from ..skeleton import Skeleton
+
+MAGIC = b"SEAMZ\r\n\x1a"
+VERSION = 1
+_HEAD = struct.Struct("<8sHI")
+_CHECK = 8
+
+
+def _checksum(data) -> bytes:
+    return hashlib.blake2b(data, digest_size=_CHECK).digest()
+
+
+def _skeleton_json(sk: Skeleton) -> dict:
+    d = {"names": sk.names, "parents": sk.parents.tolist(), "offsets": sk.offsets.ravel().tolist(),
+         "channels": [" ".join(c) for c in sk.channels]}
+    if not np.allclose(sk.rest_rotations, [1.0, 0.0, 0.0, 0.0], atol=0, rtol=0):
+        d["rest_rotations"] = sk.rest_rotations.ravel().tolist()
+    return d
+
+
+def _skeleton_from(d: dict) -> Skeleton:
+    n = len(d["names"])
+    rest = d.get("rest_rotations")
+    return Skeleton(list(d["names"]), np.asarray(d["parents"], int), np.asarray(d["offsets"], float).reshape(n, 3),
+                    [tuple(c.split()) for c in d["channels"]],
+                    rest_rotations=None if rest is None else np.asarray(rest, float).reshape(n, 4))
+
+
+@dataclass
+class Compressed:
+    """A compressed clip: what the container holds, and its decoder (made on first use)."""
+    skeleton: Skeleton
+    frame_time: float
+    n_frames: int
+    codec: str
+    params: dict
+    payload: bytes
+    name: str = ""
+    unit: str = "cm"
+    meters_per_unit: float = 0.01
+    source: str | None = None
+    _decoder: object = field(default=None, repr=False)
+
+    @property
+    def decoder(self):
+        if self._decoder is None:
+            from . import CODECS
+            dec = self._guard(lambda: CODECS[self.codec].Decoder(self.payload, self.params, self.skeleton))
+            if getattr(dec, "n", self.n_frames) != self.n_frames:
+                raise FormatError(self.source, None, f"the payload holds {dec.n} frames, the header "
+                                                     f"{self.n_frames}: the file is damaged")
+            self._decoder = dec
+        return self._decoder
+
+    def _guard(self, fn):
+        """Run a decoding step; anything a damaged payload makes it raise becomes a FormatError."""
+        try:
+            return fn()
+        except FormatError:
+            raise
+        except (ValueError, KeyError, IndexError, TypeError, OverflowError, MemoryError,
+                struct.error, zlib.error, FloatingPointError) as e:
+            raise FormatError(self.source, None, f"the {self.codec} payload is damaged "
+                                                 f"({type(e).__name__}: {e})") from e
+
+    def clip(self) -> Clip:
+        rot, tr = self._guard(self.decoder.all)
+        if not (np.isfinite(rot).all() and np.isfinite(tr).all()):
+            raise FormatError(self.source, None, f"the {self.codec} payload decodes to non-finite values")
+        return Clip(self.skeleton, rot, tr, self.frame_time, name=self.name, source=self.source,
+                    format="seamz", unit=self.unit, meters_per_unit=self.meters_per_unit)
+
+    def frame(self, f: int):
+        """Local rotations (J, 4) and translations (J, 3) of frame f alone."""
+        if not 0 <= f < self.n_frames:
+            raise IndexError(f"frame {f} is outside 0..{self.n_frames - 1}")
+        return self._guard(lambda: self.decoder.frame(int(f)))
+
+
+def dumps(clip: Clip, codec: str, params: dict, payload: bytes) -> bytes:
+    header = {"codec": codec, "params": params, "skeleton": _skeleton_json(clip.skeleton),
+              "frame_time": clip.frame_time, "frames": clip.n_frames, "name": clip.name,
+              "unit": clip.unit, "meters_per_unit": clip.meters_per_unit}
+    h = zlib.compress(json.dumps(header, separators=(",", ":")).encode(), 9)
+    body = _HEAD.pack(MAGIC, VERSION, len(h)) + h + struct.pack("<Q", len(payload)) + payload
+    return body + _checksum(body)
+
+
+def loads(data: bytes, path="<bytes>") -> Compressed:
+    path = os.fspath(path)
+    if len(data) < len(MAGIC) or data[:len(MAGIC)] != MAGIC:
+        raise FormatError(path, None, f"not a .seamz file: it starts with {bytes(data[:8])!r}, "
+                                      f"expected {MAGIC!r}")
+    if len(data) < _HEAD.size:
+        raise FormatError(path, None, f"truncated: {len(data)} bytes, the fixed header alone is {_HEAD.size}")
+    _, version, hlen = _HEAD.unpack_from(data)
+    if version != VERSION:
+        raise FormatError(path, None, f"format version {version}; this Seam reads version {VERSION}")
+    end_h = _HEAD.size + hlen
+    if len(data) < end_h + 8:
+        raise FormatError(path, None, f"truncated in the header: {len(data)} bytes, the header "
+                                      f"ends at byte {end_h + 8}")
+    (plen,) = struct.unpack_from("<Q", data, end_h)
+    end_p = end_h + 8 + plen
+    if len(data) < end_p + _CHECK:
+        raise FormatError(path, None, f"truncated payload: {len(data)} bytes, expected "
+                                      f"{end_p + _CHECK} (payload {plen} bytes)")
+    if len(data) > end_p + _CHECK:
+        raise FormatError(path, None, f"{len(data) - end_p - _CHECK} unexpected bytes after the checksum")
+    if _checksum(memoryview(data)[:end_p]) != data[end_p:end_p + _CHECK]:
+        raise FormatError(path, None, "checksum mismatch: the file is damaged")
+    try:
+        header = json.loads(zlib.decompress(data[_HEAD.size:end_h]))
+        from . import CODECS
+        if header["codec"] not in CODECS:
+            raise FormatError(path, None, f"unknown codec {header['codec']!r}")
+        frame_time, frames = float(header["frame_time"]), int(header["frames"])
+        if not (frame_time > 0 and np.isfinite(frame_time)) or frames < 1:
+            raise FormatError(path, None, f"bad timing in the header: {frames} frames of {frame_time} s")
+        return Compressed(_skeleton_from(header["skeleton"]), float(header["frame_time"]),
+                          int(header["frames"]), header["codec"], header["params"],
+                          bytes(data[end_h + 8:end_p]), name=header.get("name", ""),
+                          unit=header.get("unit", "cm"), meters_per_unit=float(header.get("meters_per_unit", 0.01)),
+                          source=path)
+    except FormatError:
+        raise
+    except (ValueError, KeyError, TypeError, zlib.error) as e:
+        raise FormatError(path, None, f"the header cannot be read ({type(e).__name__}: {e})") from e
+
+
+def save(path, data: bytes) -> None:
+    write_bytes(path, data)
+
+
+def load(path) -> Compressed:
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise FormatError(path, None, f"cannot open: {e.strerror or e}") from e
+    return loads(data, path)

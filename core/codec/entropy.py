@@ -1,0 +1,195 @@
+"""Entropy stage of the Seam codec: integer columns to prediction residuals, and residuals
+to Rice codes, both ways vectorised (numpy, no loop over symbols).
+
+Frames are cut into blocks that decode on their own (scrubbing decodes one block). In a
+block, sample 0 of each column is coded against the column's base value, sample 1 by a
+first difference, the rest by the column's fixed polynomial predictor (order 0, 1 or 2,
+as FLAC's). Constant columns are not coded at all.
+
+Rice codes, split in two bit streams so that both decode without a sequential parse:
+the quotient of each symbol in unary (zeros, then a one) in one stream, its k low bits in
+the other. Symbols go row by row (frame by frame), each column with its own k for each of
+the three positions (sample 0, sample 1, the rest). A quotient of ESCAPE or more is written
+as ESCAPE zeros and a one, its value then raw in RAW_BITS low bits. Measured on
+fairmotion_01_01 against an ANS coder with Laplace models: 2% larger, 5x faster to decode.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+ESCAPE = 24
+RAW_BITS = 25          # an escaped residual: |r| < 2**24
+MAX_K = 20
+
+
+def residuals(n: np.ndarray, base: np.ndarray, orders: np.ndarray, block: int) -> np.ndarray:
+    """Residuals (F, C) of integer columns n (F, C): per block, r[0] = n[0] - base,
+    r[1] = n[1] - n[0] (or - base for order 0), r[t>=2] = the order's prediction error."""
+    F, C = n.shape
+    r = np.empty_like(n)
+    for b0 in range(0, F, block):
+        x = n[b0:b0 + block]
+        out = r[b0:b0 + block]
+        out[0] = x[0] - base
+        if len(x) > 1:
+            d1 = x[1:] - x[:-1]
+            d2 = d1[1:] - d1[:-1]
+            for order in (0, 1, 2):
+                cols = orders == order
+                if not cols.any():
+                    continue
+                if order == 0:
+                    out[1:, cols] = x[1:, cols] - base[cols]
+                elif order == 1:
+                    out[1:, cols] = d1[:, cols]
+                else:
+                    out[1, cols] = d1[0, cols]
+                    out[2:, cols] = d2[:, cols]
+    return r
+
+
+def integrate(r: np.ndarray, base: np.ndarray, orders: np.ndarray) -> np.ndarray:
+    """Inverse of `residuals` for whole blocks stacked as (nb, B, C) (or one block (B, C)),
+    in place. Columns must come sorted by order (0s, then 1s, then 2s): each is a slice."""
+    one = r.ndim == 2
+    if one:
+        r = r[None]
+    a1, a2 = np.searchsorted(orders, [1, 2])
+    if a2 > a1:
+        np.cumsum(r[:, :, a1:a2], axis=1, out=r[:, :, a1:a2])
+    if r.shape[2] > a2 and r.shape[1] > 1:
+        # first differences from sample 1 on, then the values (sample 0 holds x0 - base)
+        np.cumsum(r[:, 1:, a2:], axis=1, out=r[:, 1:, a2:])
+        np.cumsum(r[:, :, a2:], axis=1, out=r[:, :, a2:])
+    r += base
+    return r[0] if one else r
+
+
+def best_orders(n: np.ndarray) -> np.ndarray:
+    """Per column, the predictor order (0, 1, 2) with the smallest sum of log-magnitudes."""
+    if n.shape[0] < 3:
+        return np.ones(n.shape[1], dtype=np.int64)
+    c0 = n - np.round(np.median(n, axis=0))
+    c1 = np.diff(n, axis=0)
+    c2 = np.diff(n, 2, axis=0)
+    cost = np.stack([np.log2(1 + np.abs(c)).mean(axis=0) for c in (c0, c1, c2)])
+    return np.argmin(cost, axis=0).astype(np.int64)
+
+
+def positions(F: int, block: int) -> np.ndarray:
+    """Position class (0, 1 or 2) of every frame within its block."""
+    return np.minimum(np.arange(F) % block, 2)
+
+
+def _zigzag(r: np.ndarray) -> np.ndarray:
+    return np.where(r >= 0, 2 * r, -2 * r - 1)
+
+
+def _unzigzag(u: np.ndarray) -> np.ndarray:
+    return (u >> 1) ^ -(u & 1)
+
+
+def rice_parameters(r: np.ndarray, block: int) -> np.ndarray:
+    """(3, C) the k that makes each column's codes shortest, per position class."""
+    u = _zigzag(r)
+    cls = positions(r.shape[0], block)
+    ks = np.arange(MAX_K + 1)
+    out = np.zeros((3, r.shape[1]), dtype=np.int64)
+    for c in range(3):
+        uc = u[cls == c]
+        if not len(uc):
+            continue
+        # bits(k) = sum(q + 1) + n k, the quotient capped at the escape's cost
+        q = uc[None, :, :] >> ks[:, None, None]
+        cost = np.minimum(q, ESCAPE + RAW_BITS).sum(axis=1) + len(uc) * (1 + ks)[:, None]
+        out[c] = np.argmin(cost, axis=0)
+    return out
+
+
+def _k_table(k3: np.ndarray, rows: np.ndarray, block: int) -> np.ndarray:
+    """k of every symbol of the given rows (frame indices), row by row."""
+    return k3[np.minimum(rows % block, 2)]  # (rows, C)
+
+
+def encode(r: np.ndarray, k3: np.ndarray, block: int):
+    """Rice codes of residuals r (F, C), row by row. Returns the unary bytes, the low-bit
+    bytes (every row's k low bits of each column: a fixed width per position class), the
+    escaped values (in order), and each block's first bit in the unary stream and first
+    escape."""
+    F, C = r.shape
+    u = _zigzag(r).astype(np.int64)
+    k = _k_table(k3, np.arange(F), block)
+    q = u >> k
+    esc = q >= ESCAPE
+    if esc.any() and int(u[esc].max()) >= (1 << RAW_BITS):
+        raise ValueError("a residual is too large for the Rice escape")
+    qq = np.where(esc, ESCAPE, q).ravel()
+    low = (u & ((1 << k) - 1)).ravel()
+    kk = k.ravel()
+    ones = np.cumsum(qq + 1) - 1
+    ubits = np.zeros(int(ones[-1]) + 1 if len(ones) else 0, np.uint8)
+    ubits[ones] = 1
+    lbits = np.zeros(int(kk.sum()), np.uint8)
+    start = np.cumsum(kk) - kk
+    for b in range(int(kk.max(initial=0))):  # a loop over bit positions, not symbols
+        has = kk > b
+        lbits[start[has] + b] = (low[has] >> (kk[has] - 1 - b)) & 1
+    escaped = u[esc].astype("<u4")  # row-major order, as the symbols
+    per_row = (qq + 1).reshape(F, C).sum(axis=1)
+    rows_u = np.concatenate([[0], np.cumsum(per_row)])
+    rows_e = np.concatenate([[0], np.cumsum(esc.sum(axis=1))])
+    blk = np.minimum(np.arange(0, (F + block - 1) // block + 1) * block, F)
+    starts = np.stack([rows_u[blk], rows_e[blk]], axis=1).astype(np.int64)
+    return np.packbits(ubits).tobytes(), np.packbits(lbits).tobytes(), escaped.tobytes(), starts
+
+
+def low_bit_offsets(k3: np.ndarray, F: int, block: int) -> np.ndarray:
+    """First bit of every row in the low-bit stream: rows have a fixed width per class."""
+    width = k3.sum(axis=1)[np.minimum(np.arange(F) % block, 2)]
+    return np.concatenate([[0], np.cumsum(width)])
+
+
+def _windows(data: np.ndarray) -> np.ndarray:
+    """32-bit big-endian windows starting at every byte (the stream padded with zeros)."""
+    b = np.concatenate([data, np.zeros(4, np.uint8)]).astype(np.uint32)
+    return (b[:-3] << 24) | (b[1:-2] << 16) | (b[2:-1] << 8) | b[3:]
+
+
+_MASKS = (np.int64(1) << np.arange(64, dtype=np.int64)) - 1
+
+
+def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
+           k3: np.ndarray, C: int, block: int) -> np.ndarray:
+    """Residuals (len(rows), C) of consecutive frames `rows`. Their unary codes start at bit
+    ubit0 of `ubytes`, their low bits at bit lbit0 of `lbytes`; `escaped` holds their
+    escaped values in order."""
+    n = len(rows) * C
+    if n == 0:
+        return np.zeros((len(rows), C), np.int64)
+    cls = np.minimum(rows % block, 2)
+    k = k3[cls]                                  # (rows, C)
+    bits = np.unpackbits(ubytes).view(bool)  # nonzero on bools is 8x faster than on bytes
+    ones = np.flatnonzero(bits[ubit0:] if ubit0 else bits)
+    if len(ones) < n:
+        raise ValueError("the unary stream ends early")
+    q = np.diff(ones[:n], prepend=-1).reshape(len(rows), C)
+    q -= 1
+    # low bits: each row has the same layout within its class; no cumulative sum needed
+    col_off = np.concatenate([np.zeros((3, 1), np.int64), np.cumsum(k3, axis=1)[:, :-1]], axis=1)
+    row_w = k3.sum(axis=1)[cls]
+    row_off = np.cumsum(row_w) - row_w + lbit0
+    off = row_off[:, None] + col_off[cls]
+    if (int(row_off[-1]) + int(row_w[-1]) + 7) // 8 > len(lbytes):
+        raise ValueError("the low-bit stream ends early")
+    w = _windows(lbytes)[off >> 3].astype(np.int64)
+    w >>= 32 - (off & 7) - k
+    w &= _MASKS[k]
+    esc = q >= ESCAPE
+    q <<= k
+    q |= w
+    if esc.any():
+        m = int(esc.sum())
+        if len(escaped) < m:
+            raise ValueError("the escape list ends early")
+        q[esc] = escaped[:m]
+    return _unzigzag(q)

@@ -1,0 +1,485 @@
+"""The Seam codec: error-bounded, predictive, entropy-coded.
+
+Tracks. Each rotated joint's rotation is taken relative to the track's mean rotation;
+the vector part (x, y, z) of that relative quaternion is stored (w rebuilt from unit length)
+when the track stays within 74 degrees of its mean, else the rotation vector (within 2.5
+rad), else the unrolled quaternion itself (a joint that turns around). Translated joints
+keep their translation.
+
+Steps. Each track is quantised with its own step, chosen against the object-space error
+down the joint chain (core.codec.metrics): first a step safe by the worst-case sum of lever
+arms, then widened by measurement (all steps together, then each track alone, measuring
+only the joints below it) while every joint at every frame stays within the bound.
+
+Coding. The integer tracks become prediction residuals and Rice codes (core.codec.entropy),
+in blocks of frames that decode on their own. The encoder decodes its own output and
+checks the bound before it answers.
+"""
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+
+from .. import fk, quat
+from ..clip import Clip
+from ..skeleton import Skeleton
+from . import entropy, metrics
+
+NAME = "seam"
+BLOCK = 64
+XYZ, ROTVEC, QUAT, TRANS = 1, 2, 3, 4
+WIDTH = {XYZ: 3, ROTVEC: 3, QUAT: 4, TRANS: 3}
+XYZ_MIN_W = 0.8      # the relative quaternion's w stays above this: store x, y, z
+ROTVEC_LIMIT = 2.5   # radians from the mean: beyond it, quaternion components
+SAFETY = 0.999       # the measured error stays below this share of the bound
+_SQRT3 = np.sqrt(3.0)
+
+
+class _Track:
+    def __init__(self, kind, joint, signal, ref=None, gain=1.0):
+        self.kind, self.joint, self.signal = kind, int(joint), signal
+        self.ref = ref if ref is not None else np.array([1.0, 0, 0, 0], np.float32)
+        self.gain = gain  # rotation (or translation) error per unit of rounding error
+
+
+def _tracks(clip: Clip) -> list[_Track]:
+    out = []
+    for j in clip.skeleton.rotated_joints:
+        q = quat.unroll(clip.rotations[:, j])
+        mean = q.sum(axis=0)
+        ref = (mean / np.linalg.norm(mean) if np.linalg.norm(mean) > 1e-6 else q[0]).astype(np.float32)
+        rel = quat.canonical(quat.mul(quat.inv(ref.astype(float)), q))
+        w_min = float(rel[:, 0].min())
+        if w_min >= XYZ_MIN_W:
+            # |rotation error| <= 2 |dq| <= 2 |dv| / w <= sqrt(3) step / w
+            out.append(_Track(XYZ, j, rel[:, 1:].copy(), ref, _SQRT3 / w_min))
+        elif quat.angle(rel).max() < ROTVEC_LIMIT:
+            out.append(_Track(ROTVEC, j, 2.0 * quat.log(rel), ref, _SQRT3 / 2))
+        else:
+            out.append(_Track(QUAT, j, q, gain=2.0))  # 2 |dq| <= 2 step
+    for j in clip.skeleton.translated_joints:
+        out.append(_Track(TRANS, j, clip.translations[:, j].copy(), gain=_SQRT3 / 2))
+    return sorted(out, key=lambda t: (t.kind, t.joint))  # the payload's order: by kind
+
+
+def _below(skeleton: Skeleton) -> list[list[int]]:
+    """Each joint and the joints under it, parents first."""
+    below = [[j] for j in range(skeleton.n_joints)]
+    for j in range(skeleton.n_joints - 1, -1, -1):
+        p = skeleton.parents[j]
+        if p >= 0:
+            below[p] = below[p][:1] + below[j] + below[p][1:]
+    return [sorted(b) for b in below]  # index order is parents first
+
+
+def _levers(skeleton, world_pos, shell) -> np.ndarray:
+    """Per joint, the longest reach (file units) from it to a virtual vertex at or below it:
+    a rotation error theta there moves those vertices by at most theta * lever."""
+    lever = np.zeros(skeleton.n_joints)
+    for j, k in enumerate(_below(skeleton)):
+        k = np.asarray(k)
+        d = np.linalg.norm(world_pos[:, k] - world_pos[:, j:j + 1], axis=-1).max(axis=0)
+        lever[j] = float((d + shell[k]).max())
+    return lever
+
+
+def _chain_counts(skeleton, tracks) -> np.ndarray:
+    """Per joint, the most tracks on one path from a root down through it to a leaf."""
+    has = np.zeros(skeleton.n_joints, int)
+    for t in tracks:
+        has[t.joint] += 1
+    down = has.copy()
+    for j in range(skeleton.n_joints - 1, -1, -1):
+        p = skeleton.parents[j]
+        if p >= 0:
+            down[p] = max(down[p], has[p] + down[j])
+    up = has.copy()
+    for j in range(skeleton.n_joints):
+        if skeleton.parents[j] >= 0:
+            up[j] += up[skeleton.parents[j]]
+    return np.maximum(up + down - has, 1)
+
+
+class _Layout:
+    """How integer columns become local rotations and translations: the decoder's half,
+    shared with the encoder so that both rebuild bit for bit the same motion.
+
+    Tracks come sorted by kind; each kind's columns are component-major (every track's x,
+    then every track's y, ...), so that each component is one contiguous slice."""
+
+    def __init__(self, skeleton, kinds, joints, steps, refs):
+        self.skeleton = skeleton
+        kinds = np.asarray(kinds, int)
+        if np.any(np.diff(kinds) < 0):
+            raise ValueError("tracks are not sorted by kind")
+        joints = np.asarray(joints, int)
+        steps = np.asarray(steps, np.float32).astype(np.float64)
+        refs = np.asarray(refs, np.float32).reshape(-1, 4).astype(np.float64)
+        self.groups = []
+        col = 0
+        for kind in (XYZ, ROTVEC, QUAT, TRANS):
+            idx = np.flatnonzero(kinds == kind)
+            if len(idx):
+                W, R = WIDTH[kind], len(idx)
+                self.groups.append((kind, joints[idx], col, W, R, steps[idx], refs[idx]))
+                col += W * R
+        self.columns = col
+        moved_r = np.zeros(skeleton.n_joints, bool)
+        moved_t = np.zeros(skeleton.n_joints, bool)
+        moved_r[joints[kinds != TRANS]] = True
+        moved_t[joints[kinds == TRANS]] = True
+        self.still_rot, self.still_tr = np.flatnonzero(~moved_r), np.flatnonzero(~moved_t)
+
+    @staticmethod
+    def columns_of(tracks, signals) -> np.ndarray:
+        """The (F, columns) values of tracks (sorted by kind) in the layout's column order."""
+        out = []
+        for kind in (XYZ, ROTVEC, QUAT, TRANS):
+            sig = [s for t, s in zip(tracks, signals) if t.kind == kind]
+            if sig:
+                x = np.stack(sig, axis=-1)  # (F, W, R)
+                out.append(x.reshape(x.shape[0], -1))
+        return np.concatenate(out, axis=1) if out else np.zeros((len(signals[0]) if signals else 0, 0))
+
+    @staticmethod
+    def group_motion(kind, comps, refs):
+        """Local rotations (..., R, 4) or translations (..., R, 3) from component arrays."""
+        if kind == XYZ:
+            x, y, z = comps
+            w = 1.0 - x * x
+            w -= y * y
+            w -= z * z
+            np.maximum(w, 0.0, out=w)
+            np.sqrt(w, out=w)
+            return _ref_times(refs, w, x, y, z)
+        if kind == ROTVEC:  # exp of half the rotation vector
+            x, y, z = (0.5 * c for c in comps)
+            angle = np.sqrt(x * x + y * y + z * z)
+            s = np.sinc(angle / np.pi)
+            return _ref_times(refs, np.cos(angle), x * s, y * s, z * s)
+        x = np.stack(comps, axis=-1)
+        if kind == QUAT:
+            return quat.normalize(x)
+        return x
+
+    def motion(self, n: np.ndarray, source: np.ndarray | None = None):
+        """Local rotations (..., J, 4) and translations (..., J, 3) from integers (..., columns);
+        with `source`, layout column j is n[..., source[j]]."""
+        sk = self.skeleton
+        lead = n.shape[:-1]
+        rot = np.empty(lead + (sk.n_joints, 4))
+        tr = np.empty(lead + (sk.n_joints, 3))
+        rot[..., self.still_rot, :] = sk.rest_rotations[self.still_rot]  # joints no track moves
+        tr[..., self.still_tr, :] = sk.offsets[self.still_tr]
+        for kind, joints, col, W, R, steps, refs in self.groups:
+            if source is None:
+                comps = [n[..., col + c * R:col + (c + 1) * R] * steps for c in range(W)]
+            else:
+                comps = [n[..., source[col + c * R:col + (c + 1) * R]] * steps for c in range(W)]
+            v = self.group_motion(kind, comps, refs)
+            if kind == TRANS:
+                tr[..., joints, :] = v
+            else:
+                rot[..., joints, :] = v
+        return rot, tr
+
+
+def _left_matrices(q: np.ndarray) -> np.ndarray:
+    """(R, 4, 4) matrices L with L @ p = q * p (quaternion product as a matrix)."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack([np.stack([w, -x, -y, -z], -1), np.stack([x, w, -z, y], -1),
+                     np.stack([y, z, w, -x], -1), np.stack([z, -y, x, w], -1)], axis=1)
+
+
+def _ref_times(ref: np.ndarray, w, x, y, z) -> np.ndarray:
+    """ref * (w, x, y, z) on component arrays (..., R): the relative rotation applied. For
+    many frames, one batched matmul (measured 2x faster than component arithmetic)."""
+    if np.ndim(x) == 1:  # one frame (scrubbing): plain arithmetic beats a matmul's setup
+        aw, ax, ay, az = ref[:, 0], ref[:, 1], ref[:, 2], ref[:, 3]
+        return np.stack([aw * w - ax * x - ay * y - az * z, aw * x + ax * w + ay * z - az * y,
+                         aw * y - ax * z + ay * w + az * x, aw * z + ax * y - ay * x + az * w], axis=-1)
+    q = np.stack([w, x, y, z], axis=0)                      # (4, ..., R)
+    q = np.moveaxis(q, -1, 0).reshape(len(ref), 4, -1)     # (R, 4, frames)
+    out = _left_matrices(ref) @ q                           # (R, 4, frames)
+    return np.moveaxis(out.reshape((len(ref), 4) + np.shape(x)[:-1]), (0, 1), (-2, -1))
+
+
+class _Search:
+    """The error of a candidate set of steps, measured as core.codec.metrics measures it;
+    after the first full measurement, a change to one track is measured on the joints
+    below it only (FK of that subtree from the cached world transform above it)."""
+
+    def __init__(self, clip: Clip, tracks, reference: metrics.Reference):
+        self.clip, self.tracks, self.ref = clip, tracks, reference
+        self.sk = clip.skeleton
+        self.below = _below(self.sk)
+        self.sub = {}
+        for i, t in enumerate(tracks):
+            k = self.below[t.joint]
+            pos = {j: a for a, j in enumerate(k)}
+            parents = [-1] + [pos[int(self.sk.parents[j])] for j in k[1:]]
+            self.sub[i] = (np.asarray(k), Skeleton([self.sk.names[j] for j in k], parents,
+                                                   self.sk.offsets[k], [self.sk.channels[j] for j in k]))
+
+    def _local(self, t: _Track, step):
+        s = np.float64(np.float32(step))
+        x = np.round(t.signal / s) * s
+        comps = [x[:, c:c + 1] for c in range(x.shape[1])]
+        return _Layout.group_motion(t.kind, comps, t.ref.astype(np.float32).astype(np.float64)[None])[:, 0]
+
+    def full(self, steps) -> float:
+        rot = self.clip.rotations.copy()
+        tr = self.clip.translations.copy()
+        for t, s in zip(self.tracks, steps):
+            v = self._local(t, s)
+            if t.kind == TRANS:
+                tr[:, t.joint] = v
+            else:
+                rot[:, t.joint] = v
+        self.rot, self.tr = rot, tr
+        self.wrot, self.wpos = fk.forward(self.sk, rot, tr)
+        err = self._errors(np.arange(self.sk.n_joints), self.wrot, self.wpos)
+        self.joint_err = err.max(axis=0)
+        return float(self.joint_err.max())
+
+    def _errors(self, joints, wrot, wpos) -> np.ndarray:
+        axes = quat.mul_vec(wrot[..., None, :], np.eye(3) * self.ref.shell[joints, None, None])
+        v = wpos[..., None, :] + axes
+        d = np.linalg.norm(v - self.ref.vertices[:, joints], axis=-1).max(axis=-1)
+        return d * self.clip.cm_per_unit
+
+    def try_track(self, i: int, step):
+        """Max error below track i's joint with its step changed, and what to commit."""
+        t = self.tracks[i]
+        joints, sub = self.sub[i]
+        rot = self.rot[:, joints].copy()
+        tr = self.tr[:, joints].copy()
+        v = self._local(t, step)
+        if t.kind == TRANS:
+            tr[:, 0] = v
+        else:
+            rot[:, 0] = v
+        p = self.sk.parents[t.joint]
+        if p >= 0:  # the subtree's root in world space: from the cached parent
+            tr[:, 0] = self.wpos[:, p] + quat.mul_vec(self.wrot[:, p], tr[:, 0])
+            rot[:, 0] = quat.mul(self.wrot[:, p], rot[:, 0])
+        wrot, wpos = fk.forward(sub, rot, tr)
+        err = self._errors(joints, wrot, wpos).max(axis=0)
+        return float(err.max()), (joints, v, wrot, wpos, err)
+
+    def commit(self, i: int, state) -> None:
+        joints, v, wrot, wpos, err = state
+        t = self.tracks[i]
+        if t.kind == TRANS:
+            self.tr[:, t.joint] = v
+        else:
+            self.rot[:, t.joint] = v
+        self.wrot[:, joints] = wrot
+        self.wpos[:, joints] = wpos
+        self.joint_err[joints] = err
+
+
+def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEFAULT_SHELL_CM,
+           root_shell_cm: float | None = None, progress=None) -> tuple[bytes, dict]:
+    if not max_error_cm > 0:
+        raise ValueError("max_error_cm must be positive")
+    tracks = _tracks(clip)
+    ref = metrics.Reference(clip, shell_cm, root_shell_cm)
+    target = max_error_cm * SAFETY
+    steps = np.zeros(len(tracks))
+    if tracks:
+        bound = max_error_cm / clip.cm_per_unit
+        lever = _levers(clip.skeleton, fk.positions(clip), ref.shell)
+        count = _chain_counts(clip.skeleton, tracks)
+        for i, t in enumerate(tracks):
+            reach = 1.0 if t.kind == TRANS else lever[t.joint]
+            steps[i] = bound / count[t.joint] / (t.gain * reach)
+        search = _Search(clip, tracks, ref)
+        while search.full(steps) > target:  # safe by the bound; this guards rounding
+            steps = steps * 0.5
+        # 1. widen every step together while the measured error allows
+        lo, hi = 0.0, 6.0  # log2 of the factor
+        for _ in range(8):
+            mid = (lo + hi) / 2
+            if search.full(steps * 2 ** mid) <= target:
+                lo = mid
+            else:
+                hi = mid
+        steps = steps * 2 ** lo
+        search.full(steps)
+        if progress:
+            progress(0.3)
+        # 2. then each track alone, the widest signal first (they cost the most bits)
+        order = np.argsort([-np.log2(np.ptp(t.signal) / s + 1) for t, s in zip(tracks, steps)])
+        for k, factor in enumerate((2 ** 0.5, 2 ** 0.25, 2 ** 0.125)):
+            for i in order:
+                err, state = search.try_track(int(i), steps[i] * factor)
+                if err <= target:
+                    steps[i] *= factor
+                    search.commit(int(i), state)
+            if progress:
+                progress(0.3 + 0.2 * (k + 1))
+    payload = _pack(clip, tracks, np.asarray(steps, np.float32))
+    # the encoder's own check, on what the decoder makes of the payload
+    rot, tr = Decoder(payload, {}, clip.skeleton).all()
+    err = float(ref.joint_errors(rot, tr).max()) if clip.n_frames else 0.0
+    if err > max_error_cm:
+        raise AssertionError(f"Seam codec: decoded error {err} cm exceeds the bound {max_error_cm} cm")
+    if progress:
+        progress(1.0)
+    return payload, {"max_error_cm": max_error_cm, "shell_cm": shell_cm, "root_shell_cm": root_shell_cm,
+                     "block": BLOCK, "measured_max_error_cm": err}
+
+
+# --- the payload ----------------------------------------------------------------------------
+#   head: b"SEAM", block u16, tracks u16, frames u32
+#   tracks: kind u8, joint u16, step f32 (+ reference quaternion 4 f32 unless QUAT/TRANS)
+#   columns: constant u8, order u8, base i32 (all columns); k (3 per coded column) u8
+#   block starts: (blocks + 1) x 2 u32 (each block's first unary bit and first escape)
+#   stream lengths: 3 u32; unary bytes; low-bit bytes; escaped values (u32)
+
+_HEAD = struct.Struct("<4sHHI")
+
+
+def _pack(clip: Clip, tracks, steps) -> bytes:
+    F = clip.n_frames
+    n = _Layout.columns_of(tracks, [np.round(t.signal / np.float64(s)) for t, s in zip(tracks, steps)]).astype(np.int64) \
+        if tracks else np.zeros((F, 0), np.int64)
+    constant = (n == n[:1]).all(axis=0) if F else np.ones(n.shape[1], bool)
+    coded = ~constant
+    orders = entropy.best_orders(n[:, coded])
+    base = n[0].copy()
+    base[coded] = np.round(np.median(n[:, coded], axis=0)).astype(np.int64)
+    # the coded columns go into the stream sorted by predictor order (integration by slices)
+    stream = np.argsort(orders, kind="stable")
+    r = entropy.residuals(n[:, coded][:, stream], base[coded][stream], orders[stream], BLOCK)
+    k3 = entropy.rice_parameters(r, BLOCK)
+    ubytes, lbytes, escaped, starts = entropy.encode(r, k3, BLOCK)
+    out = [_HEAD.pack(b"SEAM", BLOCK, len(tracks), F)]
+    for t, s in zip(tracks, steps):
+        out.append(struct.pack("<BHf", t.kind, t.joint, s))
+        if t.kind in (XYZ, ROTVEC):
+            out.append(np.asarray(t.ref, "<f4").tobytes())
+    C = n.shape[1]
+    order_all = np.zeros(C, np.uint8)
+    order_all[coded] = orders
+    out += [constant.astype(np.uint8).tobytes(), order_all.tobytes(), base.astype("<i4").tobytes(),
+            k3.astype(np.uint8).tobytes(), starts.astype("<u4").tobytes(),
+            struct.pack("<III", len(ubytes), len(lbytes), len(escaped)), ubytes, lbytes, escaped]
+    if np.abs(base).max(initial=0) >= 2 ** 31:
+        raise ValueError("a track's values do not fit 32 bits at this step")
+    return b"".join(out)
+
+
+class Decoder:
+    """A Seam payload: parsed once; then every frame, or one frame (its block only)."""
+
+    def __init__(self, payload: bytes, params: dict, skeleton):
+        mv = memoryview(payload)
+        tag, self.block, nt, self.n = _HEAD.unpack_from(mv, 0)
+        if tag != b"SEAM" or self.block < 1:
+            raise ValueError("not a Seam payload")
+        off = _HEAD.size
+        kinds, joints, steps, refs = [], [], [], []
+        for _ in range(nt):
+            kind, joint, step = struct.unpack_from("<BHf", mv, off)
+            off += 7
+            if kind not in WIDTH or joint >= skeleton.n_joints or not np.isfinite(step):
+                raise ValueError(f"track of kind {kind} on joint {joint}")
+            ref = np.array([1.0, 0, 0, 0], np.float32)
+            if kind in (XYZ, ROTVEC):
+                ref = np.frombuffer(mv, "<f4", 4, off).copy()
+                off += 16
+            kinds.append(kind)
+            joints.append(joint)
+            steps.append(step)
+            refs.append(ref)
+        self.layout = _Layout(skeleton, kinds, joints, steps, refs)
+        self.skeleton_like = skeleton
+        C = self.layout.columns
+        self.constant = np.frombuffer(mv, np.uint8, C, off).astype(bool)
+        orders = np.frombuffer(mv, np.uint8, C, off + C).astype(np.int64)
+        self.base = np.frombuffer(mv, "<i4", C, off + 2 * C).astype(np.int64)
+        off += 6 * C
+        coded = np.flatnonzero(~self.constant)
+        stream = np.argsort(orders[coded], kind="stable")
+        self.coded = coded[stream]  # the stream's column order: sorted by predictor order
+        cc = len(self.coded)
+        self.orders = orders[self.coded]
+        self.coded_base = self.base[self.coded]
+        self.const_cols = np.flatnonzero(self.constant)
+        self.order_starts = np.searchsorted(self.orders, [1, 2])
+        self.source = np.empty(C, np.int64)  # layout column -> column of _values
+        self.source[self.coded] = np.arange(cc)
+        self.source[self.const_cols] = cc + np.arange(len(self.const_cols))
+        self.k3 = np.frombuffer(mv, np.uint8, 3 * cc, off).astype(np.int64).reshape(3, cc)
+        off += 3 * cc
+        nb = (self.n + self.block - 1) // self.block
+        if 8 * (nb + 1) > len(payload) - off:  # before any allocation the frame count drives
+            raise ValueError(f"{self.n} frames do not fit the payload")
+        self.starts = np.frombuffer(mv, "<u4", 2 * (nb + 1), off).astype(np.int64).reshape(nb + 1, 2)
+        off += 8 * (nb + 1)
+        nu, nl, ne = struct.unpack_from("<III", mv, off)
+        off += 12
+        if off + nu + nl + ne != len(payload) or ne % 4:
+            raise ValueError("the streams do not fill the payload")
+        self.ubytes = np.frombuffer(mv, np.uint8, nu, off)
+        self.lbytes = np.frombuffer(mv, np.uint8, nl, off + nu)
+        self.escaped = np.frombuffer(mv, "<u4", ne // 4, off + nu + nl).astype(np.int64)
+        if np.any(np.diff(self.starts, axis=0) < 0) or self.starts[-1, 0] > 8 * nu or self.starts[-1, 1] > len(self.escaped):
+            raise ValueError("the block table does not match the streams")
+        if self.k3.max(initial=0) > entropy.MAX_K or self.orders.max(initial=0) > 2:
+            raise ValueError("bad coding parameters")
+        self.low_starts = entropy.low_bit_offsets(self.k3, self.n, self.block)
+        self.columns = C
+
+    def _residuals(self, f0: int, f1: int) -> np.ndarray:
+        """Residuals of the coded columns for frames f0..f1-1, f0 on a block start."""
+        b0, b1 = f0 // self.block, (f1 + self.block - 1) // self.block
+        u0, e0 = self.starts[b0]
+        u1, e1 = self.starts[b1]
+        l0, l1 = self.low_starts[f0], self.low_starts[f1]
+        ub = self.ubytes[u0 >> 3:(u1 + 7) >> 3]
+        lb = self.lbytes[l0 >> 3:(l1 + 7) >> 3]
+        return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), int(l0 & 7),
+                              np.arange(f0, f1), self.k3, len(self.coded), self.block)
+
+    def _values(self, r: np.ndarray, rows: int) -> np.ndarray:
+        """Integers (rows, coded + constant columns): the stream's columns integrated, then
+        the constant ones; layout column j is column self.source[j]."""
+        B = self.block
+        nb = (rows + B - 1) // B
+        cc = len(self.coded)
+        if cc:
+            if rows < nb * B:
+                r = np.concatenate([r, np.zeros((nb * B - rows, cc), np.int64)])
+            # integrated on its own contiguous array (cumulative sums on a column slice of
+            # a wider array ran 4x slower, measured)
+            r = entropy.integrate(np.ascontiguousarray(r).reshape(nb, B, cc), self.coded_base,
+                                  self.orders).reshape(nb * B, cc)[:rows]
+        if not len(self.const_cols):
+            return r
+        return np.concatenate([r, np.broadcast_to(self.base[self.const_cols], (rows, len(self.const_cols)))], axis=1)
+
+    def integers(self) -> np.ndarray:
+        """Integers (F, columns) in layout order."""
+        return self._values(self._residuals(0, self.n), self.n)[:, self.source]
+
+    def all(self):
+        return self.layout.motion(self._values(self._residuals(0, self.n), self.n), self.source)
+
+    def frame(self, f: int):
+        b0 = (f // self.block) * self.block
+        r = self._residuals(b0, f + 1)  # (t + 1, coded) for the frame's block, up to it
+        t = f - b0
+        # the integration's last row alone: order 1 sums, order 2 weighs r_u by t - u + 1
+        a1, a2 = self.order_starts
+        x = np.empty(len(self.coded) + len(self.const_cols), np.int64)
+        cc = len(self.coded)
+        x[:a1] = r[t, :a1]
+        x[a1:a2] = r[:, a1:a2].sum(axis=0)
+        x[a2:cc] = r[0, a2:] + (np.arange(t, 0, -1) @ r[1:, a2:] if t else 0)
+        x[:cc] += self.coded_base
+        x[cc:] = self.base[self.const_cols]
+        return self.layout.motion(x, self.source)

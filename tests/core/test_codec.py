@@ -1,0 +1,246 @@
+"""Codecs: the bound holds on every real clip, the seed codec is the thesis' algorithm,
+the container round-trips bit for bit and refuses damage cleanly."""
+import struct
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from core import fk, quat
+from core.clip import Clip
+from core.codec import compress, container, metrics, seam, seed
+from core.io import FormatError, bvh, load
+from core.skeleton import Skeleton
+from tests.conftest import ASE_FILES, BVH_FILES, data_file, ids
+
+ANIMATED_ASE = [p for p in ASE_FILES if "ThreeCubes" not in p.name]
+CLIPS = BVH_FILES + ANIMATED_ASE
+
+
+@pytest.mark.parametrize("path", CLIPS, ids=ids(CLIPS))
+def test_seam_bound_holds_on_every_clip(path):
+    clip = load(path)
+    for bound in (0.01, 0.5):
+        data = compress(clip, "seam", bound)
+        decoded = container.loads(data).clip()
+        err = metrics.error(clip, decoded)
+        assert err.max <= bound, f"{err.max} cm > {bound} cm"
+        assert decoded.n_frames == clip.n_frames
+
+
+def test_error_measured_on_the_written_bvh(tmp_path):
+    clip = load(data_file("bvh", "bvh11_131_03.bvh"))
+    data = compress(clip, "seam", 0.01)
+    (tmp_path / "c.seamz").write_bytes(data)
+    out = tmp_path / "c.bvh"
+    bvh.write(container.load(tmp_path / "c.seamz").clip(), out)
+    assert metrics.error(clip, load(out)).max <= 0.01
+
+
+def test_single_frame_decode_matches_full_decode():
+    clip = load(data_file("ase", "assimp_MotionCaptureROM.ase"))  # all four track kinds
+    packed = container.loads(compress(clip, "seam", 0.05))
+    kinds = {t.kind for t in seam._tracks(clip)}
+    assert kinds == {seam.XYZ, seam.ROTVEC, seam.QUAT, seam.TRANS}
+    full = packed.clip()
+    for f in [0, 1, 2, 63, 64, 65, 500, clip.n_frames - 1]:
+        rot, tr = packed.frame(f)
+        np.testing.assert_allclose(rot, full.rotations[f], atol=1e-12)
+        np.testing.assert_allclose(tr, full.translations[f], atol=1e-12)
+    sp = container.loads(compress(clip, "seed"))
+    full = sp.clip()
+    for f in [0, 7, 8, 9, 10, 502, clip.n_frames - 1]:
+        rot, tr = sp.frame(f)
+        np.testing.assert_allclose(rot, full.rotations[f], atol=1e-12)
+        np.testing.assert_allclose(tr, full.translations[f], atol=1e-9)
+
+
+# --- the metric --------------------------------------------------------------------------
+
+def _chain(frames=5, unit_cm=1.0):
+    sk = Skeleton(["root", "a", "b"], [-1, 0, 1], [[0, 0, 0], [0, 10, 0], [0, 10, 0]],
+                  [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"),
+                   ("Zrotation", "Xrotation", "Yrotation"), ()])
+    rot = np.tile([1.0, 0, 0, 0], (frames, 3, 1))
+    tr = np.tile(sk.offsets, (frames, 1, 1))
+    return Clip(sk, rot, tr, 1 / 30, meters_per_unit=unit_cm / 100)
+
+
+def test_metric_against_a_hand_computation():
+    orig = _chain()
+    dec = Clip(orig.skeleton, orig.rotations.copy(), orig.translations.copy(), orig.frame_time,
+               meters_per_unit=orig.meters_per_unit)
+    theta = 0.01
+    dec.rotations[2, 1] = quat.from_axis_angle(np.array([0, 0, 1.0]), theta)
+    e = metrics.error(orig, dec, shell_cm=3.0)
+    # joint 'a' turned by theta about z: its x and y vertices (3 cm out) move 2*3*sin(theta/2);
+    # the end site is 10 cm up a's y axis: its y vertex, 13 cm from the axis, moves the most
+    assert e.per_joint_frame[2, 1] == pytest.approx(2 * 3 * np.sin(theta / 2), rel=1e-9)
+    assert e.per_joint_frame[2, 2] == pytest.approx(2 * 13 * np.sin(theta / 2), rel=1e-9)
+    assert e.max == pytest.approx(2 * 13 * np.sin(theta / 2), rel=1e-9)
+    assert np.count_nonzero(e.per_joint_frame) == 2
+    assert e.rotation_deg.max() == pytest.approx(np.degrees(theta))
+    # real centimetres: the same clip in CMU units (5.644 cm per unit) has 5.644x the error
+    big = metrics.error(_chain(unit_cm=5.644), Clip(orig.skeleton, dec.rotations, dec.translations,
+                                                   orig.frame_time, meters_per_unit=0.05644), shell_cm=3.0 * 5.644)
+    assert big.max == pytest.approx(5.644 * e.max, rel=1e-9)
+
+
+def test_sizes_count_as_the_seed_and_acl_do():
+    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    s = metrics.size(clip, 265205)  # ACL's bytes on this clip (ACL_BASELINE.md)
+    assert s.raw_bytes == 4 * (4 * 31 + 3) * 2752
+    assert s.bits_per_joint_sample == pytest.approx(24.87, abs=0.01)
+    assert s.acl_equivalent_ratio == pytest.approx(12.87, abs=0.01)
+
+
+# --- the seed codec ----------------------------------------------------------------------
+
+def test_algorithm_3_1_quantisation():
+    x = np.array([0.0, 0.5, -0.5, 0.999, -1.0, 0.123456])
+    res = seed.quantize(x)
+    # n = int(x * 32768); n += 32768; res = n & 65535
+    expect = [(int(v * 32768) + 32768) & 65535 for v in x]
+    assert res.tolist() == expect
+    assert np.abs(seed.dequantize(res)[:4] - x[:4]).max() < 1 / 32768
+
+
+def test_seed_kept_frames():
+    k = seed.kept_frames(30).tolist()
+    assert k == [0, 1, 2, 3, 4, 5, 8, 12, 16, 20, 24, 25, 26, 27, 28, 29]
+
+
+def test_seed_decode_matches_a_hand_computation():
+    F = 40
+    clip = _chain(F)
+    t = np.arange(F) / 10.0
+    clip.rotations[:, 1] = quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), np.sin(t))
+    clip.translations[:, 0, 0] = 0.3 * np.sin(t)
+    payload, params = seed.encode(clip)
+    rot, tr = seed.Decoder(payload, params, clip.skeleton).all()
+    deq = lambda q: np.array([((int(v * 32768) + 32768) & 65535) - 32768 for v in q]) / 32768.0
+    kept = {f: deq(quat.unroll(clip.rotations[:, 1])[f]) for f in seed.kept_frames(F)}
+    kept = {f: q / np.linalg.norm(q) for f, q in kept.items()}
+
+    def squad_by_hand(q0, q1, q2, q3):
+        # seed eq. 3.1-3.2 with unit quaternions as scipy-free 4-vectors
+        def log(q):
+            v = q[1:]
+            n = np.linalg.norm(v)
+            return v * np.arctan2(n, q[0]) / n if n > 1e-12 else v
+        def exp(v):
+            n = np.linalg.norm(v)
+            return np.r_[np.cos(n), v * (np.sin(n) / n if n > 1e-12 else 1.0)]
+        def mul(a, b):
+            return quat.mul(a, b)
+        inv = quat.inv
+        s1 = mul(exp(-(log(mul(q2, inv(q1))) + log(mul(q0, inv(q1)))) / 4), q1)
+        s2 = mul(exp(-(log(mul(q3, inv(q2))) + log(mul(q1, inv(q2)))) / 4), q2)
+        def slerp(a, b, u):
+            th = np.arccos(np.clip(np.dot(a, b), -1, 1))
+            return a if th < 1e-9 else (np.sin((1 - u) * th) * a + np.sin(u * th) * b) / np.sin(th)
+        return slerp(slerp(q1, q2, 0.5), slerp(s1, s2, 0.5), 0.5)
+    # frame 14 (= 4*3 + 2): level 1, from kept frames 12 and 16, controls 8 and 20
+    q14 = squad_by_hand(kept[8], kept[12], kept[16], kept[20])
+    assert abs(abs(np.dot(q14 / np.linalg.norm(q14), rot[14, 1])) - 1) < 1e-12
+    # a kept frame is its dequantised value; translations follow a cubic spline of the kept ones
+    assert abs(abs(np.dot(kept[16], rot[16, 1])) - 1) < 1e-12
+    from scipy.interpolate import CubicSpline
+    k = seed.kept_frames(F)
+    spline = CubicSpline(k, deq(clip.translations[k, 0, 0]))
+    np.testing.assert_allclose(tr[:, 0, 0], spline(np.arange(F)), atol=1e-12)
+
+
+@pytest.mark.parametrize("path", [p for p in CLIPS if load(p).n_frames >= 400],
+                         ids=ids([p for p in CLIPS if load(p).n_frames >= 400]))
+def test_seed_ratio_is_eight_to_one(path):
+    # the thesis counts the floats it compresses: the payload, without the skeleton header
+    clip = load(path)
+    payload, _ = seed.encode(clip)
+    assert 7.2 <= metrics.size(clip, len(payload)).ratio <= 8.8
+
+
+def test_seam_is_three_times_smaller_than_seed_at_its_error():
+    clip = load(data_file("bvh", "bvh11_131_03.bvh"))
+    seed_data = compress(clip, "seed")
+    seed_err = metrics.error(clip, container.loads(seed_data).clip()).max
+    seam_data = compress(clip, "seam", seed_err)
+    assert len(seam_data) * 3 <= len(seed_data)
+
+
+# --- the container -----------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def small_container():
+    clip = load(data_file("bvh", "fairmotion_sinusoidal.bvh"))
+    return clip, compress(clip, "seam", 0.01)
+
+
+def test_container_round_trip_is_bit_exact(small_container, tmp_path):
+    clip, data = small_container
+    packed = container.loads(data)
+    again = container.dumps(clip, packed.codec, packed.params, packed.payload)
+    assert again == data
+    container.save(tmp_path / "x.seamz", data)
+    assert (tmp_path / "x.seamz").read_bytes() == data
+    a, b = container.load(tmp_path / "x.seamz").clip(), packed.clip()
+    assert np.array_equal(a.rotations, b.rotations) and np.array_equal(a.translations, b.translations)
+    assert a.frame_time == clip.frame_time and a.skeleton.names == clip.skeleton.names
+
+
+@pytest.mark.parametrize("damage,words", [
+    (lambda d: b"NOTSEAMZ" + d[8:], "not a .seamz file"),
+    (lambda d: d[:8] + struct.pack("<H", 99) + d[10:], "version 99"),
+    (lambda d: d[:len(d) // 2], "truncated"),
+    (lambda d: d[:12], "truncated"),
+    (lambda d: d[:-1], "truncated"),
+    (lambda d: d[:40] + bytes([d[40] ^ 1]) + d[41:], "checksum"),
+    (lambda d: d + b"x", "unexpected bytes"),
+    (lambda d: b"", "not a .seamz file"),
+])
+def test_container_refuses_damage(small_container, damage, words):
+    _, data = small_container
+    with pytest.raises(FormatError, match=words):
+        container.loads(damage(data), "bad.seamz").clip()
+
+
+def _resealed(data: bytes, payload: bytes) -> bytes:
+    """The same header around another payload, with a valid checksum: what a buggy or
+    hostile writer makes; the decoder must still refuse it cleanly."""
+    _, _, hlen = container._HEAD.unpack_from(data)
+    body = data[:container._HEAD.size + hlen] + struct.pack("<Q", len(payload)) + payload
+    return body + container._checksum(body)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(flips=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 7)), min_size=1, max_size=6),
+       cut=st.one_of(st.none(), st.integers(0, 10**6)))
+def test_corrupted_payloads_are_refused_or_decoded_never_crash(small_container, flips, cut):
+    clip, data = small_container
+    packed = container.loads(data)
+    payload = bytearray(packed.payload)
+    for pos, bit in flips:
+        payload[pos % len(payload)] ^= 1 << bit
+    if cut is not None:
+        payload = payload[:cut % (len(payload) + 1)]
+    bad = _resealed(data, bytes(payload))
+    try:
+        decoded = container.loads(bad, "bad.seamz")
+        c = decoded.clip()
+        decoded.frame(0)
+    except FormatError as e:
+        assert e.path == "bad.seamz"
+        return
+    assert c.rotations.shape == clip.rotations.shape
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(pos=st.integers(0, 10**6), cut=st.booleans())
+def test_corrupted_files_are_refused(small_container, pos, cut):
+    _, data = small_container
+    i = pos % len(data)
+    bad = data[:i] if cut else data[:i] + bytes([data[i] ^ 0x5A]) + data[i + 1:]
+    with pytest.raises(FormatError):
+        container.loads(bad, "bad.seamz").clip()
