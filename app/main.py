@@ -18,6 +18,7 @@ from core.io import FormatError
 
 from . import png
 from .panels import bin as bin_panel
+from .panels import compression as compression_panel
 from .panels import inspector, timeline, viewport
 from .render.renderer import Renderer
 from .state import AppState
@@ -123,6 +124,7 @@ class Editor:
         if st.pending_files:
             files, st.pending_files = st.pending_files, []
             self.open_files(files)
+        st.poll_jobs()
         if self.dialog is not None and self.dialog.ready(0):
             chosen = self.dialog.result()
             self.dialog = None
@@ -235,7 +237,8 @@ class Editor:
         p.docking_params.docking_splits = [
             split("TimelineSpace", imgui.Dir.down, 0.16),
             split("BinSpace", imgui.Dir.left, 0.20),
-            split("InspectorSpace", imgui.Dir.right, 0.22),
+            split("InspectorSpace", imgui.Dir.right, 0.24),
+            split("CompressionSpace", imgui.Dir.down, 0.5, initial="InspectorSpace"),
         ]
         st = self.state
 
@@ -251,11 +254,16 @@ class Editor:
             window("Viewport", "MainDockSpace", self._viewport),
             window("Timeline", "TimelineSpace", lambda: timeline.show(st)),
             window("Inspector", "InspectorSpace", lambda: inspector.show(st)),
+            window("Compression", "CompressionSpace", lambda: compression_panel.show(st)),
         ]
         return p
 
+    @property
+    def addons(self) -> immapp.AddOnsParams:
+        return immapp.AddOnsParams(with_implot=True)
+
     def run(self) -> None:
-        immapp.run(self.params, immapp.AddOnsParams(with_implot=True))
+        immapp.run(self.params, self.addons)
 
 
 def run(files, screenshot=None, frame=0, size=(1280, 720)) -> int:

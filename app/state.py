@@ -15,6 +15,7 @@ from core import fk
 from core.clip import Clip, Markers
 from core.io import FormatError, load
 
+from .compression import CompressionPreview
 from .render.camera import Camera
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
@@ -30,6 +31,7 @@ class BinItem:
     path: str | None = None
     motion: Clip | Markers | None = None
     error: str | None = None
+    derived: bool = False  # made in the editor (a decoded preview), not read from a file
 
     @property
     def ok(self) -> bool:
@@ -136,6 +138,8 @@ class AppState:
         self.pending_files: list[str] = []
         self.frame_camera_pending = True
         self.perf = {"python": 0.0, "gl": 0.0}
+        self.compression = CompressionPreview()
+        self._shown_result = None
 
     # --- the bin -------------------------------------------------------------------------
 
@@ -182,6 +186,34 @@ class AppState:
         self.bin = [i for i in self.bin if i is not item]
         self.bin_selection = None
         self.status = f"Removed {item.name}"
+
+    def poll_jobs(self) -> None:
+        """A finished compression: its decoded clip goes into the bin and onto actor B, the
+        original onto A (B overlaid on A, or beside it)."""
+        cp = self.compression
+        r = cp.result
+        if r is None or r is self._shown_result or cp.running:
+            return
+        self._shown_result = r
+        self.bin = [i for i in self.bin if not (i.derived and i.motion is not r.decoded)]
+        item = BinItem(r.decoded.name, None, motion=r.decoded, derived=True)
+        self.bin.append(item)
+        if self.actors["A"].motion is not r.source:
+            self.assign(cp.item, "A")
+        self.assign(item, "B")
+        a, b = self.actors["A"], self.actors["B"]
+        b.origin = a.origin.copy()
+        if cp.overlay:
+            b.offset = a.offset.copy()
+        self.status = (f"{r.codec}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
+                       f"joint-sample, max error {r.error.max:.4f} cm")
+
+    def preview_errors(self, actor) -> np.ndarray | None:
+        """Per-joint errors (cm) to colour `actor` by, if it shows the decoded preview."""
+        r = self.compression.result
+        if r is None or actor.motion is not r.decoded:
+            return None
+        return self.compression.joint_errors(actor.frame_at(self.playback.time))
 
     # --- playback ------------------------------------------------------------------------
 

@@ -7,6 +7,7 @@ from imgui_bundle import imgui
 
 from core.clip import Markers
 
+from ..compression import error_colors
 from ..render.renderer import Figure, Renderer
 from ..state import AppState
 
@@ -34,6 +35,10 @@ def figures(state: AppState) -> list[tuple]:
         fig = Figure(pos, np.zeros((0, 2), int) if (points or markers) else _bones(a.motion), a.color,
                      joint_radius=(0.018 if points or markers else 0.024) * size,
                      bone_radius=0.0 if points or markers else 0.017 * size)
+        errors = state.preview_errors(a)
+        if errors is not None:  # the decoded preview: joints coloured by their error now
+            fig.joint_colors = error_colors(errors, legend_scale(state))
+            fig.joint_radius *= 1.35
         out.append((a, pos, fig))
     return out
 
@@ -101,6 +106,8 @@ def show(state: AppState, renderer: Renderer) -> None:
             state.view.camera.zoom(io.mouse_wheel)
     if state.view.mode == "points" or any(isinstance(a.motion, Markers) for a, _, _ in figs):
         _labels(state, figs, origin, w, h)
+    if any(state.preview_errors(a) is not None for a, _, _ in figs):
+        _legend(state, origin, w, h)
 
 
 def _labels(state, figs, origin, w, h) -> None:
@@ -116,3 +123,28 @@ def _labels(state, figs, origin, w, h) -> None:
             x, y = px[j]
             if 0 <= x < w and 0 <= y < h:
                 dl.add_text(imgui.ImVec2(origin.x + x + 4, origin.y + y - 6), col, str(j))
+
+
+def legend_scale(state: AppState) -> float:
+    """The error (cm) shown red: the preview's bound, else its measured maximum."""
+    r = state.compression.result
+    return r.bound_cm or max(r.error.max, 1e-6)
+
+
+def _legend(state: AppState, origin, w, h) -> None:
+    """Colour bar of joint error, cm, in the viewport's lower right corner."""
+    dl = imgui.get_window_draw_list()
+    scale = legend_scale(state)
+    x0, y1 = origin.x + w - 40, origin.y + h - 20
+    steps = 24
+    for k in range(steps):
+        c = error_colors(np.array([(k + 0.5) / steps * scale]), scale)[0]
+        y = y1 - (k + 1) * 6
+        dl.add_rect_filled(imgui.ImVec2(x0, y), imgui.ImVec2(x0 + 14, y + 6),
+                           imgui.get_color_u32(imgui.ImVec4(*c, 1.0)))
+    text = imgui.get_color_u32(imgui.Col_.text)
+    for frac in (0.0, 0.5, 1.0):
+        y = y1 - frac * steps * 6 - 6
+        label = f"{frac * scale:.3g} cm"
+        dl.add_text(imgui.ImVec2(x0 - 8 - imgui.calc_text_size(label).x, y), text, label)
+    dl.add_text(imgui.ImVec2(x0 - 60, y1 - steps * 6 - 26), text, "joint error")

@@ -21,7 +21,7 @@ BVH_B = "iclonecmu_005_02.bvh"
 
 
 def run(editor: Editor, test) -> None:
-    testing.run(test_function=test, runner_params=editor.params)
+    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
 def open_through_menu(ctx, path) -> None:
@@ -240,7 +240,7 @@ def test_layout_is_remembered(tmp_path):
 
     run(ed, test)
     text = ini.read_text()
-    assert "[Window][Viewport]" in text and "DockId" in text
+    assert "[Window][Viewport]" in text and "[Window][Compression]" in text and "DockId" in text
 
 
 def test_screenshot_command(tmp_path):
@@ -252,3 +252,50 @@ def test_screenshot_command(tmp_path):
     img = read_png(out)
     assert img.shape[:2] == (540, 960)
     assert color_pixels(img, ACTOR_COLORS["A"]) > 100 and color_pixels(img, ACTOR_COLORS["B"]) > 100
+
+
+def test_compression_preview(shots):
+    ed = Editor([data_file("bvh", "bvh11_131_03.bvh")], size=(1600, 960), ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def test(ctx):
+        ctx.yield_(3)
+        ctx.set_ref("Compression")
+        ctx.item_input_value("**/Max error (cm)", 0.05)
+        f0 = ed.frames
+        ctx.item_click("**/Compress")
+        ctx.yield_(2)
+        seen["started"] = st.compression.running or st.compression.result is not None
+        for _ in range(2000):  # the editor keeps drawing while the worker encodes
+            if not st.compression.running and st.compression.result is not None:
+                break
+            ctx.yield_()
+        seen["frames_while_encoding"] = ed.frames - f0
+        ctx.yield_(3)
+        r = st.compression.result
+        seen["result"] = r
+        seen["b_is_decoded"] = st.actors["B"].motion is (r.decoded if r else None)
+        seen["a_is_source"] = st.actors["A"].motion is (r.source if r else None)
+        seen["overlaid"] = np.allclose(st.actors["A"].offset, st.actors["B"].offset)
+        ctx.set_ref("Timeline")
+        bar = ctx.item_info("scrub").rect_full
+        ctx.mouse_move_to_pos(imgui.ImVec2(bar.min.x + (bar.max.x - bar.min.x) * 0.6, (bar.min.y + bar.max.y) / 2))
+        ctx.mouse_click(0)
+        ctx.yield_(3)
+        b = st.actors["B"]
+        seen["errors_now"] = st.preview_errors(b)
+        seen["frame"] = b.frame_at(st.playback.time)
+        figs = {a.label: f for a, _, f in viewport.figures(st)}
+        seen["colored"] = figs["B"].joint_colors is not None and figs["A"].joint_colors is None
+        testing.capture(ctx, str(shots / "07_compression_preview.png"))
+
+    run(ed, test)
+    r = seen["result"]
+    assert seen["started"] and r is not None
+    assert seen["frames_while_encoding"] > 5
+    assert seen["b_is_decoded"] and seen["a_is_source"] and seen["overlaid"]
+    assert r.bound_cm == pytest.approx(0.05) and r.error.max <= 0.05
+    assert r.size.ratio > 1
+    np.testing.assert_allclose(seen["errors_now"], r.error.per_joint_frame[seen["frame"]])
+    assert seen["colored"]

@@ -1,0 +1,91 @@
+"""Compression preview: encode a bin clip in a worker thread, then show the decoded clip on
+actor B (over or beside the original on A), its joints coloured by their error.
+
+Plain state and a thread; no GL, no imgui. The numbers shown are those of
+core.codec.metrics, the same the benchmark prints."""
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from core import codec
+from core.clip import Clip
+from core.codec import container, metrics
+
+
+@dataclass
+class PreviewResult:
+    source: Clip
+    decoded: Clip
+    error: metrics.Error
+    size: metrics.Size
+    codec: str
+    bound_cm: float | None
+    encode_s: float
+
+
+class CompressionPreview:
+    def __init__(self):
+        self.codec = "seam"
+        self.bound_cm = 0.01
+        self.shell_cm = metrics.DEFAULT_SHELL_CM
+        self.overlay = True
+        self.item = None          # the bin item being (or last) compressed
+        self.progress = 0.0
+        self.running = False
+        self.result: PreviewResult | None = None
+        self.message = ""
+        self._thread: threading.Thread | None = None
+
+    def start(self, item) -> bool:
+        """Encode `item`'s clip in a worker thread; False if a job is already running."""
+        if self.running or item is None or not isinstance(item.motion, Clip):
+            return False
+        self.item, self.progress, self.running, self.message = item, 0.0, True, "encoding..."
+        clip, name, bound, shell = item.motion, self.codec, self.bound_cm, self.shell_cm
+
+        def work():
+            try:
+                t = time.perf_counter()
+                data = codec.compress(clip, name, bound, shell, progress=self._set_progress)
+                encode_s = time.perf_counter() - t
+                decoded = container.loads(data).clip()
+                decoded.name = f"{clip.name} [{name}{f' {bound:g} cm' if name == 'seam' else ''}]"
+                err = metrics.error(clip, decoded, shell)
+                self.result = PreviewResult(clip, decoded, err, metrics.size(clip, len(data)), name,
+                                            bound if name == "seam" else None, encode_s)
+                self.message = f"{len(data)} bytes in {encode_s:.1f} s"
+            except Exception as e:  # the editor shows it; it never takes the editor down
+                self.result = None
+                self.message = f"compression failed: {type(e).__name__}: {e}"
+            finally:
+                self.progress = 1.0
+                self.running = False
+        self._thread = threading.Thread(target=work, name="seam-compress", daemon=True)
+        self._thread.start()
+        return True
+
+    def _set_progress(self, f: float) -> None:
+        self.progress = float(f)
+
+    def wait(self, timeout: float | None = None) -> None:
+        if self._thread is not None:
+            self._thread.join(timeout)
+
+    def joint_errors(self, frame: int) -> np.ndarray | None:
+        """Per-joint error (cm) of the decoded clip at `frame`, when there is a result."""
+        if self.result is None:
+            return None
+        e = self.result.error.per_joint_frame
+        return e[min(max(frame, 0), len(e) - 1)]
+
+
+def error_colors(errors: np.ndarray, scale_cm: float) -> np.ndarray:
+    """(J, 3) colours: green at no error, yellow at half the scale, red at the scale and beyond."""
+    t = np.clip(np.asarray(errors) / max(scale_cm, 1e-12), 0.0, 1.0)
+    r = np.clip(2 * t, 0, 1)
+    g = np.clip(2 * (1 - t), 0, 1)
+    return np.stack([0.15 + 0.85 * r, 0.2 + 0.75 * g, 0.15 * np.ones_like(t)], axis=-1)
