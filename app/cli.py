@@ -7,6 +7,8 @@ import json
 import os
 import sys
 
+import numpy as np
+
 from core.allocator import reuse_freed_memory
 
 COMMANDS = {
@@ -15,6 +17,7 @@ COMMANDS = {
     "compress": "compress clips to .seamz (the Seam codec with an error bound, or the seed's codec)",
     "decompress": "decompress a .seamz file to BVH",
     "codec-stats": "size, error and speed of a codec on clips (the benchmark table)",
+    "footslide": "foot slide of clips: contacts, cm per contact-frame, skating, the worst contacts",
 }
 
 USAGE = """usage: seam [FILES...] [--screenshot OUT.png [--frame N] [--size WxH]]
@@ -239,15 +242,28 @@ def cmd_decompress(argv) -> int:
     p = argparse.ArgumentParser(prog="seam decompress", description=COMMANDS["decompress"])
     p.add_argument("input", metavar="IN.seamz")
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
+    p.add_argument("--ik", action="store_true", help="repair foot slide: feet back to where they were planted")
+    p.add_argument("--ik-targets", choices=("stored", "spline"), default="stored",
+                   help="stored: the planted positions in the file (default); spline: the thesis' "
+                        "cubic spline through the feet at the kept frames")
     args = p.parse_args(argv)
     if not args.output.lower().endswith(".bvh"):
         _fail(f"{args.output}: OUT must end in .bvh")
         return 2
     try:
-        clip = container.load(args.input).clip()
+        packed = container.load(args.input)
+        clip = packed.clip()
     except io.FormatError as e:
         _fail(str(e))
         return 1
+    if args.ik:
+        from core import ik
+        from core.codec import seed
+        kept = seed.kept_frames(clip.n_frames) if packed.codec == "seed" else None
+        clip, reached = ik.repair(clip, packed.plants, kept, args.ik_targets)
+        if reached:
+            print(f"IK: {len(reached)} joints locked, {100 * np.mean(list(reached.values())):.1f}% "
+                  f"of their contact frames within 0.1 mm")
     try:
         io.save(clip, args.output)
     except OSError as e:
@@ -281,8 +297,46 @@ def cmd_codec_stats(argv) -> int:
     return status
 
 
+def cmd_footslide(argv) -> int:
+    from core import contact, io
+    from core.clip import Markers
+    from core.footslide import foot_slide
+    p = argparse.ArgumentParser(prog="seam footslide", description=COMMANDS["footslide"])
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--worst", type=int, default=3, help="how many of the worst contacts to list")
+    args = p.parse_args(argv)
+    rows, status = [], 0
+    for path in args.files:
+        try:
+            clip = io.load(path)
+        except io.FormatError as e:
+            _fail(str(e))
+            status = 1
+            continue
+        if isinstance(clip, Markers):
+            _fail(f"{path}: markers have no feet to find (a TRC file)")
+            status = 1
+            continue
+        c = contact.detect(clip)
+        rep = foot_slide(clip, c)
+        row = {"file": path, **rep.summary(),
+               "worst_contacts": [{"joint": w.name, "start": w.start, "stop": w.stop, "cm": w.travel_cm}
+                                  for w in rep.worst(args.worst)]}
+        rows.append(row)
+        if not args.json:
+            print(f"{path}: {row['contacts']} contacts over {row['contact_frames']} contact-frames, "
+                  f"{row['total_cm']:.2f} cm slid, {row['cm_per_contact_frame']:.4f} cm per contact-frame, "
+                  f"skating {row['skating_cm_s']:.3f} cm/s")
+            for w in row["worst_contacts"]:
+                print(f"  {w['joint']:<24} frames {w['start']}-{w['stop'] - 1}: {w['cm']:.2f} cm")
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    return status
+
+
 HANDLERS = {"info": cmd_info, "convert": cmd_convert, "compress": cmd_compress,
-            "decompress": cmd_decompress, "codec-stats": cmd_codec_stats}
+            "decompress": cmd_decompress, "codec-stats": cmd_codec_stats, "footslide": cmd_footslide}
 
 
 def main(argv=None) -> int:

@@ -25,6 +25,7 @@ class PreviewResult:
     codec: str
     bound_cm: float | None
     encode_s: float
+    plants: list  # where the original's feet were planted (kept in the .seamz file)
 
 
 class CompressionPreview:
@@ -52,11 +53,12 @@ class CompressionPreview:
                 t = time.perf_counter()
                 data = codec.compress(clip, name, bound, shell, progress=self._set_progress)
                 encode_s = time.perf_counter() - t
-                decoded = container.loads(data).clip()
+                packed = container.loads(data)
+                decoded = packed.clip()
                 decoded.name = f"{clip.name} [{name}{f' {bound:g} cm' if name == 'seam' else ''}]"
                 err = metrics.error(clip, decoded, shell)
                 self.result = PreviewResult(clip, decoded, err, metrics.size(clip, len(data)), name,
-                                            bound if name == "seam" else None, encode_s)
+                                            bound if name == "seam" else None, encode_s, packed.plants)
                 self.message = f"{len(data)} bytes in {encode_s:.1f} s"
             except Exception as e:  # the editor shows it; it never takes the editor down
                 self.result = None

@@ -19,6 +19,7 @@ from core.io import FormatError
 from . import png
 from .panels import bin as bin_panel
 from .panels import compression as compression_panel
+from .panels import footslide as footslide_panel
 from .panels import inspector, timeline, viewport
 from .render.renderer import Renderer
 from .state import AppState
@@ -255,6 +256,7 @@ class Editor:
             window("Timeline", "TimelineSpace", lambda: timeline.show(st)),
             window("Inspector", "InspectorSpace", lambda: inspector.show(st)),
             window("Compression", "CompressionSpace", lambda: compression_panel.show(st)),
+            window("Foot slide", "CompressionSpace", lambda: footslide_panel.show(st)),
         ]
         return p
 

@@ -16,6 +16,7 @@ from core.clip import Clip, Markers
 from core.io import FormatError, load
 
 from .compression import CompressionPreview
+from .footslide_view import FootSlideView
 from .render.camera import Camera
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
@@ -83,11 +84,13 @@ class Actor:
         return pos
 
     def world_positions(self, f: int, size: float) -> np.ndarray:
-        m = self.motion
-        scale = m.meters_per_unit * size
-        p = (self.local_positions(f) - self.origin) * scale
-        p[:, 0] += self.offset[0]
-        p[:, 2] += self.offset[1]
+        return self.to_world(self.local_positions(f), size)
+
+    def to_world(self, pos: np.ndarray, size: float) -> np.ndarray:
+        """File-unit positions (..., 3) of this actor's clip to world metres."""
+        p = (pos - self.origin) * (self.motion.meters_per_unit * size)
+        p[..., 0] += self.offset[0]
+        p[..., 2] += self.offset[1]
         return p
 
 
@@ -140,6 +143,7 @@ class AppState:
         self.perf = {"python": 0.0, "gl": 0.0}
         self.compression = CompressionPreview()
         self._shown_result = None
+        self.footslide = FootSlideView()
 
     # --- the bin -------------------------------------------------------------------------
 
@@ -192,10 +196,14 @@ class AppState:
         original onto A (B overlaid on A, or beside it)."""
         cp = self.compression
         r = cp.result
-        if r is None or r is self._shown_result or cp.running:
-            return
+        if r is not None and r is not self._shown_result and not cp.running:
+            self._show_result(r)
+        self._sync_ik()
+
+    def _show_result(self, r) -> None:
+        cp = self.compression
         self._shown_result = r
-        self.bin = [i for i in self.bin if not (i.derived and i.motion is not r.decoded)]
+        self.bin = [i for i in self.bin if not i.derived]  # the previous preview's clips
         item = BinItem(r.decoded.name, None, motion=r.decoded, derived=True)
         self.bin.append(item)
         if self.actors["A"].motion is not r.source:
@@ -207,6 +215,42 @@ class AppState:
             b.offset = a.offset.copy()
         self.status = (f"{r.codec}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
                        f"joint-sample, max error {r.error.max:.4f} cm")
+
+        self._sync_ik()
+
+    def _sync_ik(self) -> None:
+        """Actor B shows the decoded preview, or its IK-corrected version when asked for."""
+        r, fs = self.compression.result, self.footslide
+        b = self.actors["B"]
+        if r is None or b.motion is None or not any(b.motion is m for m in (r.decoded, fs.repaired(r.decoded))):
+            return
+        want = fs.repaired(r.decoded) if fs.ik_on_b else r.decoded
+        if fs.ik_on_b and want is None:
+            fs.start_repair(r.decoded, r.plants)
+            return
+        if b.motion is not want:
+            item = next((i for i in self.bin if i.motion is want), None)
+            if item is None:
+                item = BinItem(want.name, None, motion=want, derived=True)
+                self.bin.append(item)
+            origin, offset = b.origin.copy(), b.offset.copy()
+            b.item, b._cached = item, None
+            b.origin, b.offset = origin, offset
+            self.status = f"B: {want.name}"
+
+    def slide_reference(self, actor) -> Clip | None:
+        """The clip whose contacts measure `actor`'s slide: the original, for a decoded preview."""
+        r = self.compression.result
+        if r is not None and actor.motion is not None and \
+                any(actor.motion is m for m in (r.decoded, self.footslide.repaired(r.decoded))):
+            return r.source
+        return actor.motion if isinstance(actor.motion, Clip) else None
+
+    def slide_analysis(self, actor):
+        ref = self.slide_reference(actor)
+        if ref is None:
+            return None
+        return self.footslide.analysis(actor.motion, ref)
 
     def preview_errors(self, actor) -> np.ndarray | None:
         """Per-joint errors (cm) to colour `actor` by, if it shows the decoded preview."""

@@ -12,6 +12,8 @@ skeleton and all). Speeds are medians of --runs runs; one-frame decode is the me
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import statistics
 import sys
 import tempfile
@@ -54,7 +56,9 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
                                                    for _ in range(min(runs, 3) - 1)])
     seamz, bvh_out = tmp / f"{clip.name}.seamz", tmp / f"{clip.name}.bvh"
     container.save(seamz, data)
-    if cli.main(["decompress", str(seamz), "-o", str(bvh_out)]) != 0:
+    with contextlib.redirect_stdout(io.StringIO()):
+        status = cli.main(["decompress", str(seamz), "-o", str(bvh_out)])
+    if status != 0:
         raise RuntimeError("seam decompress failed")
     err = metrics.error(clip, load(bvh_out))
     size = metrics.size(clip, len(data))

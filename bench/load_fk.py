@@ -130,7 +130,8 @@ def lib_time(name, path, runs):
     parent, child = ctx.Pipe()
     proc = ctx.Process(target=_lib_child, args=(name, path, runs, child))
     proc.start()
-    if parent.poll(LIB_TIMEOUT * runs):
+    # the first run may take up to LIB_TIMEOUT, each further one about as long as the first
+    if parent.poll(LIB_TIMEOUT + (runs - 1) * LONG_RUN):
         status, value = parent.recv()
         proc.join()
         if status == "ok":

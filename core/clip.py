@@ -16,7 +16,7 @@ def nearest_common_rate(fps: float) -> float:
     return best if abs(best - fps) <= 1e-3 * fps else fps
 
 
-@dataclass
+@dataclass(eq=False)  # clips are compared by identity: their arrays have no single truth value
 class Clip:
     """Parent-local motion: rotations (F, J, 4) in (w, x, y, z) and translations (F, J, 3).
 
@@ -78,7 +78,7 @@ class Clip:
         return self.with_motion(self.rotations[start:stop].copy(), self.translations[start:stop].copy())
 
 
-@dataclass
+@dataclass(eq=False)
 class Markers:
     """Marker trajectories: positions (F, M, 3), NaN where a marker is missing."""
     names: list[str]

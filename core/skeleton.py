@@ -10,7 +10,7 @@ ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
 
 
-@dataclass
+@dataclass(eq=False)
 class Skeleton:
     """Joints ordered parents first (parents[j] < j; a root has -1).
 

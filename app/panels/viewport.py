@@ -8,6 +8,7 @@ from imgui_bundle import imgui
 from core.clip import Markers
 
 from ..compression import error_colors
+from ..footslide_view import slide_color
 from ..render.renderer import Figure, Renderer
 from ..state import AppState
 
@@ -91,7 +92,8 @@ def show(state: AppState, renderer: Renderer) -> None:
     if state.frame_camera_pending and state.active_actors():
         state.frame_camera()
     figs = figures(state)
-    tex = renderer.render(state.view.camera, [f for _, _, f in figs], state.view.floor_size)
+    overlay = slide_overlay(state) if state.footslide.show_overlay else None
+    tex = renderer.render(state.view.camera, [f for _, _, f in figs], state.view.floor_size, overlay)
     origin = imgui.get_cursor_screen_pos()
     imgui.image(imgui.ImTextureRef(tex), imgui.ImVec2(w, h), imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
     hovered = imgui.is_item_hovered()
@@ -148,3 +150,45 @@ def _legend(state: AppState, origin, w, h) -> None:
         label = f"{frac * scale:.3g} cm"
         dl.add_text(imgui.ImVec2(x0 - 8 - imgui.calc_text_size(label).x, y), text, label)
     dl.add_text(imgui.ImVec2(x0 - 60, y1 - steps * 6 - 26), text, "joint error")
+
+
+def slide_overlay(state: AppState) -> np.ndarray:
+    """Line segments (2n, 7): a ring on the floor under every joint in contact now, and the
+    trail of its contact so far on the floor, coloured by how far it has slid (cm)."""
+    segs = []
+    size = state.view.actor_size
+    ring = np.linspace(0, 2 * np.pi, 17)
+    fs = state.footslide
+    for a in state.active_actors():
+        an = state.slide_analysis(a)
+        if an is None:
+            continue
+        f = a.frame_at(state.playback.time)
+        c = an.contacts
+        floor_y = a.to_world(np.array([0.0, c.floor, 0.0]), size)[1]
+        for k in c.of_parts(("foot", "toe")):
+            j = int(c.joints[k])
+            if not c.mask[f, k]:
+                continue
+            s = f
+            while s > 0 and c.mask[s - 1, k]:  # the start of this contact (a short walk back)
+                s -= 1
+            base = an.cumulative[k][s]
+            p = a.to_world(an.positions[s:f + 1, j], size)
+            p[:, 1] = floor_y + 0.002
+            slid = an.cumulative[k][s:f + 1] - base
+            col = np.array([slide_color(v, fs.trail_scale_cm) for v in slid])
+            if len(p) > 1:
+                v = np.empty((2 * (len(p) - 1), 7))
+                v[0::2, :3], v[1::2, :3] = p[:-1], p[1:]
+                v[0::2, 3:], v[1::2, 3:] = col[:-1], col[1:]
+                segs.append(v)
+            center = p[-1]
+            r = 0.06 * size
+            circle = np.c_[center[0] + r * np.cos(ring), np.full(len(ring), floor_y + 0.003),
+                           center[2] + r * np.sin(ring)]
+            v = np.empty((2 * (len(ring) - 1), 7))
+            v[0::2, :3], v[1::2, :3] = circle[:-1], circle[1:]
+            v[:, 3:] = (*a.color, 1.0)
+            segs.append(v)
+    return np.concatenate(segs) if segs else np.zeros((0, 7))

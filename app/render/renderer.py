@@ -51,6 +51,10 @@ class Renderer:
         self._bone_vao = self.ctx.vertex_array(self.bone_prog, [
             (self._corners, "2f", "in_corner"),
             (self._bones, "3f 3f 1f 3f/i", "i_a", "i_b", "i_radius", "i_color")])
+        self._overlay = self.ctx.buffer(reserve=7 * 4 * 1024, dynamic=True)
+        self._overlay_cap = 1024
+        self._overlay_vao = self.ctx.vertex_array(self.line_prog, [
+            (self._overlay, "3f 4f", "in_position", "in_color")])
         self._grid = None
         self._grid_key = None
         self.fbo = None
@@ -155,8 +159,10 @@ class Renderer:
         cat = lambda xs: np.concatenate(xs) if xs else np.zeros((0, 10))
         return cat(joints), cat(bones)
 
-    def render(self, camera: Camera, figures: list[Figure], floor_size: float) -> int:
-        """Draw into the framebuffer; returns the texture's GL name for imgui.image."""
+    def render(self, camera: Camera, figures: list[Figure], floor_size: float,
+               overlay: np.ndarray | None = None) -> int:
+        """Draw into the framebuffer; returns the texture's GL name for imgui.image.
+        `overlay`: line segments (2n, 7) of position and colour (contacts, slide trails)."""
         joints, bones = self.instances(figures)
         t0 = time.perf_counter()
         w, h = self.size
@@ -170,6 +176,9 @@ class Renderer:
         grid[0].render(moderngl.LINES)  # no filled ground: in software a full-frame fill costs like the figures
         self._draw_bones(camera, bones)
         self._draw_sprites(camera, joints, h)
+        if overlay is not None and len(overlay):
+            self._overlay_cap = self._fill(self._overlay, self._overlay_cap, overlay, list(range(7)), 7)
+            self._overlay_vao.render(moderngl.LINES, vertices=len(overlay))
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.screen.use()
         self.gl_seconds += time.perf_counter() - t0

@@ -8,7 +8,10 @@ parameters), payload, checksum. A damaged file is refused with a clear FormatErr
     14      H     header: zlib-compressed JSON
     14+H    8     payload length P (u64)
     22+H    P     payload (the codec's bytes)
-    22+H+P  8     checksum: BLAKE2b-64 of every byte before it
+    22+H+P  4     planted-contacts length C (u32)
+    26+H+P  C     planted contacts, 34 bytes each: joint u16, start u32, stop u32, the
+                  joint's position at the first and the last contact frame, 2 x 3 f32
+    26+H+P+C 8    checksum: BLAKE2b-64 of every byte before it
 """
 from __future__ import annotations
 
@@ -29,6 +32,7 @@ from ..skeleton import Skeleton
 MAGIC = b"SEAMZ\r\n\x1a"
 VERSION = 1
 _HEAD = struct.Struct("<8sHI")
+_PLANT = struct.Struct("<HII6f")
 _CHECK = 8
 
 
@@ -65,6 +69,7 @@ class Compressed:
     unit: str = "cm"
     meters_per_unit: float = 0.01
     source: str | None = None
+    plants: list = field(default_factory=list)  # core.ik.Plant: where the original's feet were planted
     _decoder: object = field(default=None, repr=False)
 
     @property
@@ -103,12 +108,31 @@ class Compressed:
         return self._guard(lambda: self.decoder.frame(int(f)))
 
 
-def dumps(clip: Clip, codec: str, params: dict, payload: bytes) -> bytes:
+def _pack_plants(plants) -> bytes:
+    return b"".join(_PLANT.pack(p.joint, p.start, p.stop, *np.asarray(p.first, float), *np.asarray(p.last, float))
+                    for p in plants)
+
+
+def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> list:
+    from ..ik import Plant
+    if len(data) % _PLANT.size:
+        raise FormatError(path, None, "the planted-contacts section is damaged")
+    out = []
+    for joint, start, stop, *xyz in _PLANT.iter_unpack(data):
+        if joint >= n_joints or not 0 <= start < stop <= n_frames or not np.isfinite(xyz).all():
+            raise FormatError(path, None, "a planted contact lies outside the clip")
+        out.append(Plant(joint, start, stop, np.array(xyz[:3], float), np.array(xyz[3:], float)))
+    return out
+
+
+def dumps(clip: Clip, codec: str, params: dict, payload: bytes, plants=()) -> bytes:
     header = {"codec": codec, "params": params, "skeleton": _skeleton_json(clip.skeleton),
               "frame_time": clip.frame_time, "frames": clip.n_frames, "name": clip.name,
               "unit": clip.unit, "meters_per_unit": clip.meters_per_unit}
     h = zlib.compress(json.dumps(header, separators=(",", ":")).encode(), 9)
-    body = _HEAD.pack(MAGIC, VERSION, len(h)) + h + struct.pack("<Q", len(payload)) + payload
+    extra = _pack_plants(plants)
+    body = (_HEAD.pack(MAGIC, VERSION, len(h)) + h + struct.pack("<Q", len(payload)) + payload
+            + struct.pack("<I", len(extra)) + extra)
     return body + _checksum(body)
 
 
@@ -128,12 +152,16 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
                                       f"ends at byte {end_h + 8}")
     (plen,) = struct.unpack_from("<Q", data, end_h)
     end_p = end_h + 8 + plen
-    if len(data) < end_p + _CHECK:
-        raise FormatError(path, None, f"truncated payload: {len(data)} bytes, expected "
-                                      f"{end_p + _CHECK} (payload {plen} bytes)")
-    if len(data) > end_p + _CHECK:
-        raise FormatError(path, None, f"{len(data) - end_p - _CHECK} unexpected bytes after the checksum")
-    if _checksum(memoryview(data)[:end_p]) != data[end_p:end_p + _CHECK]:
+    if len(data) < end_p + 4 + _CHECK:
+        raise FormatError(path, None, f"truncated payload: {len(data)} bytes, expected at least "
+                                      f"{end_p + 4 + _CHECK} (payload {plen} bytes)")
+    (clen,) = struct.unpack_from("<I", data, end_p)
+    end_c = end_p + 4 + clen
+    if len(data) < end_c + _CHECK:
+        raise FormatError(path, None, f"truncated: {len(data)} bytes, expected {end_c + _CHECK}")
+    if len(data) > end_c + _CHECK:
+        raise FormatError(path, None, f"{len(data) - end_c - _CHECK} unexpected bytes after the checksum")
+    if _checksum(memoryview(data)[:end_c]) != data[end_c:end_c + _CHECK]:
         raise FormatError(path, None, "checksum mismatch: the file is damaged")
     try:
         header = json.loads(zlib.decompress(data[_HEAD.size:end_h]))
@@ -143,11 +171,12 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
         frame_time, frames = float(header["frame_time"]), int(header["frames"])
         if not (frame_time > 0 and np.isfinite(frame_time)) or frames < 1:
             raise FormatError(path, None, f"bad timing in the header: {frames} frames of {frame_time} s")
-        return Compressed(_skeleton_from(header["skeleton"]), float(header["frame_time"]),
-                          int(header["frames"]), header["codec"], header["params"],
+        skeleton = _skeleton_from(header["skeleton"])
+        return Compressed(skeleton, frame_time, frames, header["codec"], header["params"],
                           bytes(data[end_h + 8:end_p]), name=header.get("name", ""),
                           unit=header.get("unit", "cm"), meters_per_unit=float(header.get("meters_per_unit", 0.01)),
-                          source=path)
+                          source=path, plants=_unpack_plants(bytes(data[end_p + 4:end_c]), skeleton.n_joints,
+                                                             frames, path))
     except FormatError:
         raise
     except (ValueError, KeyError, TypeError, zlib.error) as e:

@@ -89,7 +89,8 @@ class Reference:
 
     def error(self, decoded: Clip) -> Error:
         c = self.clip
-        if decoded.n_frames != c.n_frames or decoded.skeleton.names != c.skeleton.names:
+        # the same skeleton by structure (a BVH round trip renames End Sites)
+        if decoded.n_frames != c.n_frames or list(decoded.skeleton.parents) != list(c.skeleton.parents):
             raise ValueError(f"decoded clip has {decoded.n_frames} frames of {decoded.n_joints} joints; "
                              f"the original {c.n_frames} of {c.n_joints}")
         per = self.joint_errors(decoded.rotations, decoded.translations)

@@ -299,3 +299,52 @@ def test_compression_preview(shots):
     assert r.size.ratio > 1
     np.testing.assert_allclose(seen["errors_now"], r.error.per_joint_frame[seen["frame"]])
     assert seen["colored"]
+
+
+def test_foot_slide_inspection_and_ik_toggle(shots):
+    ed = Editor([data_file("bvh", "dme_example.bvh")], size=(1600, 960), ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def wait(ctx, done, frames=3000):
+        for _ in range(frames):
+            if done():
+                return True
+            ctx.yield_()
+        return False
+
+    def test(ctx):
+        ctx.yield_(3)
+        ctx.set_ref("Compression")
+        ctx.item_input_value("**/Max error (cm)", 1.0)
+        ctx.item_click("**/Compress")
+        seen["compressed"] = wait(ctx, lambda: st.compression.result is not None and not st.compression.running)
+        ctx.yield_(3)
+        b = st.actors["B"]
+        seen["slide_decoded"] = st.slide_analysis(b).report.cm_per_contact_frame
+        seen["slide_original"] = st.slide_analysis(st.actors["A"]).report.cm_per_contact_frame
+        ctx.set_ref("Foot slide")
+        ctx.window_focus("")
+        ctx.item_check("**/IK correction on B")
+        seen["repaired"] = wait(ctx, lambda: st.footslide.repaired(st.compression.result.decoded) is not None)
+        ctx.yield_(3)
+        seen["b_repaired"] = b.motion is st.footslide.repaired(st.compression.result.decoded)
+        seen["slide_ik"] = st.slide_analysis(b).report.cm_per_contact_frame
+        worst = st.slide_analysis(st.actors["A"]).report.worst(1)[0]
+        ctx.item_click("**/A##worstA0")
+        ctx.yield_(2)
+        seen["jumped"] = (st.actors["A"].frame_at(st.playback.time), worst.start)
+        ctx.set_ref("Viewport")
+        seen["overlay"] = len(viewport.slide_overlay(st))
+        testing.capture(ctx, str(shots / "08_foot_slide.png"))
+        ctx.set_ref("Foot slide")
+        ctx.item_uncheck("**/IK correction on B")
+        ctx.yield_(3)
+        seen["b_back"] = b.motion is st.compression.result.decoded
+
+    run(ed, test)
+    assert seen["compressed"] and seen["repaired"] and seen["b_repaired"] and seen["b_back"]
+    assert seen["slide_ik"] < seen["slide_decoded"]
+    assert seen["slide_ik"] <= seen["slide_original"] + 0.05
+    assert seen["jumped"][0] == seen["jumped"][1]
+    assert seen["overlay"] > 0

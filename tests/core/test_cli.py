@@ -20,7 +20,7 @@ def seam(*args):
 def test_help_lists_every_command():
     r = seam("--help")
     assert r.returncode == 0
-    for cmd in ("info", "convert", "compress", "decompress", "codec-stats"):
+    for cmd in ("info", "convert", "compress", "decompress", "codec-stats", "footslide"):
         assert f"  {cmd} " in r.stdout
 
 
@@ -141,3 +141,26 @@ def test_decompress_refuses_a_damaged_file_and_keeps_the_target(tmp_path):
     r = seam("decompress", bad, "-o", keep)
     assert r.returncode == 1 and "checksum" in r.stderr and "Traceback" not in r.stderr
     assert keep.read_text() == "mine"
+
+
+def test_footslide_and_decompress_with_ik(tmp_path):
+    from core import contact
+    from core.footslide import foot_slide
+    src = data_file("bvh", "dme_example.bvh")
+    r = seam("footslide", src, "--json")
+    assert r.returncode == 0, r.stderr
+    row = json.loads(r.stdout)[0]
+    clip = load(src)
+    expect = foot_slide(clip, contact.detect(clip))
+    assert row["cm_per_contact_frame"] == pytest.approx(expect.cm_per_contact_frame)
+    assert row["contacts"] == len(expect.contacts) and len(row["worst_contacts"]) == 3
+    out = tmp_path / "d.seamz"
+    assert seam("compress", src, "-o", out, "--max-error-cm", "1").returncode == 0
+    plain, fixed = tmp_path / "plain.bvh", tmp_path / "fixed.bvh"
+    assert seam("decompress", out, "-o", plain).returncode == 0
+    r = seam("decompress", out, "-o", fixed, "--ik")
+    assert r.returncode == 0 and "IK:" in r.stdout, r.stderr
+    c = contact.detect(clip)
+    before = foot_slide(load(plain), c).cm_per_contact_frame
+    after = foot_slide(load(fixed), c).cm_per_contact_frame
+    assert after < before and after <= expect.cm_per_contact_frame + 0.05

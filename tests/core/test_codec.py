@@ -180,7 +180,7 @@ def small_container():
 def test_container_round_trip_is_bit_exact(small_container, tmp_path):
     clip, data = small_container
     packed = container.loads(data)
-    again = container.dumps(clip, packed.codec, packed.params, packed.payload)
+    again = container.dumps(clip, packed.codec, packed.params, packed.payload, packed.plants)
     assert again == data
     container.save(tmp_path / "x.seamz", data)
     assert (tmp_path / "x.seamz").read_bytes() == data
@@ -209,7 +209,7 @@ def _resealed(data: bytes, payload: bytes) -> bytes:
     """The same header around another payload, with a valid checksum: what a buggy or
     hostile writer makes; the decoder must still refuse it cleanly."""
     _, _, hlen = container._HEAD.unpack_from(data)
-    body = data[:container._HEAD.size + hlen] + struct.pack("<Q", len(payload)) + payload
+    body = data[:container._HEAD.size + hlen] + struct.pack("<Q", len(payload)) + payload + struct.pack("<I", 0)
     return body + container._checksum(body)
 
 
