@@ -274,19 +274,21 @@ def _parents_first(nodes, by_name, path, notes):
             notes.append(f"{n.name!r} names a parent {n.parent_name!r} that is not in the file; "
                          f"it is read as a root")
             parent.append(-1)
-    order, state = [], [0] * len(nodes)  # 0 new, 1 on the path, 2 placed
-    for start in range(len(nodes)):
-        path_stack = []
-        j = start
-        while j >= 0 and state[j] == 0:
-            state[j] = 1
-            path_stack.append(j)
-            j = parent[j]
-        if j >= 0 and state[j] == 1:
-            raise FormatError(path, nodes[j].line, f"node {nodes[j].name!r} is its own ancestor")
-        for k in reversed(path_stack):
-            state[k] = 2
-            order.append(k)
+    # depth first from each root, children in file order: the order a BVH of the scene has,
+    # so that writing and reading it back keeps every joint's index
+    children = [[] for _ in nodes]
+    for j, p in enumerate(parent):
+        if p >= 0:
+            children[p].append(j)
+    order = []
+    stack = [j for j in range(len(nodes)) if parent[j] < 0][::-1]
+    while stack:
+        j = stack.pop()
+        order.append(j)
+        stack.extend(reversed(children[j]))
+    if len(order) < len(nodes):  # what no root reaches hangs in a loop of parents
+        j = next(j for j in range(len(nodes)) if j not in set(order))
+        raise FormatError(path, nodes[j].line, f"node {nodes[j].name!r} is its own ancestor")
     return order, parent
 
 

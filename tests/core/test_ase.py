@@ -145,3 +145,14 @@ def test_parent_after_child_and_missing_parent():
     assert sk.parents[sk.index("child")] == sk.index("root")
     assert sk.parents[sk.index("orphan")] == -1
     assert any("nobody" in n for n in clip.notes)
+
+
+@pytest.mark.parametrize("path", ASE_FILES, ids=ids(ASE_FILES))
+def test_bvh_of_an_ase_scene_keeps_its_joint_order(path, tmp_path):
+    from core.io import bvh
+    clip = load(path)
+    out = tmp_path / "scene.bvh"
+    bvh.write(clip, out)
+    again = load(out)
+    assert list(again.skeleton.parents) == list(clip.skeleton.parents)
+    np.testing.assert_allclose(fk.positions(again), fk.positions(clip), atol=1e-6 * (1 + np.abs(fk.positions(clip)).max()))

@@ -58,6 +58,7 @@ def test_convert_ase_to_bvh_keeps_positions(tmp_path):
     assert r.returncode == 0, r.stderr
     a, b = load(src), load(out)
     assert b.n_frames == a.n_frames
+    assert list(b.skeleton.parents) == list(a.skeleton.parents)  # the same joints in the same order
     ends = set(a.skeleton.end_sites)  # BVH End Sites have no names of their own
     assert [n for j, n in enumerate(a.skeleton.names) if j not in ends] == \
         [n for j, n in enumerate(b.skeleton.names) if j not in ends]
