@@ -33,6 +33,10 @@ WIDTH = {XYZ: 3, ROTVEC: 3, QUAT: 4, TRANS: 3}
 XYZ_MIN_W = 0.8      # the relative quaternion's w stays above this: store x, y, z
 ROTVEC_LIMIT = 2.5   # radians from the mean: beyond it, quaternion components
 SAFETY = 0.999       # the measured error stays below this share of the bound
+# the widest step a quaternion component may have: with it an x, y, z track (|v| <= 0.6)
+# still rounds inside the unit ball and a whole quaternion (largest component >= 0.5) never
+# rounds to zero, however loose the bound
+MAX_ROTATION_STEP = 0.1
 _SQRT3 = np.sqrt(3.0)
 
 
@@ -160,7 +164,11 @@ class _Layout:
             return _ref_times(refs, np.cos(angle), x * s, y * s, z * s)
         x = np.stack(comps, axis=-1)
         if kind == QUAT:
-            return quat.normalize(x)
+            norm = np.linalg.norm(x, axis=-1, keepdims=True)
+            if not norm.all():  # only a forged payload rounds a quaternion to zero
+                x = np.where(norm > 0, x, (1.0, 0.0, 0.0, 0.0))
+                norm = np.where(norm > 0, norm, 1.0)
+            return x / norm
         return x
 
     def motion(self, n: np.ndarray, source: np.ndarray | None = None):
@@ -295,6 +303,8 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
         for i, t in enumerate(tracks):
             reach = 1.0 if t.kind == TRANS else lever[t.joint]
             steps[i] = bound / count[t.joint] / (t.gain * reach)
+        cap = np.array([MAX_ROTATION_STEP if t.kind in (XYZ, QUAT) else np.inf for t in tracks])
+        steps = np.minimum(steps, cap)
         search = _Search(clip, tracks, ref)
         while search.full(steps) > target:  # safe by the bound; this guards rounding
             steps = steps * 0.5
@@ -302,11 +312,11 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
         lo, hi = 0.0, 6.0  # log2 of the factor
         for _ in range(8):
             mid = (lo + hi) / 2
-            if search.full(steps * 2 ** mid) <= target:
+            if search.full(np.minimum(steps * 2 ** mid, cap)) <= target:
                 lo = mid
             else:
                 hi = mid
-        steps = steps * 2 ** lo
+        steps = np.minimum(steps * 2 ** lo, cap)
         search.full(steps)
         if progress:
             progress(0.3)
@@ -314,9 +324,12 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
         order = np.argsort([-np.log2(np.ptp(t.signal) / s + 1) for t, s in zip(tracks, steps)])
         for k, factor in enumerate((2 ** 0.5, 2 ** 0.25, 2 ** 0.125)):
             for i in order:
-                err, state = search.try_track(int(i), steps[i] * factor)
+                wider = min(steps[i] * factor, cap[i])
+                if wider <= steps[i]:
+                    continue
+                err, state = search.try_track(int(i), wider)
                 if err <= target:
-                    steps[i] *= factor
+                    steps[i] = wider
                     search.commit(int(i), state)
             if progress:
                 progress(0.3 + 0.2 * (k + 1))
@@ -391,6 +404,8 @@ class Decoder:
             if kind in (XYZ, ROTVEC):
                 ref = np.frombuffer(mv, "<f4", 4, off).copy()
                 off += 16
+                if not abs(float(np.linalg.norm(ref)) - 1.0) < 1e-3:
+                    raise ValueError(f"track on joint {joint}: its reference is not a unit quaternion")
             kinds.append(kind)
             joints.append(joint)
             steps.append(step)

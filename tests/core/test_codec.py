@@ -29,6 +29,18 @@ def test_seam_bound_holds_on_every_clip(path):
         assert decoded.n_frames == clip.n_frames
 
 
+@pytest.mark.parametrize("name", ["assimp_MotionCaptureROM.ase", "fairmotion_sinusoidal.bvh"])
+def test_loose_bounds_still_decode_to_rotations(name, tmp_path):
+    # at a bound of metres every step widens as far as the metric allows; whole-quaternion
+    # tracks once rounded to zero there and the BVH writer could not take them
+    clip = load(data_file("ase" if name.endswith(".ase") else "bvh", name))
+    for bound in (10.0, 100.0):
+        decoded = container.loads(compress(clip, "seam", bound)).clip()
+        np.testing.assert_allclose(np.linalg.norm(decoded.rotations, axis=-1), 1.0, atol=1e-6)
+        assert metrics.error(clip, decoded).max <= bound
+        bvh.write(decoded, tmp_path / "d.bvh")
+
+
 def test_error_measured_on_the_written_bvh(tmp_path):
     clip = load(data_file("bvh", "bvh11_131_03.bvh"))
     data = compress(clip, "seam", 0.01)
