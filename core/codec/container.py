@@ -96,7 +96,9 @@ class Compressed:
 
     def clip(self) -> Clip:
         rot, tr = self._guard(self.decoder.all)
-        if not (np.isfinite(rot).all() and np.isfinite(tr).all()):
+        # a sum is finite when every value is (one pass); only when it is not, look closer
+        if not (np.isfinite(rot.sum()) and np.isfinite(tr.sum())) and \
+                not (np.isfinite(rot).all() and np.isfinite(tr).all()):
             raise FormatError(self.source, None, f"the {self.codec} payload decodes to non-finite values")
         return Clip(self.skeleton, rot, tr, self.frame_time, name=self.name, source=self.source,
                     format="seamz", unit=self.unit, meters_per_unit=self.meters_per_unit)
@@ -113,16 +115,22 @@ def _pack_plants(plants) -> bytes:
                     for p in plants)
 
 
+_PLANT_ROW = np.dtype([("joint", "<u2"), ("start", "<u4"), ("stop", "<u4"), ("xyz", "<f4", 6)])
+assert _PLANT_ROW.itemsize == _PLANT.size
+
+
 def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> list:
     from ..ik import Plant
     if len(data) % _PLANT.size:
         raise FormatError(path, None, "the planted-contacts section is damaged")
-    out = []
-    for joint, start, stop, *xyz in _PLANT.iter_unpack(data):
-        if joint >= n_joints or not 0 <= start < stop <= n_frames or not np.isfinite(xyz).all():
-            raise FormatError(path, None, "a planted contact lies outside the clip")
-        out.append(Plant(joint, start, stop, np.array(xyz[:3], float), np.array(xyz[3:], float)))
-    return out
+    rows = np.frombuffer(data, _PLANT_ROW)
+    joint, start, stop = (rows[k].astype(np.int64) for k in ("joint", "start", "stop"))
+    xyz = rows["xyz"].astype(float)
+    if np.any(joint >= n_joints) or np.any(start < 0) or np.any(start >= stop) or np.any(stop > n_frames) \
+            or not np.isfinite(xyz).all():
+        raise FormatError(path, None, "a planted contact lies outside the clip")
+    return [Plant(int(j), int(a), int(b), p[:3], p[3:]) for j, a, b, p in
+            zip(joint.tolist(), start.tolist(), stop.tolist(), xyz)]
 
 
 def dumps(clip: Clip, codec: str, params: dict, payload: bytes, plants=()) -> bytes:

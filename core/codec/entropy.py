@@ -85,10 +85,6 @@ def _zigzag(r: np.ndarray) -> np.ndarray:
     return np.where(r >= 0, 2 * r, -2 * r - 1)
 
 
-def _unzigzag(u: np.ndarray) -> np.ndarray:
-    return (u >> 1) ^ -(u & 1)
-
-
 def rice_parameters(r: np.ndarray, block: int) -> np.ndarray:
     """(3, C) the k that makes each column's codes shortest, per position class."""
     u = _zigzag(r)
@@ -155,41 +151,58 @@ def _windows(data: np.ndarray) -> np.ndarray:
     return (b[:-3] << 24) | (b[1:-2] << 16) | (b[2:-1] << 8) | b[3:]
 
 
-_MASKS = (np.int64(1) << np.arange(64, dtype=np.int64)) - 1
+_MASKS32 = ((np.uint64(1) << np.arange(33, dtype=np.uint64)) - np.uint64(1)).astype(np.uint32)
 
 
 def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
            k3: np.ndarray, C: int, block: int) -> np.ndarray:
     """Residuals (len(rows), C) of consecutive frames `rows`. Their unary codes start at bit
     ubit0 of `ubytes`, their low bits at bit lbit0 of `lbytes`; `escaped` holds their
-    escaped values in order."""
+    escaped values in order. Worked in 32-bit integers (half the memory traffic of 64:
+    measured 1.3x faster); every code fits them (k <= MAX_K, quotients < ESCAPE)."""
     n = len(rows) * C
     if n == 0:
         return np.zeros((len(rows), C), np.int64)
+    if 8 * len(lbytes) + 64 >= 2 ** 31:
+        raise ValueError("the low-bit stream is too long")
     cls = np.minimum(rows % block, 2)
+    k3 = k3.astype(np.int32)
     k = k3[cls]                                  # (rows, C)
     bits = np.unpackbits(ubytes).view(bool)  # nonzero on bools is 8x faster than on bytes
     ones = np.flatnonzero(bits[ubit0:] if ubit0 else bits)
     if len(ones) < n:
         raise ValueError("the unary stream ends early")
-    q = np.diff(ones[:n], prepend=-1).reshape(len(rows), C)
-    q -= 1
+    q = np.empty(n, np.int32)  # the zeros before each one
+    q[0] = ones[0]
+    np.subtract(ones[1:n], ones[:n - 1], out=q[1:], casting="unsafe")
+    q[1:] -= 1
+    q = q.reshape(len(rows), C)
+    q_max = int(q.max())
+    if q_max > ESCAPE or (q_max == ESCAPE and not len(escaped)):
+        raise ValueError("a unary code is longer than the escape, or escapes a value the list lacks")
     # low bits: each row has the same layout within its class; no cumulative sum needed
-    col_off = np.concatenate([np.zeros((3, 1), np.int64), np.cumsum(k3, axis=1)[:, :-1]], axis=1)
-    row_w = k3.sum(axis=1)[cls]
-    row_off = np.cumsum(row_w) - row_w + lbit0
-    off = row_off[:, None] + col_off[cls]
+    col_off = np.concatenate([np.zeros((3, 1), np.int32), np.cumsum(k3, axis=1, dtype=np.int32)[:, :-1]], axis=1)
+    row_w = k3.sum(axis=1, dtype=np.int32)[cls]
+    row_off = np.cumsum(row_w, dtype=np.int32) - row_w + np.int32(lbit0)
     if (int(row_off[-1]) + int(row_w[-1]) + 7) // 8 > len(lbytes):
         raise ValueError("the low-bit stream ends early")
-    w = _windows(lbytes)[off >> 3].astype(np.int64)
-    w >>= 32 - (off & 7) - k
-    w &= _MASKS[k]
-    esc = q >= ESCAPE
+    off = row_off[:, None] + col_off[cls]
+    w = _windows(lbytes)[off >> 3]
+    off &= 7  # now the shift that brings the code down: 32 - bit - k
+    off += k
+    np.subtract(32, off, out=off)
+    w >>= off.view(np.uint32)
+    w &= _MASKS32[k]
+    esc = q >= ESCAPE if len(escaped) else None
     q <<= k
-    q |= w
-    if esc.any():
+    q |= w.view(np.int32)
+    if esc is not None:
         m = int(esc.sum())
         if len(escaped) < m:
             raise ValueError("the escape list ends early")
         q[esc] = escaped[:m]
-    return _unzigzag(q)
+    r = q >> 1  # zigzag undone in 32 bits, then widened for the integration
+    q &= 1
+    np.negative(q, out=q)
+    r ^= q
+    return r.astype(np.int64)

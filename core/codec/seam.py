@@ -23,11 +23,13 @@ import numpy as np
 
 from .. import fk, quat
 from ..clip import Clip
+from ..runs import runs
 from ..skeleton import Skeleton
 from . import entropy, metrics
 
 NAME = "seam"
 BLOCK = 64
+CHUNK_BLOCKS = 32  # blocks decoded together: bounds the temporaries of long clips (no slower, measured)
 XYZ, ROTVEC, QUAT, TRANS = 1, 2, 3, 4
 WIDTH = {XYZ: 3, ROTVEC: 3, QUAT: 4, TRANS: 3}
 XYZ_MIN_W = 0.8      # the relative quaternion's w stays above this: store x, y, z
@@ -121,19 +123,20 @@ class _Layout:
         steps = np.asarray(steps, np.float32).astype(np.float64)
         refs = np.asarray(refs, np.float32).reshape(-1, 4).astype(np.float64)
         self.groups = []
+        column_steps = []
         col = 0
         for kind in (XYZ, ROTVEC, QUAT, TRANS):
             idx = np.flatnonzero(kinds == kind)
             if len(idx):
                 W, R = WIDTH[kind], len(idx)
-                self.groups.append((kind, joints[idx], col, W, R, steps[idx], refs[idx]))
+                order = np.argsort(joints[idx], kind="stable")
+                if np.any(order != np.arange(R)) or np.any(np.diff(joints[idx]) == 0):
+                    raise ValueError("a kind's tracks are not on distinct joints in order")
+                self.groups.append((kind, runs(joints[idx]), col, W, R, refs[idx], _left_matrices(refs[idx])))
+                column_steps += [steps[idx]] * W
                 col += W * R
         self.columns = col
-        moved_r = np.zeros(skeleton.n_joints, bool)
-        moved_t = np.zeros(skeleton.n_joints, bool)
-        moved_r[joints[kinds != TRANS]] = True
-        moved_t[joints[kinds == TRANS]] = True
-        self.still_rot, self.still_tr = np.flatnonzero(~moved_r), np.flatnonzero(~moved_t)
+        self.column_steps = np.concatenate(column_steps) if column_steps else np.zeros(0)
 
     @staticmethod
     def columns_of(tracks, signals) -> np.ndarray:
@@ -147,8 +150,9 @@ class _Layout:
         return np.concatenate(out, axis=1) if out else np.zeros((len(signals[0]) if signals else 0, 0))
 
     @staticmethod
-    def group_motion(kind, comps, refs):
-        """Local rotations (..., R, 4) or translations (..., R, 3) from component arrays."""
+    def group_motion(kind, comps, refs, left=None):
+        """Local rotations (..., R, 4) or translations (..., R, 3) from component arrays;
+        `left`: the references' product matrices, when they are at hand."""
         if kind == XYZ:
             x, y, z = comps
             w = 1.0 - x * x
@@ -156,12 +160,12 @@ class _Layout:
             w -= z * z
             np.maximum(w, 0.0, out=w)
             np.sqrt(w, out=w)
-            return _ref_times(refs, w, x, y, z)
+            return _ref_times(refs, w, x, y, z, left)
         if kind == ROTVEC:  # exp of half the rotation vector
             x, y, z = (0.5 * c for c in comps)
             angle = np.sqrt(x * x + y * y + z * z)
             s = np.sinc(angle / np.pi)
-            return _ref_times(refs, np.cos(angle), x * s, y * s, z * s)
+            return _ref_times(refs, np.cos(angle), x * s, y * s, z * s, left)
         x = np.stack(comps, axis=-1)
         if kind == QUAT:
             norm = np.linalg.norm(x, axis=-1, keepdims=True)
@@ -174,33 +178,36 @@ class _Layout:
     def motion(self, n: np.ndarray, source: np.ndarray | None = None):
         """Local rotations (..., J, 4) and translations (..., J, 3) from integers (..., columns);
         with `source`, layout column j is n[..., source[j]]."""
+        return self.motion_of_values((n if source is None else n[..., source]) * self.column_steps)
+
+    def motion_of_values(self, v: np.ndarray, rot=None, tr=None):
+        """The same from the values (..., columns): the integers times their steps; into
+        `rot` and `tr` when given."""
         sk = self.skeleton
-        lead = n.shape[:-1]
-        rot = np.empty(lead + (sk.n_joints, 4))
-        tr = np.empty(lead + (sk.n_joints, 3))
-        rot[..., self.still_rot, :] = sk.rest_rotations[self.still_rot]  # joints no track moves
-        tr[..., self.still_tr, :] = sk.offsets[self.still_tr]
-        for kind, joints, col, W, R, steps, refs in self.groups:
-            if source is None:
-                comps = [n[..., col + c * R:col + (c + 1) * R] * steps for c in range(W)]
-            else:
-                comps = [n[..., source[col + c * R:col + (c + 1) * R]] * steps for c in range(W)]
-            v = self.group_motion(kind, comps, refs)
-            if kind == TRANS:
-                tr[..., joints, :] = v
-            else:
-                rot[..., joints, :] = v
+        lead = v.shape[:-1]
+        rot = np.empty(lead + (sk.n_joints, 4)) if rot is None else rot
+        tr = np.empty(lead + (sk.n_joints, 3)) if tr is None else tr
+        rot[...] = sk.rest_rotations  # joints no track moves keep these (a broadcast fill
+        tr[...] = sk.offsets          # and overwriting is 5x faster than a fancy-indexed one)
+        for kind, runs, col, W, R, refs, left in self.groups:
+            comps = [v[..., col + c * R:col + (c + 1) * R] for c in range(W)]
+            m = self.group_motion(kind, comps, refs, left)
+            out = tr if kind == TRANS else rot
+            for a, b, i in runs:
+                out[..., a:b, :] = m[..., i:i + b - a, :]
         return rot, tr
+
+
+_LEFT_PERM = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
+_LEFT_SIGN = np.array([[1, -1, -1, -1], [1, 1, -1, 1], [1, 1, 1, -1], [1, -1, 1, 1]], float)
 
 
 def _left_matrices(q: np.ndarray) -> np.ndarray:
     """(R, 4, 4) matrices L with L @ p = q * p (quaternion product as a matrix)."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    return np.stack([np.stack([w, -x, -y, -z], -1), np.stack([x, w, -z, y], -1),
-                     np.stack([y, z, w, -x], -1), np.stack([z, -y, x, w], -1)], axis=1)
+    return q[:, _LEFT_PERM] * _LEFT_SIGN
 
 
-def _ref_times(ref: np.ndarray, w, x, y, z) -> np.ndarray:
+def _ref_times(ref: np.ndarray, w, x, y, z, left=None) -> np.ndarray:
     """ref * (w, x, y, z) on component arrays (..., R): the relative rotation applied. For
     many frames, one batched matmul (measured 2x faster than component arithmetic)."""
     if np.ndim(x) == 1:  # one frame (scrubbing): plain arithmetic beats a matmul's setup
@@ -209,7 +216,7 @@ def _ref_times(ref: np.ndarray, w, x, y, z) -> np.ndarray:
                          aw * y - ax * z + ay * w + az * x, aw * z + ax * y - ay * x + az * w], axis=-1)
     q = np.stack([w, x, y, z], axis=0)                      # (4, ..., R)
     q = np.moveaxis(q, -1, 0).reshape(len(ref), 4, -1)     # (R, 4, frames)
-    out = _left_matrices(ref) @ q                           # (R, 4, frames)
+    out = (_left_matrices(ref) if left is None else left) @ q  # (R, 4, frames)
     return np.moveaxis(out.reshape((len(ref), 4) + np.shape(x)[:-1]), (0, 1), (-2, -1))
 
 
@@ -400,11 +407,11 @@ class Decoder:
             off += 7
             if kind not in WIDTH or joint >= skeleton.n_joints or not np.isfinite(step):
                 raise ValueError(f"track of kind {kind} on joint {joint}")
-            ref = np.array([1.0, 0, 0, 0], np.float32)
+            ref = (1.0, 0.0, 0.0, 0.0)
             if kind in (XYZ, ROTVEC):
-                ref = np.frombuffer(mv, "<f4", 4, off).copy()
+                ref = struct.unpack_from("<4f", mv, off)
                 off += 16
-                if not abs(float(np.linalg.norm(ref)) - 1.0) < 1e-3:
+                if not abs(sum(c * c for c in ref) - 1.0) < 2e-3:
                     raise ValueError(f"track on joint {joint}: its reference is not a unit quaternion")
             kinds.append(kind)
             joints.append(joint)
@@ -425,7 +432,7 @@ class Decoder:
         self.coded_base = self.base[self.coded]
         self.const_cols = np.flatnonzero(self.constant)
         self.order_starts = np.searchsorted(self.orders, [1, 2])
-        self.source = np.empty(C, np.int64)  # layout column -> column of _values
+        self.source = np.empty(C, np.int64)  # layout column -> its place in [coded..., constant...]
         self.source[self.coded] = np.arange(cc)
         self.source[self.const_cols] = cc + np.arange(len(self.const_cols))
         self.k3 = np.frombuffer(mv, np.uint8, 3 * cc, off).astype(np.int64).reshape(3, cc)
@@ -460,29 +467,46 @@ class Decoder:
         return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), int(l0 & 7),
                               np.arange(f0, f1), self.k3, len(self.coded), self.block)
 
-    def _values(self, r: np.ndarray, rows: int) -> np.ndarray:
-        """Integers (rows, coded + constant columns): the stream's columns integrated, then
-        the constant ones; layout column j is column self.source[j]."""
+    def _integrated(self, r: np.ndarray) -> np.ndarray:
+        """The coded columns' integers (rows, coded) from their residuals, in place; rows
+        start on a block start."""
         B = self.block
-        nb = (rows + B - 1) // B
-        cc = len(self.coded)
-        if cc:
-            if rows < nb * B:
-                r = np.concatenate([r, np.zeros((nb * B - rows, cc), np.int64)])
-            # integrated on its own contiguous array (cumulative sums on a column slice of
-            # a wider array ran 4x slower, measured)
-            r = entropy.integrate(np.ascontiguousarray(r).reshape(nb, B, cc), self.coded_base,
-                                  self.orders).reshape(nb * B, cc)[:rows]
-        if not len(self.const_cols):
-            return r
-        return np.concatenate([r, np.broadcast_to(self.base[self.const_cols], (rows, len(self.const_cols)))], axis=1)
+        full = (len(r) // B) * B
+        r = np.ascontiguousarray(r)
+        if full:  # the whole blocks as one (blocks, B, coded) view, then the rest
+            entropy.integrate(r[:full].reshape(-1, B, r.shape[1]), self.coded_base, self.orders)
+        if full < len(r):
+            entropy.integrate(r[full:], self.coded_base, self.orders)
+        return r
+
+    def _values(self, f0: int, f1: int) -> np.ndarray:
+        """Values (f1 - f0, columns) in layout order, integers times their steps; f0 on a
+        block start."""
+        steps = self.layout.column_steps
+        v = np.empty((f1 - f0, self.columns))
+        if len(self.coded):
+            v[:, self.coded] = self._integrated(self._residuals(f0, f1)) * steps[self.coded]
+        if len(self.const_cols):
+            v[:, self.const_cols] = self.base[self.const_cols] * steps[self.const_cols]
+        return v
 
     def integers(self) -> np.ndarray:
         """Integers (F, columns) in layout order."""
-        return self._values(self._residuals(0, self.n), self.n)[:, self.source]
+        n = np.empty((self.n, self.columns), np.int64)
+        n[:, self.coded] = self._integrated(self._residuals(0, self.n))
+        n[:, self.const_cols] = self.base[self.const_cols]
+        return n
 
     def all(self):
-        return self.layout.motion(self._values(self._residuals(0, self.n), self.n), self.source)
+        """Local rotations (F, J, 4) and translations (F, J, 3) of every frame, decoded a
+        few blocks at a time so that each step's arrays stay in cache."""
+        J = self.skeleton_like.n_joints
+        rot, tr = np.empty((self.n, J, 4)), np.empty((self.n, J, 3))
+        rows = CHUNK_BLOCKS * self.block
+        for f0 in range(0, self.n, rows):
+            f1 = min(self.n, f0 + rows)
+            self.layout.motion_of_values(self._values(f0, f1), rot[f0:f1], tr[f0:f1])
+        return rot, tr
 
     def frame(self, f: int):
         b0 = (f // self.block) * self.block

@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import quat
 from ..clip import Clip
+from ..runs import runs
 from ..skeleton import CHANNEL_NAMES, Skeleton
 from ..units import clip_height, guess_unit
 from .atomic import atomic_open
@@ -304,19 +305,6 @@ _CHUNK_BYTES = 4 << 20  # rows are parsed a few MB at a time ...
 _BLOCK_VALUES = 16384  # ... and converted in blocks of about this many angles a column (in cache)
 
 
-def _runs(idx) -> list[tuple[int, int, int]]:
-    """Consecutive runs of sorted indices as (first, stop, position in idx)."""
-    out = []
-    i = 0
-    while i < len(idx):
-        k = i
-        while k + 1 < len(idx) and idx[k + 1] == idx[k] + 1:
-            k += 1
-        out.append((int(idx[i]), int(idx[k]) + 1, i))
-        i = k + 1
-    return out
-
-
 class _MotionLayout:
     """Where each column of a motion row goes: translation axes, and per rotation
     order the joints and their three angle columns."""
@@ -342,8 +330,8 @@ class _MotionLayout:
                 cols.append(rot_cols)
             else:
                 static.append(j)
-        self.static = _runs(static)
-        self.groups = [(order, _runs(joints), np.asarray(cols)) for order, (joints, cols) in groups.items()]
+        self.static = runs(static)
+        self.groups = [(order, runs(joints), np.asarray(cols)) for order, (joints, cols) in groups.items()]
         widest = max((len(c) for _, _, c in self.groups), default=1)
         self.block_rows = int(np.clip(_BLOCK_VALUES // widest, 64, 1024))
 
