@@ -6,7 +6,10 @@ Rows per clip: the seed codec; the Seam codec at the seed's own max error; for t
 of ../shared/docs/ACL_BASELINE.md, the Seam codec at ACL's max error on that clip; the Seam
 codec at 0.01 cm (ACL's default target). Every error is measured by core.codec.metrics on
 the BVH that `seam decompress` writes, read back. Bytes are the whole .seamz file (header,
-skeleton and all). Speeds are medians of --runs runs; one-frame decode is the median over
+skeleton and all). An ASE clip is compared with itself written to BVH and read back: a BVH
+End Site has no rotation of its own, so the static orientation an ASE gives a leaf node
+(Biped's "Nub" nodes) cannot reach any BVH, decoded or not; everything else a BVH holds
+is the same (tests/core/test_ase.py checks it). Speeds are medians of --runs runs; one-frame decode is the median over
 200 random frames, each decoded alone.
 """
 from __future__ import annotations
@@ -29,7 +32,7 @@ from app import cli  # noqa: E402
 from core.allocator import reuse_freed_memory  # noqa: E402
 from core.codec import compress, container, metrics, seed  # noqa: E402
 from core.codec.stats import format_table  # noqa: E402
-from core.io import load  # noqa: E402
+from core.io import load, save  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"
 # ACL 2.1 with default settings on these clips (../shared/docs/ACL_BASELINE.md)
@@ -47,6 +50,14 @@ def median_time(fn, runs):
     return statistics.median(ts)
 
 
+def as_bvh(clip, tmp: Path):
+    """The clip as a BVH holds it (see the module's note on ASE)."""
+    path = tmp / f"{clip.name}.original.bvh"
+    if not path.exists():
+        save(clip, path)
+    return load(path)
+
+
 def row(clip, codec, bound, runs, tmp: Path, note=""):
     t = time.perf_counter()
     data = compress(clip, codec, bound if bound else 0.01)
@@ -60,7 +71,7 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
         status = cli.main(["decompress", str(seamz), "-o", str(bvh_out)])
     if status != 0:
         raise RuntimeError("seam decompress failed")
-    err = metrics.error(clip, load(bvh_out))
+    err = metrics.error(as_bvh(clip, tmp) if clip.format == "ase" else clip, load(bvh_out))
     size = metrics.size(clip, len(data))
     js = clip.n_frames * metrics.joints_with_channels(clip)
     decode_s = median_time(lambda: container.loads(data).clip(), runs)

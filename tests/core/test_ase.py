@@ -156,3 +156,11 @@ def test_bvh_of_an_ase_scene_keeps_its_joint_order(path, tmp_path):
     again = load(out)
     assert list(again.skeleton.parents) == list(clip.skeleton.parents)
     np.testing.assert_allclose(fk.positions(again), fk.positions(clip), atol=1e-6 * (1 + np.abs(fk.positions(clip)).max()))
+    # orientations too, but for a leaf node's static one: a BVH End Site has none of its own
+    from core.codec import metrics
+    sk = clip.skeleton
+    err = metrics.error(clip, again).per_joint_frame.max(axis=0)
+    lost = [j for j in range(sk.n_joints) if not sk.channels[j] and
+            abs(abs(sk.rest_rotations[j][0]) - 1) > 1e-9 and not np.any(sk.parents == j)]
+    kept = [j for j in range(sk.n_joints) if j not in lost]
+    assert err[kept].max(initial=0) < 1e-4, [(sk.names[j], err[j]) for j in kept if err[j] >= 1e-4]
