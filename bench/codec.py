@@ -84,6 +84,7 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
         ft.append(time.perf_counter() - t)
     acl = ACL.get(clip.name)
     r = {"clip": clip.name, "codec": codec + note, "bound_cm": bound, "bytes": len(data),
+         "payload_bytes": len(container.loads(data).payload), "frames": clip.n_frames,
          "ratio": size.ratio, "bits_per_js": size.bits_per_joint_sample, "acl_eq_ratio": size.acl_equivalent_ratio,
          "max_cm": err.max, "p99_cm": err.p99, "encode_s": encode_s, "decode_Mjs_per_s": js / decode_s / 1e6,
          "frame_ms": statistics.median(ft) * 1000, "ACL_bytes": acl[0] if acl else None,
@@ -112,7 +113,10 @@ def main():
             rows.append(s)
             at_seed = row(clip, "seam", round(s["max_cm"], 6), args.runs, tmp, " @seed err")
             rows.append(at_seed)
-            checks.append((clip.name, "seam @ seed error, x smaller than seed", s["bytes"] / at_seed["bytes"], ">= 3"))
+            checks.append((clip.name, "seam @ seed error, x smaller than seed (files)", s["bytes"] / at_seed["bytes"], ">= 3"))
+            checks.append((clip.name, "seam @ seed error, x smaller than seed (payloads: the codecs "
+                                      "alone, without the header both files share)",
+                           s["payload_bytes"] / at_seed["payload_bytes"], ">= 3"))
             if clip.name in ACL:
                 at_acl = row(clip, "seam", ACL[clip.name][1], args.runs, tmp, " @ACL err")
                 rows.append(at_acl)
@@ -124,7 +128,7 @@ def main():
             if clip.n_frames >= 400:
                 checks.append((clip.name, "seed ratio (payload, the thesis' count)", s["seed_payload_ratio"], "8 +- 10%"))
             print(f"  {clip.name} done", file=sys.stderr)
-    cols = ["clip", "codec", "bound_cm", "bytes", "ratio", "bits_per_js", "acl_eq_ratio", "max_cm", "p99_cm",
+    cols = ["clip", "frames", "codec", "bound_cm", "bytes", "payload_bytes", "ratio", "bits_per_js", "acl_eq_ratio", "max_cm", "p99_cm",
             "encode_s", "decode_Mjs_per_s", "frame_ms", "ACL_bytes", "ACL_max_cm", "x_ACL_bytes"]
     print(f"runs {args.runs} (medians); errors on the BVH `seam decompress` wrote; bytes = the .seamz file")
     print(format_table(rows, cols))
@@ -137,9 +141,12 @@ def main():
     seam_rows = [r for r in rows if r["codec"].startswith("seam")]
     big = [r for r in seam_rows if r["clip"] == "fairmotion_01_01" and r["bound_cm"] == 0.01]
     print()
+    long_rows = [r["decode_Mjs_per_s"] for r in seam_rows if r["frames"] >= 1000]
     print(f"every Seam row within its bound: {bounds_ok}; decode of all frames: min "
           f"{min(r['decode_Mjs_per_s'] for r in seam_rows):.1f}, median "
           f"{statistics.median(r['decode_Mjs_per_s'] for r in seam_rows):.1f} M joint-samples/s (>= 10); "
+          f"on the clips of 1000 frames or more: min {min(long_rows, default=float('nan')):.1f}, median "
+          f"{statistics.median(long_rows) if long_rows else float('nan'):.1f}; "
           f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)")
 
 

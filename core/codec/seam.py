@@ -18,6 +18,7 @@ checks the bound before it answers.
 from __future__ import annotations
 
 import struct
+import zlib
 
 import numpy as np
 
@@ -354,12 +355,15 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
 
 # --- the payload ----------------------------------------------------------------------------
 #   head: b"SEAM", block u16, tracks u16, frames u32
+#   side information: deflated u8 (0 or 1), stored length u32, then (inflated):
 #   tracks: kind u8, joint u16, step f32 (+ reference quaternion 4 f32 unless QUAT/TRANS)
 #   columns: constant u8, order u8, base i32 (all columns); k (3 per coded column) u8
 #   block starts: (blocks + 1) x 2 u32 (each block's first unary bit and first escape)
-#   stream lengths: 3 u32; unary bytes; low-bit bytes; escaped values (u32)
+#   stream lengths: 3 u32
+#   then the streams: unary bytes; low-bit bytes; escaped values (u32)
 
 _HEAD = struct.Struct("<4sHHI")
+_SIDE = struct.Struct("<BI")  # side information: 0 as is, 1 deflated; its stored length
 
 
 def _pack(clip: Clip, tracks, steps) -> bytes:
@@ -376,7 +380,7 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
     r = entropy.residuals(n[:, coded][:, stream], base[coded][stream], orders[stream], BLOCK)
     k3 = entropy.rice_parameters(r, BLOCK)
     ubytes, lbytes, escaped, starts = entropy.encode(r, k3, BLOCK)
-    out = [_HEAD.pack(b"SEAM", BLOCK, len(tracks), F)]
+    out = []  # the side information: what the streams need to be read
     for t, s in zip(tracks, steps):
         out.append(struct.pack("<BHf", t.kind, t.joint, s))
         if t.kind in (XYZ, ROTVEC):
@@ -386,21 +390,37 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
     order_all[coded] = orders
     out += [constant.astype(np.uint8).tobytes(), order_all.tobytes(), base.astype("<i4").tobytes(),
             k3.astype(np.uint8).tobytes(), starts.astype("<u4").tobytes(),
-            struct.pack("<III", len(ubytes), len(lbytes), len(escaped)), ubytes, lbytes, escaped]
+            struct.pack("<III", len(ubytes), len(lbytes), len(escaped))]
     if np.abs(base).max(initial=0) >= 2 ** 31:
         raise ValueError("a track's values do not fit 32 bits at this step")
-    return b"".join(out)
+    side = b"".join(out)
+    # deflated where it pays: on short clips the side information is most of the payload
+    packed = zlib.compress(side, 9)
+    flag, side = (1, packed) if len(packed) < len(side) else (0, side)
+    return b"".join([_HEAD.pack(b"SEAM", BLOCK, len(tracks), F), _SIDE.pack(flag, len(side)), side,
+                     ubytes, lbytes, escaped])
 
 
 class Decoder:
     """A Seam payload: parsed once; then every frame, or one frame (its block only)."""
 
     def __init__(self, payload: bytes, params: dict, skeleton):
-        mv = memoryview(payload)
-        tag, self.block, nt, self.n = _HEAD.unpack_from(mv, 0)
+        pv = memoryview(payload)
+        tag, self.block, nt, self.n = _HEAD.unpack_from(pv, 0)
         if tag != b"SEAM" or self.block < 1:
             raise ValueError("not a Seam payload")
-        off = _HEAD.size
+        flag, stored = _SIDE.unpack_from(pv, _HEAD.size)
+        s0 = _HEAD.size + _SIDE.size
+        if flag not in (0, 1) or s0 + stored > len(payload):
+            raise ValueError("the side information is damaged")
+        mv = pv[s0:s0 + stored]
+        if flag:  # inflated no further than the most that nt tracks and n frames can need
+            most = 23 * nt + 9 * 4 * nt + 8 * (self.n // self.block + 2) + 12
+            z = zlib.decompressobj()
+            mv = memoryview(z.decompress(mv, most + 1))
+            if len(mv) > most or not z.eof:
+                raise ValueError("the side information is damaged")
+        off = 0
         kinds, joints, steps, refs = [], [], [], []
         for _ in range(nt):
             kind, joint, step = struct.unpack_from("<BHf", mv, off)
@@ -438,17 +458,20 @@ class Decoder:
         self.k3 = np.frombuffer(mv, np.uint8, 3 * cc, off).astype(np.int64).reshape(3, cc)
         off += 3 * cc
         nb = (self.n + self.block - 1) // self.block
-        if 8 * (nb + 1) > len(payload) - off:  # before any allocation the frame count drives
+        if 8 * (nb + 1) > len(mv) - off:  # before any allocation the frame count drives
             raise ValueError(f"{self.n} frames do not fit the payload")
         self.starts = np.frombuffer(mv, "<u4", 2 * (nb + 1), off).astype(np.int64).reshape(nb + 1, 2)
         off += 8 * (nb + 1)
         nu, nl, ne = struct.unpack_from("<III", mv, off)
         off += 12
+        if off != len(mv):
+            raise ValueError("the side information is longer than its contents")
+        off = s0 + stored
         if off + nu + nl + ne != len(payload) or ne % 4:
             raise ValueError("the streams do not fill the payload")
-        self.ubytes = np.frombuffer(mv, np.uint8, nu, off)
-        self.lbytes = np.frombuffer(mv, np.uint8, nl, off + nu)
-        self.escaped = np.frombuffer(mv, "<u4", ne // 4, off + nu + nl).astype(np.int64)
+        self.ubytes = np.frombuffer(pv, np.uint8, nu, off)
+        self.lbytes = np.frombuffer(pv, np.uint8, nl, off + nu)
+        self.escaped = np.frombuffer(pv, "<u4", ne // 4, off + nu + nl).astype(np.int64)
         if np.any(np.diff(self.starts, axis=0) < 0) or self.starts[-1, 0] > 8 * nu or self.starts[-1, 1] > len(self.escaped):
             raise ValueError("the block table does not match the streams")
         if self.k3.max(initial=0) > entropy.MAX_K or self.orders.max(initial=0) > 2:
