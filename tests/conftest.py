@@ -36,3 +36,11 @@ def data_file(folder: str, name: str) -> Path:
     if not p.is_file():
         pytest.skip(f"{p} is not here")
     return p
+
+
+def through_bvh(clip, folder: Path):
+    """The clip written to a BVH in `folder` and read back."""
+    from core.io import bvh, load
+    out = Path(folder) / f"{clip.name or 'clip'}.again.bvh"
+    bvh.write(clip, out)
+    return load(out)

@@ -6,7 +6,7 @@ import pytest
 
 from core import fk, quat
 from core.io import FormatError, ase, load
-from tests.conftest import ASE_FILES, data_file, ids
+from tests.conftest import ASE_FILES, data_file, ids, through_bvh
 
 Z_TO_Y = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # (x, y, z) -> (x, z, -y)
 
@@ -149,11 +149,8 @@ def test_parent_after_child_and_missing_parent():
 
 @pytest.mark.parametrize("path", ASE_FILES, ids=ids(ASE_FILES))
 def test_bvh_of_an_ase_scene_keeps_its_joint_order(path, tmp_path):
-    from core.io import bvh
     clip = load(path)
-    out = tmp_path / "scene.bvh"
-    bvh.write(clip, out)
-    again = load(out)
+    again = through_bvh(clip, tmp_path)
     assert list(again.skeleton.parents) == list(clip.skeleton.parents)
     np.testing.assert_allclose(fk.positions(again), fk.positions(clip), atol=1e-6 * (1 + np.abs(fk.positions(clip)).max()))
     # orientations too, but for a leaf node's static one: a BVH End Site has none of its own

@@ -4,7 +4,7 @@ import pytest
 
 from core import quat
 from core.io import FormatError, bvh, load
-from tests.conftest import BVH_FILES, LAFAN_FILES, ids
+from tests.conftest import BVH_FILES, LAFAN_FILES, ids, through_bvh
 
 
 @pytest.mark.parametrize("path", BVH_FILES + LAFAN_FILES[:1], ids=ids(BVH_FILES + LAFAN_FILES[:1]))
@@ -23,9 +23,7 @@ def test_corpus_bvh_loads(path):
 @pytest.mark.parametrize("path", BVH_FILES, ids=ids(BVH_FILES))
 def test_round_trip(path, tmp_path):
     a = load(path)
-    out = tmp_path / "again.bvh"
-    bvh.write(a, out)
-    b = load(out)
+    b = through_bvh(a, tmp_path)
     assert b.skeleton.names == a.skeleton.names
     assert list(b.skeleton.parents) == list(a.skeleton.parents)
     assert b.skeleton.channels == a.skeleton.channels  # same per-joint channel orders
