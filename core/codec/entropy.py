@@ -151,9 +151,6 @@ def _windows(data: np.ndarray) -> np.ndarray:
     return (b[:-3] << 24) | (b[1:-2] << 16) | (b[2:-1] << 8) | b[3:]
 
 
-_MASKS32 = ((np.uint64(1) << np.arange(33, dtype=np.uint64)) - np.uint64(1)).astype(np.uint32)
-
-
 def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
            k3: np.ndarray, C: int, block: int) -> np.ndarray:
     """Residuals (len(rows), C) of consecutive frames `rows`. Their unary codes start at bit
@@ -188,11 +185,9 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
         raise ValueError("the low-bit stream ends early")
     off = row_off[:, None] + col_off[cls]
     w = _windows(lbytes)[off >> 3]
-    off &= 7  # now the shift that brings the code down: 32 - bit - k
-    off += k
-    np.subtract(32, off, out=off)
-    w >>= off.view(np.uint32)
-    w &= _MASKS32[k]
+    off &= 7  # the code's first bit in its window: shifted out to the left, then the
+    w <<= off.view(np.uint32)  # code down from the top (numpy shifts by 32 give 0: k = 0)
+    w >>= (32 - k3).astype(np.uint32)[cls]
     esc = q >= ESCAPE if len(escaped) else None
     q <<= k
     q |= w.view(np.int32)
