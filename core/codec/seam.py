@@ -151,9 +151,9 @@ class _Layout:
         return np.concatenate(out, axis=1) if out else np.zeros((len(signals[0]) if signals else 0, 0))
 
     @staticmethod
-    def group_motion(kind, comps, refs, left=None):
-        """Local rotations (..., R, 4) or translations (..., R, 3) from component arrays;
-        `left`: the references' product matrices, when they are at hand."""
+    def components(kind, comps):
+        """(w, x, y, z) of each relative rotation (XYZ, ROTVEC kinds) from its stored
+        components; the components as they are for the other kinds. Elementwise: any shape."""
         if kind == XYZ:
             x, y, z = comps
             w = 1.0 - x * x
@@ -161,7 +161,7 @@ class _Layout:
             w -= z * z
             np.maximum(w, 0.0, out=w)
             np.sqrt(w, out=w)
-            return _ref_times(refs, w, x, y, z, left)
+            return w, x, y, z
         if kind == ROTVEC:  # exp of half the rotation vector v: (cos |v|/2, v sin(|v|/2) / |v|)
             x, y, z = comps
             half = x * x
@@ -173,15 +173,37 @@ class _Layout:
             np.divide(s, half, out=s, where=half > 0)  # sin(a) / a, 1 at 0 (np.sinc: 1.7x slower)
             s[half == 0] = 1.0
             s *= 0.5
-            return _ref_times(refs, np.cos(half), x * s, y * s, z * s, left)
-        x = np.stack(comps, axis=-1)
-        if kind == QUAT:
-            norm = np.sqrt(np.einsum("...i,...i->...", x, x))[..., None]  # 2x np.linalg.norm's speed
-            if not norm.all():  # only a forged payload rounds a quaternion to zero
-                x = np.where(norm > 0, x, (1.0, 0.0, 0.0, 0.0))
-                norm = np.where(norm > 0, norm, 1.0)
-            return x / norm
-        return x
+            return np.cos(half), x * s, y * s, z * s
+        return comps
+
+    @staticmethod
+    def group_motion(kind, comps, refs, left=None):
+        """Local rotations (..., R, 4) or translations (..., R, 3) from component arrays
+        (..., R); `left`: the references' product matrices, when they are at hand."""
+        c = _Layout.components(kind, comps)
+        if kind in (XYZ, ROTVEC):
+            return _ref_times(refs, *c, left)
+        x = np.stack(c, axis=-1)
+        return _unit(x, axis=-1) if kind == QUAT else x
+
+    @staticmethod
+    def group_rows(kind, comps, left):
+        """The same from component rows (R, frames), as (R, 4 or 3, frames)."""
+        x = np.stack(_Layout.components(kind, comps), axis=1)
+        if kind in (XYZ, ROTVEC):
+            return np.matmul(left, x, out=x)
+        return _unit(x, axis=1) if kind == QUAT else x
+
+    def motion_of_rows(self, v: np.ndarray, rot: np.ndarray, tr: np.ndarray):
+        """Local rotations (F, J, 4) and translations (F, J, 3), into `rot` and `tr`, from
+        the values as rows (columns, F): each group's components are then contiguous rows."""
+        rot[...] = self.skeleton.rest_rotations
+        tr[...] = self.skeleton.offsets
+        for kind, runs, col, W, R, refs, left in self.groups:
+            m = self.group_rows(kind, [v[col + c * R:col + (c + 1) * R] for c in range(W)], left)
+            out = tr if kind == TRANS else rot
+            for a, b, i in runs:
+                out[:, a:b, :] = m[i:i + b - a].transpose(2, 0, 1)
 
     def motion(self, n: np.ndarray, source: np.ndarray | None = None):
         """Local rotations (..., J, 4) and translations (..., J, 3) from integers (..., columns);
@@ -208,6 +230,18 @@ class _Layout:
 
 _LEFT_PERM = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
 _LEFT_SIGN = np.array([[1, -1, -1, -1], [1, 1, -1, 1], [1, 1, 1, -1], [1, -1, 1, 1]], float)
+
+
+def _unit(x: np.ndarray, axis: int) -> np.ndarray:
+    """Quaternions along `axis` scaled to unit length (einsum: 2x np.linalg.norm's speed)."""
+    xm = np.moveaxis(x, axis, -1)
+    norm = np.sqrt(np.einsum("...i,...i->...", xm, xm))
+    if not norm.all():  # only a forged payload rounds a quaternion to zero: the identity
+        x = x.copy()
+        xm = np.moveaxis(x, axis, -1)
+        xm[..., 0][norm == 0] = 1.0
+        norm[norm == 0] = 1.0
+    return x / np.expand_dims(norm, axis)
 
 
 def _left_matrices(q: np.ndarray) -> np.ndarray:
@@ -509,15 +543,16 @@ class Decoder:
             entropy.integrate(r[full:], self.coded_base, self.orders)
         return r
 
-    def _values(self, f0: int, f1: int) -> np.ndarray:
-        """Values (f1 - f0, columns) in layout order, integers times their steps; f0 on a
-        block start."""
+    def _rows(self, f0: int, f1: int) -> np.ndarray:
+        """Values (columns, f1 - f0) in layout order, integers times their steps, one row a
+        column (each group's components are then contiguous: measured 1.2x faster than
+        frames as rows); f0 on a block start."""
         steps = self.layout.column_steps
-        v = np.empty((f1 - f0, self.columns))
+        v = np.empty((self.columns, f1 - f0))
         if len(self.coded):
-            v[:, self.coded] = self._integrated(self._residuals(f0, f1)) * steps[self.coded]
+            v[self.coded] = (self._integrated(self._residuals(f0, f1)) * steps[self.coded]).T
         if len(self.const_cols):
-            v[:, self.const_cols] = self.base[self.const_cols] * steps[self.const_cols]
+            v[self.const_cols] = (self.base[self.const_cols] * steps[self.const_cols])[:, None]
         return v
 
     def integers(self) -> np.ndarray:
@@ -528,14 +563,14 @@ class Decoder:
         return n
 
     def all(self):
-        """Local rotations (F, J, 4) and translations (F, J, 3) of every frame, decoded a
-        few blocks at a time so that each step's arrays stay in cache."""
+        """Local rotations (F, J, 4) and translations (F, J, 3) of every frame, decoded
+        CHUNK_BLOCKS blocks at a time (the temporaries stay small on long clips)."""
         J = self.skeleton_like.n_joints
         rot, tr = np.empty((self.n, J, 4)), np.empty((self.n, J, 3))
         rows = CHUNK_BLOCKS * self.block
         for f0 in range(0, self.n, rows):
             f1 = min(self.n, f0 + rows)
-            self.layout.motion_of_values(self._values(f0, f1), rot[f0:f1], tr[f0:f1])
+            self.layout.motion_of_rows(self._rows(f0, f1), rot[f0:f1], tr[f0:f1])
         return rot, tr
 
     def frame(self, f: int):
