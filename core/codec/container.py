@@ -19,6 +19,7 @@ import json
 import os
 import struct
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,8 +121,30 @@ _PLANT_ROW = np.dtype([("joint", "<u2"), ("start", "<u4"), ("stop", "<u4"), ("xy
 assert _PLANT_ROW.itemsize == _PLANT.size
 
 
-def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> list:
-    from ..ik import Plant
+class _Plants(Sequence):
+    """The planted contacts of a file: checked when it is read, made into core.ik.Plant
+    objects on first use (for 77 contacts that was a third of reading the header, measured)."""
+
+    def __init__(self, joint, start, stop, xyz):
+        self._rows = (joint, start, stop, xyz)
+        self._items = None
+
+    def _list(self) -> list:
+        if self._items is None:
+            from ..ik import Plant
+            joint, start, stop, xyz = self._rows
+            self._items = [Plant(int(j), int(a), int(b), p[:3], p[3:]) for j, a, b, p in
+                           zip(joint.tolist(), start.tolist(), stop.tolist(), xyz)]
+        return self._items
+
+    def __getitem__(self, i):
+        return self._list()[i]
+
+    def __len__(self) -> int:
+        return len(self._rows[0])
+
+
+def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> _Plants:
     if len(data) % _PLANT.size:
         raise FormatError(path, None, "the planted-contacts section is damaged")
     rows = np.frombuffer(data, _PLANT_ROW)
@@ -130,8 +153,7 @@ def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> list:
     if np.any(joint >= n_joints) or np.any(start < 0) or np.any(start >= stop) or np.any(stop > n_frames) \
             or not np.isfinite(xyz).all():
         raise FormatError(path, None, "a planted contact lies outside the clip")
-    return [Plant(int(j), int(a), int(b), p[:3], p[3:]) for j, a, b, p in
-            zip(joint.tolist(), start.tolist(), stop.tolist(), xyz)]
+    return _Plants(joint, start, stop, xyz)
 
 
 def dumps(clip: Clip, codec: str, params: dict, payload: bytes, plants=()) -> bytes:

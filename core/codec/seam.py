@@ -170,10 +170,16 @@ class _Layout:
             np.sqrt(half, out=half)
             half *= 0.5
             s = np.sin(half)
+            c = s * s  # cos from sin: half an angle below ROTVEC_LIMIT is under pi / 2
+            np.subtract(1.0, c, out=c)
+            np.sqrt(np.maximum(c, 0.0, out=c), out=c)
+            if half.size and half.max() > np.pi / 2:  # only a forged payload
+                wide = half > np.pi / 2
+                c[wide] = np.cos(half[wide])
             np.divide(s, half, out=s, where=half > 0)  # sin(a) / a, 1 at 0 (np.sinc: 1.7x slower)
             s[half == 0] = 1.0
             s *= 0.5
-            return np.cos(half), x * s, y * s, z * s
+            return c, x * s, y * s, z * s
         return comps
 
     @staticmethod
