@@ -153,18 +153,20 @@ def _windows(data: np.ndarray) -> np.ndarray:
 
 def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
            k3: np.ndarray, C: int, block: int) -> np.ndarray:
-    """Residuals (len(rows), C) of consecutive frames `rows`. Their unary codes start at bit
-    ubit0 of `ubytes`, their low bits at bit lbit0 of `lbytes`; `escaped` holds their
-    escaped values in order. Worked in 32-bit integers (half the memory traffic of 64:
-    measured 1.3x faster); every code fits them (k <= MAX_K, quotients < ESCAPE)."""
-    n = len(rows) * C
+    """Residuals (len(rows), C) of consecutive frames `rows`, the first on a block start.
+    Their unary codes start at bit ubit0 of `ubytes`, their low bits at bit lbit0 of
+    `lbytes`; `escaped` holds their escaped values in order. Worked in 32-bit integers (half
+    the memory traffic of 64: measured 1.3x faster; every code fits them, k <= MAX_K and
+    quotients <= ESCAPE), and by whole blocks: every block has the same layout of low bits,
+    so the per-symbol tables are one block's, broadcast."""
+    n_rows = len(rows)
+    n = n_rows * C
     if n == 0:
-        return np.zeros((len(rows), C), np.int64)
+        return np.zeros((n_rows, C), np.int64)
+    if rows[0] % block:
+        raise ValueError("decoding starts inside a block")
     if 8 * len(lbytes) + 64 >= 2 ** 31:
         raise ValueError("the low-bit stream is too long")
-    cls = np.minimum(rows % block, 2)
-    k3 = k3.astype(np.int32)
-    k = k3[cls]                                  # (rows, C)
     bits = np.unpackbits(ubytes).view(bool)  # nonzero on bools is 8x faster than on bytes
     ones = np.flatnonzero(bits[ubit0:] if ubit0 else bits)
     if len(ones) < n:
@@ -173,23 +175,37 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
     q[0] = ones[0]
     np.subtract(ones[1:n], ones[:n - 1], out=q[1:], casting="unsafe")
     q[1:] -= 1
-    q = q.reshape(len(rows), C)
+    q = q.reshape(n_rows, C)
     q_max = int(q.max())
     if q_max > ESCAPE or (q_max == ESCAPE and not len(escaped)):
         raise ValueError("a unary code is longer than the escape, or escapes a value the list lacks")
-    # low bits: each row has the same layout within its class; no cumulative sum needed
-    col_off = np.concatenate([np.zeros((3, 1), np.int32), np.cumsum(k3, axis=1, dtype=np.int32)[:, :-1]], axis=1)
+    # one block's tables: k, the right shift 32 - k, and each code's first bit in the block
+    k3 = k3.astype(np.int32)
+    cls = np.minimum(np.arange(min(block, n_rows)), 2)
+    k_t = k3[cls]
+    down_t = (32 - k_t).astype(np.uint32)
     row_w = k3.sum(axis=1, dtype=np.int32)[cls]
-    row_off = np.cumsum(row_w, dtype=np.int32) - row_w + np.int32(lbit0)
-    if (int(row_off[-1]) + int(row_w[-1]) + 7) // 8 > len(lbytes):
+    col_off = np.concatenate([np.zeros((3, 1), np.int32), np.cumsum(k3, axis=1, dtype=np.int32)[:, :-1]], axis=1)
+    off_t = (np.cumsum(row_w, dtype=np.int32) - row_w)[:, None] + col_off[cls]
+    block_bits = int(k3.sum(axis=1)[np.minimum(np.arange(block), 2)].sum())
+    full, tail = divmod(n_rows, block)
+    if (lbit0 + full * block_bits + int(row_w[:tail].sum()) + 7) // 8 > len(lbytes):
         raise ValueError("the low-bit stream ends early")
-    off = row_off[:, None] + col_off[cls]
-    w = _windows(lbytes)[off >> 3]
-    off &= 7  # the code's first bit in its window: shifted out to the left, then the
-    w <<= off.view(np.uint32)  # code down from the top (numpy shifts by 32 give 0: k = 0)
-    w >>= (32 - k3).astype(np.uint32)[cls]
     esc = q >= ESCAPE if len(escaped) else None
-    q <<= k
+    windows = _windows(lbytes)
+    w = np.empty((n_rows, C), np.uint32)
+    for first, count, blocks in ((0, block, full), (full, tail, 1 if tail else 0)):
+        if not blocks:
+            continue
+        rows_here = slice(first * block, first * block + blocks * count)
+        off = (lbit0 + (first + np.arange(blocks, dtype=np.int32)) * block_bits)[:, None, None] + off_t[None, :count]
+        wv = w[rows_here].reshape(blocks, count, C)
+        np.take(windows, off >> 3, out=wv, mode="clip")  # in range: the length is checked above
+        off &= 7  # the code's first bit in its window: shifted out to the left, then the
+        wv <<= off.view(np.uint32)  # code down from the top (numpy shifts by 32 give 0: k = 0)
+        wv >>= down_t[:count]
+        qv = q[rows_here].reshape(blocks, count, C)
+        qv <<= k_t[:count]
     q |= w.view(np.int32)
     if esc is not None:
         m = int(esc.sum())
