@@ -33,10 +33,12 @@ BLOCK = 64
 CHUNK_BLOCKS = 32  # blocks decoded together: bounds the temporaries of long clips (no slower, measured)
 XYZ, ROTVEC, QUAT, TRANS = 1, 2, 3, 4
 WIDTH = {XYZ: 3, ROTVEC: 3, QUAT: 4, TRANS: 3}
-XYZ_MIN_W = 0.8      # the relative quaternion's w stays above this: store x, y, z
+XYZ_MIN_W = 0.5      # the relative quaternion's w stays above this: store x, y, z (against
+                     # 0.8: rotation-vector tracks mostly gone, decode 2-6% faster, size
+                     # within -0.9..+1.7% on the corpus clips, measured)
 ROTVEC_LIMIT = 2.5   # radians from the mean: beyond it, quaternion components
 SAFETY = 0.999       # the measured error stays below this share of the bound
-# the widest step a quaternion component may have: with it an x, y, z track (|v| <= 0.6)
+# the widest step a quaternion component may have: with it an x, y, z track (|v| <= 0.87)
 # still rounds inside the unit ball and a whole quaternion (largest component >= 0.5) never
 # rounds to zero, however loose the bound
 MAX_ROTATION_STEP = 0.1

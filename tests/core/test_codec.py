@@ -51,7 +51,7 @@ def test_error_measured_on_the_written_bvh(tmp_path):
 
 
 def test_single_frame_decode_matches_full_decode():
-    clip = load(data_file("ase", "assimp_MotionCaptureROM.ase"))  # all four track kinds
+    clip = load(data_file("bvh", "creativeinquiry_05_20-mb.bvh"))  # all four track kinds
     packed = container.loads(compress(clip, "seam", 0.05))
     kinds = {t.kind for t in seam._tracks(clip)}
     assert kinds == {seam.XYZ, seam.ROTVEC, seam.QUAT, seam.TRANS}
