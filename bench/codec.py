@@ -9,8 +9,9 @@ the BVH that `seam decompress` writes, read back. Bytes are the whole .seamz fil
 skeleton and all). An ASE clip is compared with itself written to BVH and read back: a BVH
 End Site has no rotation of its own, so the static orientation an ASE gives a leaf node
 (Biped's "Nub" nodes) cannot reach any BVH, decoded or not; everything else a BVH holds
-is the same (tests/core/test_ase.py checks it). Speeds are medians of --runs runs; one-frame decode is the median over
-200 random frames, each decoded alone.
+is the same (tests/core/test_ase.py checks it). Encoding times are medians of --runs runs
+(3 at most), decoding all frames of at least 25 (cheap, and this machine is noisy);
+one-frame decode is the median over 200 random frames, each decoded alone.
 """
 from __future__ import annotations
 
@@ -74,7 +75,7 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
     err = metrics.error(as_bvh(clip, tmp) if clip.format == "ase" else clip, load(bvh_out))
     size = metrics.size(clip, len(data))
     js = clip.n_frames * metrics.joints_with_channels(clip)
-    decode_s = median_time(lambda: container.loads(data).clip(), runs)
+    decode_s = median_time(lambda: container.loads(data).clip(), max(runs, 25))  # cheap: more runs, less noise
     dec = container.loads(data).decoder
     frames = np.random.default_rng(0).integers(0, clip.n_frames, 200)
     ft = []
