@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..clip import Clip
+from ..io import read_bytes
 from ..io.atomic import write_bytes
 from ..io.errors import FormatError
 from ..skeleton import Skeleton
@@ -219,9 +220,4 @@ def save(path, data: bytes) -> None:
 
 
 def load(path) -> Compressed:
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise FormatError(path, None, f"cannot open: {e.strerror or e}") from e
-    return loads(data, path)
+    return loads(read_bytes(path), path)

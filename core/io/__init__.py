@@ -54,14 +54,18 @@ def np_linalg_error():
     return np.linalg.LinAlgError
 
 
-def load(path) -> Clip | Markers:
-    """Read a capture file, choosing the reader from its content."""
+def read_bytes(path) -> bytes:
+    """A file's bytes; a file that cannot be opened is a FormatError naming it."""
     try:
         with open(path, "rb") as f:
-            data = f.read()
+            return f.read()
     except OSError as e:
         raise FormatError(path, None, f"cannot open: {e.strerror or e}") from e
-    return loads(data, path)
+
+
+def load(path) -> Clip | Markers:
+    """Read a capture file, choosing the reader from its content."""
+    return loads(read_bytes(path), path)
 
 
 def save(clip: Clip, path) -> None:

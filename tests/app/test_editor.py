@@ -56,6 +56,17 @@ def hold(ctx, key, frames=20) -> None:
     ctx.yield_(1)
 
 
+def click_timeline(ctx, fraction: float):
+    """Click the timeline's scrub bar at `fraction` of its width, as a person scrubs; its
+    rectangle."""
+    ctx.set_ref("Timeline")
+    bar = ctx.item_info("scrub").rect_full
+    ctx.mouse_move_to_pos(imgui.ImVec2(bar.min.x + (bar.max.x - bar.min.x) * fraction, (bar.min.y + bar.max.y) / 2))
+    ctx.mouse_click(0)
+    ctx.yield_(3)
+    return bar
+
+
 def test_open_assign_and_move(shots, monkeypatch):
     monkeypatch.setattr("shutil.which", lambda name: None)  # no native dialog: the path popup
     ed = Editor(demo_clips=False, ini_path=None)
@@ -144,11 +155,7 @@ def test_scrub_shows_fk_of_that_frame_and_play_advances(shots):
 
     def test(ctx):
         ctx.yield_(3)
-        ctx.set_ref("Timeline")
-        bar = ctx.item_info("scrub").rect_full
-        ctx.mouse_move_to_pos(imgui.ImVec2(bar.min.x + (bar.max.x - bar.min.x) * 0.37, (bar.min.y + bar.max.y) / 2))
-        ctx.mouse_click(0)
-        ctx.yield_(3)
+        bar = click_timeline(ctx, 0.37)
         a = st.actors["A"]
         f = a.frame_at(st.playback.time)
         seen["frame"] = f
@@ -278,11 +285,7 @@ def test_compression_preview(shots):
         seen["b_is_decoded"] = st.actors["B"].motion is (r.decoded if r else None)
         seen["a_is_source"] = st.actors["A"].motion is (r.source if r else None)
         seen["overlaid"] = np.allclose(st.actors["A"].offset, st.actors["B"].offset)
-        ctx.set_ref("Timeline")
-        bar = ctx.item_info("scrub").rect_full
-        ctx.mouse_move_to_pos(imgui.ImVec2(bar.min.x + (bar.max.x - bar.min.x) * 0.6, (bar.min.y + bar.max.y) / 2))
-        ctx.mouse_click(0)
-        ctx.yield_(3)
+        click_timeline(ctx, 0.6)
         b = st.actors["B"]
         seen["errors_now"] = st.preview_errors(b)
         seen["frame"] = b.frame_at(st.playback.time)
