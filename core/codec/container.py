@@ -31,7 +31,8 @@ from ..io.errors import FormatError
 from ..skeleton import Skeleton
 
 MAGIC = b"SEAMZ\r\n\x1a"
-VERSION = 2  # 2: CRC-32 checksum; the Seam payload's side information may be deflated
+VERSION = 3  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
+             # 3: that side information as arrays
 _HEAD = struct.Struct("<8sHI")
 _PLANT = struct.Struct("<HII6f")
 _CHECK = 4
@@ -99,8 +100,10 @@ class Compressed:
 
     def clip(self) -> Clip:
         rot, tr = self._guard(self.decoder.all)
-        # a sum is finite when every value is (one pass); only when it is not, look closer
-        if not (np.isfinite(rot.sum()) and np.isfinite(tr.sum())) and \
+        # a decoder that cannot make a non-finite value says so (`finite`); for the others, a
+        # sum is finite when every value is (one pass); only when it is not, look closer
+        if not getattr(self.decoder, "finite", False) and \
+                not (np.isfinite(rot.sum()) and np.isfinite(tr.sum())) and \
                 not (np.isfinite(rot).all() and np.isfinite(tr).all()):
             raise FormatError(self.source, None, f"the {self.codec} payload decodes to non-finite values")
         return Clip(self.skeleton, rot, tr, self.frame_time, name=self.name, source=self.source,

@@ -118,25 +118,33 @@ class _Layout:
     then every track's y, ...), so that each component is one contiguous slice."""
 
     def __init__(self, skeleton, kinds, joints, steps, refs):
+        """kinds, joints, steps: one per track; refs: (tracks of kind XYZ or ROTVEC, 4),
+        those tracks coming first (they sort first)."""
         self.skeleton = skeleton
-        kinds = np.asarray(kinds, int)
-        if np.any(np.diff(kinds) < 0):
-            raise ValueError("tracks are not sorted by kind")
-        joints = np.asarray(joints, int)
+        kinds = np.asarray(kinds, np.int64)
+        joints = np.asarray(joints, np.int64)
         steps = np.asarray(steps, np.float32).astype(np.float64)
         refs = np.asarray(refs, np.float32).reshape(-1, 4).astype(np.float64)
+        k = kinds.tolist()  # (plain lists: on a few dozen tracks faster than numpy calls)
+        if any(y < x for x, y in zip(k, k[1:])):
+            raise ValueError("tracks are not sorted by kind")
+        # each kind's tracks: one slice of the sorted list
+        bounds = np.searchsorted(kinds, np.arange(XYZ, TRANS + 2)).tolist()
+        if bounds[0] != 0 or bounds[-1] != len(kinds) or bounds[2] != len(refs):
+            raise ValueError("tracks are not sorted by kind, or references are missing")
         self.groups = []
         column_steps = []
         col = 0
-        for kind in (XYZ, ROTVEC, QUAT, TRANS):
-            idx = np.flatnonzero(kinds == kind)
-            if len(idx):
-                W, R = WIDTH[kind], len(idx)
-                order = np.argsort(joints[idx], kind="stable")
-                if np.any(order != np.arange(R)) or np.any(np.diff(joints[idx]) == 0):
+        for kind, a, b in zip((XYZ, ROTVEC, QUAT, TRANS), bounds[:-1], bounds[1:]):
+            if b > a:
+                W, R = WIDTH[kind], b - a
+                j = joints[a:b].tolist()
+                if any(y <= x for x, y in zip(j, j[1:])):
                     raise ValueError("a kind's tracks are not on distinct joints in order")
-                self.groups.append((kind, runs(joints[idx]), col, W, R, refs[idx], _left_matrices(refs[idx])))
-                column_steps += [steps[idx]] * W
+                ref = refs[a:b] if kind in (XYZ, ROTVEC) else None
+                left = _left_matrices(ref) if ref is not None else None
+                self.groups.append((kind, runs(j), col, W, R, ref, left))
+                column_steps += [steps[a:b]] * W
                 col += W * R
         self.columns = col
         self.column_steps = np.concatenate(column_steps) if column_steps else np.zeros(0)
@@ -199,7 +207,7 @@ class _Layout:
         """The same from component rows (R, frames), as (R, 4 or 3, frames)."""
         x = np.stack(_Layout.components(kind, comps), axis=1)
         if kind in (XYZ, ROTVEC):
-            return np.matmul(left, x, out=x)
+            return np.matmul(left, x)  # not in place: numpy would copy x first (measured 1.8x slower)
         return _unit(x, axis=1) if kind == QUAT else x
 
     def motion_of_rows(self, v: np.ndarray, rot: np.ndarray, tr: np.ndarray):
@@ -405,13 +413,15 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
 # --- the payload ----------------------------------------------------------------------------
 #   head: b"SEAM", block u16, tracks u16, frames u32
 #   side information: deflated u8 (0 or 1), stored length u32, then (inflated):
-#   tracks: kind u8, joint u16, step f32 (+ reference quaternion 4 f32 unless QUAT/TRANS)
-#   columns: constant u8, order u8, base i32 (all columns); k (3 per coded column) u8
+#   tracks, as arrays (parsed by np.frombuffer, no loop): kinds u8, joints u16, steps f32,
+#     then the reference quaternions (4 f32) of the XYZ and ROTVEC tracks, which sort first
+#   columns: predictor order u8 (3: constant, not coded), base i32; k (3 per coded column) u8
 #   block starts: (blocks + 1) x 2 u32 (each block's first unary bit and first escape)
 #   stream lengths: 3 u32
 #   then the streams: unary bytes; low-bit bytes; escaped values (u32)
 
 _HEAD = struct.Struct("<4sHHI")
+CONSTANT = 3  # a column's code: its predictor order (0, 1, 2), or this: constant, not coded
 _SIDE = struct.Struct("<BI")  # side information: 0 as is, 1 deflated; its stored length
 
 
@@ -419,6 +429,8 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
     F = clip.n_frames
     n = _Layout.columns_of(tracks, [np.round(t.signal / np.float64(s)) for t, s in zip(tracks, steps)]).astype(np.int64) \
         if tracks else np.zeros((F, 0), np.int64)
+    if np.abs(n).max(initial=0) >= 2 ** 30:  # the decoder integrates in 32-bit integers
+        raise ValueError("a track's values do not fit 31 bits at this step")
     constant = (n == n[:1]).all(axis=0) if F else np.ones(n.shape[1], bool)
     coded = ~constant
     orders = entropy.best_orders(n[:, coded])
@@ -429,19 +441,14 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
     r = entropy.residuals(n[:, coded][:, stream], base[coded][stream], orders[stream], BLOCK)
     k3 = entropy.rice_parameters(r, BLOCK)
     ubytes, lbytes, escaped, starts = entropy.encode(r, k3, BLOCK)
-    out = []  # the side information: what the streams need to be read
-    for t, s in zip(tracks, steps):
-        out.append(struct.pack("<BHf", t.kind, t.joint, s))
-        if t.kind in (XYZ, ROTVEC):
-            out.append(np.asarray(t.ref, "<f4").tobytes())
-    C = n.shape[1]
-    order_all = np.zeros(C, np.uint8)
-    order_all[coded] = orders
-    out += [constant.astype(np.uint8).tobytes(), order_all.tobytes(), base.astype("<i4").tobytes(),
-            k3.astype(np.uint8).tobytes(), starts.astype("<u4").tobytes(),
-            struct.pack("<III", len(ubytes), len(lbytes), len(escaped))]
-    if np.abs(base).max(initial=0) >= 2 ** 31:
-        raise ValueError("a track's values do not fit 32 bits at this step")
+    code = np.full(n.shape[1], CONSTANT, np.uint8)
+    code[coded] = orders
+    refs = [t.ref for t in tracks if t.kind in (XYZ, ROTVEC)]
+    out = [np.array([t.kind for t in tracks], np.uint8).tobytes(),  # the side information
+           np.array([t.joint for t in tracks], "<u2").tobytes(), np.asarray(steps, "<f4").tobytes(),
+           np.asarray(refs, "<f4").tobytes(), code.tobytes(), base.astype("<i4").tobytes(),
+           k3.astype(np.uint8).tobytes(), starts.astype("<u4").tobytes(),
+           struct.pack("<III", len(ubytes), len(lbytes), len(escaped))]
     side = b"".join(out)
     # deflated where it pays: on short clips the side information is most of the payload
     packed = zlib.compress(side, 9)
@@ -452,6 +459,13 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
 
 class Decoder:
     """A Seam payload: parsed once; then every frame, or one frame (its block only)."""
+
+    # Whatever the payload, every decoded value is finite: the integers have 32 bits, the
+    # steps are finite float32 (checked below), so values stay under 2**31 * 3.4e38; the
+    # references are unit quaternions (checked) and rotations are rebuilt by sqrt of a
+    # clamped value, sin, and a normalisation that maps zero to the identity. (The tests
+    # corrupt payloads and check it.) So the container skips its finiteness pass.
+    finite = True
 
     def __init__(self, payload: bytes, params: dict, skeleton):
         pv = memoryview(payload)
@@ -464,35 +478,33 @@ class Decoder:
             raise ValueError("the side information is damaged")
         mv = pv[s0:s0 + stored]
         if flag:  # inflated no further than the most that nt tracks and n frames can need
-            most = 23 * nt + 9 * 4 * nt + 8 * (self.n // self.block + 2) + 12
+            most = 23 * nt + 8 * 4 * nt + 8 * (self.n // self.block + 2) + 12  # columns <= 4 nt
             z = zlib.decompressobj()
             mv = memoryview(z.decompress(mv, most + 1))
             if len(mv) > most or not z.eof:
                 raise ValueError("the side information is damaged")
-        off = 0
-        kinds, joints, steps, refs = [], [], [], []
-        for _ in range(nt):
-            kind, joint, step = struct.unpack_from("<BHf", mv, off)
-            off += 7
-            if kind not in WIDTH or joint >= skeleton.n_joints or not np.isfinite(step):
-                raise ValueError(f"track of kind {kind} on joint {joint}")
-            ref = (1.0, 0.0, 0.0, 0.0)
-            if kind in (XYZ, ROTVEC):
-                ref = struct.unpack_from("<4f", mv, off)
-                off += 16
-                if not abs(sum(c * c for c in ref) - 1.0) < 2e-3:
-                    raise ValueError(f"track on joint {joint}: its reference is not a unit quaternion")
-            kinds.append(kind)
-            joints.append(joint)
-            steps.append(step)
-            refs.append(ref)
+        kinds = np.frombuffer(mv, np.uint8, nt, 0)
+        joints = np.frombuffer(mv, "<u2", nt, nt)
+        steps = np.frombuffer(mv, "<f4", nt, 3 * nt)
+        n_ref = int(np.count_nonzero(kinds <= ROTVEC))
+        refs = np.frombuffer(mv, "<f4", 4 * n_ref, 7 * nt).reshape(n_ref, 4)
+        off = 7 * nt + 16 * n_ref
+        if nt and (int(kinds.max()) > TRANS or int(joints.max()) >= skeleton.n_joints):
+            raise ValueError("a track has an unknown kind or joint")
+        if not np.isfinite(steps).all():
+            raise ValueError("a track's step is not finite")
+        if n_ref and not (np.abs(np.einsum("ij,ij->i", refs, refs, dtype=np.float64) - 1.0) < 2e-3).all():
+            raise ValueError("a track's reference is not a unit quaternion")
         self.layout = _Layout(skeleton, kinds, joints, steps, refs)
         self.skeleton_like = skeleton
         C = self.layout.columns
-        self.constant = np.frombuffer(mv, np.uint8, C, off).astype(bool)
-        orders = np.frombuffer(mv, np.uint8, C, off + C).astype(np.int64)
-        self.base = np.frombuffer(mv, "<i4", C, off + 2 * C).astype(np.int64)
-        off += 6 * C
+        code = np.frombuffer(mv, np.uint8, C, off)
+        if C and int(code.max()) > CONSTANT:
+            raise ValueError("bad coding parameters")
+        self.constant = code == CONSTANT
+        orders = code.astype(np.int64)
+        self.base = np.frombuffer(mv, "<i4", C, off + C).astype(np.int64)
+        off += 5 * C
         coded = np.flatnonzero(~self.constant)
         stream = np.argsort(orders[coded], kind="stable")
         self.coded = coded[stream]  # the stream's column order: sorted by predictor order
@@ -523,7 +535,7 @@ class Decoder:
         self.escaped = np.frombuffer(pv, "<u4", ne // 4, off + nu + nl).astype(np.int64)
         if np.any(np.diff(self.starts, axis=0) < 0) or self.starts[-1, 0] > 8 * nu or self.starts[-1, 1] > len(self.escaped):
             raise ValueError("the block table does not match the streams")
-        if self.k3.max(initial=0) > entropy.MAX_K or self.orders.max(initial=0) > 2:
+        if self.k3.max(initial=0) > entropy.MAX_K:
             raise ValueError("bad coding parameters")
         self.low_starts = entropy.low_bit_offsets(self.k3, self.n, self.block)
         self.columns = C

@@ -246,6 +246,8 @@ def test_corrupted_payloads_are_refused_or_decoded_never_crash(small_container, 
         assert e.path == "bad.seamz"
         return
     assert c.rotations.shape == clip.rotations.shape
+    # the Seam decoder promises finite values whatever it reads (the container relies on it)
+    assert np.isfinite(c.rotations).all() and np.isfinite(c.translations).all()
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
