@@ -152,8 +152,20 @@ def _windows(data: np.ndarray) -> np.ndarray:
     return (b[:-3] << 24) | (b[1:-2] << 16) | (b[2:-1] << 8) | b[3:]
 
 
+def block_tables(k3: np.ndarray, block: int):
+    """What decoding needs of k3 for a whole block, made once per payload: each code's k,
+    the right shift 32 - k, each code's first bit in the block, the block's low bits."""
+    k3 = k3.astype(np.int32)
+    cls = np.minimum(np.arange(block), 2)
+    k_t = k3[cls]
+    row_w = k3.sum(axis=1, dtype=np.int32)[cls]
+    col_off = np.concatenate([np.zeros((3, 1), np.int32), np.cumsum(k3, axis=1, dtype=np.int32)[:, :-1]], axis=1)
+    off_t = (np.cumsum(row_w, dtype=np.int32) - row_w)[:, None] + col_off[cls]
+    return k_t, (32 - k_t).astype(np.uint32), row_w, off_t, int(row_w.sum())
+
+
 def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
-           k3: np.ndarray, C: int, block: int) -> np.ndarray:
+           k3: np.ndarray, C: int, block: int, tables=None) -> np.ndarray:
     """Residuals (len(rows), C) of consecutive frames `rows`, the first on a block start.
     Their unary codes start at bit ubit0 of `ubytes`, their low bits at bit lbit0 of
     `lbytes`; `escaped` holds their escaped values in order. Worked in 32-bit integers (half
@@ -180,15 +192,8 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
     q_max = int(q.max())
     if q_max > ESCAPE or (q_max == ESCAPE and not len(escaped)):
         raise ValueError("a unary code is longer than the escape, or escapes a value the list lacks")
-    # one block's tables: k, the right shift 32 - k, and each code's first bit in the block
-    k3 = k3.astype(np.int32)
-    cls = np.minimum(np.arange(min(block, n_rows)), 2)
-    k_t = k3[cls]
-    down_t = (32 - k_t).astype(np.uint32)
-    row_w = k3.sum(axis=1, dtype=np.int32)[cls]
-    col_off = np.concatenate([np.zeros((3, 1), np.int32), np.cumsum(k3, axis=1, dtype=np.int32)[:, :-1]], axis=1)
-    off_t = (np.cumsum(row_w, dtype=np.int32) - row_w)[:, None] + col_off[cls]
-    block_bits = int(k3.sum(axis=1)[np.minimum(np.arange(block), 2)].sum())
+    # one block's tables (`tables`: made by block_tables once for every call)
+    k_t, down_t, row_w, off_t, block_bits = block_tables(k3, block) if tables is None else tables
     full, tail = divmod(n_rows, block)
     if (lbit0 + full * block_bits + int(row_w[:tail].sum()) + 7) // 8 > len(lbytes):
         raise ValueError("the low-bit stream ends early")

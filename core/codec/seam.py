@@ -249,15 +249,16 @@ _LEFT_SIGN = np.array([[1, -1, -1, -1], [1, 1, -1, 1], [1, 1, 1, -1], [1, -1, 1,
 
 
 def _unit(x: np.ndarray, axis: int) -> np.ndarray:
-    """Quaternions along `axis` scaled to unit length (einsum: 2x np.linalg.norm's speed)."""
-    xm = np.moveaxis(x, axis, -1)
-    norm = np.sqrt(np.einsum("...i,...i->...", xm, xm))
+    """Quaternions along `axis` scaled to unit length."""
+    norm = np.sqrt(np.einsum("...i,...i->...", x, x)[..., None] if axis in (-1, x.ndim - 1)
+                   else (x * x).sum(axis=axis, keepdims=True))
     if not norm.all():  # only a forged payload rounds a quaternion to zero: the identity
-        x = x.copy()
-        xm = np.moveaxis(x, axis, -1)
-        xm[..., 0][norm == 0] = 1.0
-        norm[norm == 0] = 1.0
-    return x / np.expand_dims(norm, axis)
+        x = np.moveaxis(x.copy(), axis, -1)
+        zero = np.moveaxis(norm, axis, -1)[..., 0] == 0
+        x[zero] = (1.0, 0.0, 0.0, 0.0)
+        x = np.moveaxis(x, -1, axis)
+        norm = np.where(norm == 0, 1.0, norm)
+    return x / norm
 
 
 def _left_matrices(q: np.ndarray) -> np.ndarray:
@@ -538,6 +539,7 @@ class Decoder:
         if self.k3.max(initial=0) > entropy.MAX_K:
             raise ValueError("bad coding parameters")
         self.low_starts = entropy.low_bit_offsets(self.k3, self.n, self.block)
+        self.tables = entropy.block_tables(self.k3, self.block)
         self.columns = C
 
     def _residuals(self, f0: int, f1: int) -> np.ndarray:
@@ -549,7 +551,7 @@ class Decoder:
         ub = self.ubytes[u0 >> 3:(u1 + 7) >> 3]
         lb = self.lbytes[l0 >> 3:(l1 + 7) >> 3]
         return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), int(l0 & 7),
-                              np.arange(f0, f1), self.k3, len(self.coded), self.block)
+                              np.arange(f0, f1), self.k3, len(self.coded), self.block, self.tables)
 
     def _integrated(self, r: np.ndarray) -> np.ndarray:
         """The coded columns' integers (rows, coded) from their residuals, in place; rows
@@ -606,4 +608,7 @@ class Decoder:
         x[a2:cc] = r[0, a2:] + (np.arange(t, 0, -1) @ r[1:, a2:] if t else 0)
         x[:cc] += self.coded_base
         x[cc:] = self.base[self.const_cols]
-        return self.layout.motion(x, self.source)
+        J = self.skeleton_like.n_joints
+        rot, tr = np.empty((1, J, 4)), np.empty((1, J, 3))
+        self.layout.motion_of_rows((x[self.source] * self.layout.column_steps)[:, None], rot, tr)
+        return rot[0], tr[0]
