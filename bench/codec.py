@@ -1,4 +1,5 @@
-"""Codec table: the seed codec and the Seam codec on every BVH and animated ASE of the corpus.
+"""Codec table: the seed codec and the Seam codec on every BVH (bvh/ and lafan1/) and animated
+ASE of the corpus.
 
     .venv/bin/python bench/codec.py [--runs 5]
 
@@ -101,8 +102,8 @@ def main():
     ap.add_argument("--only", nargs="*", help="clip names to run (default: all)")
     args = ap.parse_args()
     reuse_freed_memory()  # as the `seam` command does
-    paths = sorted((DATA / "bvh").glob("*.bvh")) + sorted(p for p in (DATA / "ase").glob("*") if
-                                                         p.suffix.lower() == ".ase" and "ThreeCubes" not in p.name)
+    paths = sorted((DATA / "bvh").glob("*.bvh")) + sorted((DATA / "lafan1").glob("*.bvh")) + \
+        sorted(p for p in (DATA / "ase").glob("*") if p.suffix.lower() == ".ase" and "ThreeCubes" not in p.name)
     rows, checks = [], []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)

@@ -12,10 +12,10 @@ from core.clip import Clip
 from core.codec import compress, container, metrics, seam, seed
 from core.io import FormatError, bvh, load
 from core.skeleton import Skeleton
-from tests.conftest import ASE_FILES, BVH_FILES, data_file, ids
+from tests.conftest import ASE_FILES, BVH_FILES, LAFAN_FILES, data_file, ids
 
 ANIMATED_ASE = [p for p in ASE_FILES if "ThreeCubes" not in p.name]
-CLIPS = BVH_FILES + ANIMATED_ASE
+CLIPS = BVH_FILES + LAFAN_FILES + ANIMATED_ASE  # every BVH and animated ASE of the corpus
 
 
 @pytest.mark.parametrize("path", CLIPS, ids=ids(CLIPS))
