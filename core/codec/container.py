@@ -68,7 +68,7 @@ class Compressed:
     n_frames: int
     codec: str
     params: dict
-    payload: bytes
+    payload: bytes  # (or a memoryview of the file's bytes)
     name: str = ""
     unit: str = "cm"
     meters_per_unit: float = 0.01
@@ -208,7 +208,7 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
             raise FormatError(path, None, f"bad timing in the header: {frames} frames of {frame_time} s")
         skeleton = _skeleton_from(header["skeleton"])
         return Compressed(skeleton, frame_time, frames, header["codec"], header["params"],
-                          bytes(data[end_h + 8:end_p]), name=header.get("name", ""),
+                          memoryview(data)[end_h + 8:end_p], name=header.get("name", ""),  # no copy
                           unit=header.get("unit", "cm"), meters_per_unit=float(header.get("meters_per_unit", 0.01)),
                           source=path, plants=_unpack_plants(bytes(data[end_p + 4:end_c]), skeleton.n_joints,
                                                              frames, path))
