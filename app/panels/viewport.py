@@ -40,6 +40,9 @@ def figures(state: AppState) -> list[tuple]:
         if errors is not None:  # the decoded preview: joints coloured by their error now
             fig.joint_colors = error_colors(errors, legend_scale(state))
             fig.joint_radius *= 1.35
+            # a little thicker than the original's: overlaid on it, the decoded bones are
+            # then nearer the eye wherever the two coincide (no depth fighting between them)
+            fig.bone_radius *= 1.2
         out.append((a, pos, fig))
     return out
 

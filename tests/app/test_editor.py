@@ -292,6 +292,11 @@ def test_compression_preview(shots):
         figs = {a.label: f for a, _, f in viewport.figures(st)}
         seen["colored"] = figs["B"].joint_colors is not None and figs["A"].joint_colors is None
         testing.capture(ctx, str(shots / "07_compression_preview.png"))
+        img = read_png(shots / "07_compression_preview.png")
+        vp = ctx.window_info("//Viewport").window
+        y0, x0 = int(vp.pos.y), int(vp.pos.x)
+        crop = img[y0:y0 + int(vp.size.y), x0:x0 + int(vp.size.x)]
+        seen["pixels"] = {k: color_pixels(crop, c) for k, c in ACTOR_COLORS.items()}
 
     run(ed, test)
     r = seen["result"]
@@ -302,6 +307,10 @@ def test_compression_preview(shots):
     assert r.size.ratio > 1
     np.testing.assert_allclose(seen["errors_now"], r.error.per_joint_frame[seen["frame"]])
     assert seen["colored"]
+    # overlaid within 0.05 cm, the decoded B covers the original A (its bones are drawn a
+    # little thicker): A's colour shows only at the edges, never in patches along the bones
+    px = seen["pixels"]
+    assert px["B"] > 1000 and px["B"] > 2 * px["A"], px
 
 
 def test_foot_slide_inspection_and_ik_toggle(shots):

@@ -1,6 +1,7 @@
 """Codecs: the bound holds on every real clip, the seed codec is the thesis' algorithm,
 the container round-trips bit for bit and refuses damage cleanly."""
 import struct
+import zlib
 
 import numpy as np
 import pytest
@@ -258,3 +259,23 @@ def test_corrupted_files_are_refused(small_container, pos, cut):
     bad = data[:i] if cut else data[:i] + bytes([data[i] ^ 0x5A]) + data[i + 1:]
     with pytest.raises(FormatError):
         container.loads(bad, "bad.seamz").clip()
+
+
+@pytest.mark.parametrize("step", [3.4028235e38, -3.4028235e38, 1e-45, 0.0])
+def test_forged_steps_still_decode_to_finite_values(step):
+    # the container skips its finiteness pass for the Seam decoder (Decoder.finite): even the
+    # widest float32 step times the largest 32-bit integer must decode to finite numbers
+    clip = load(data_file("bvh", "creativeinquiry_05_20-mb.bvh"))  # all four track kinds
+    data = compress(clip, "seam", 0.05)
+    payload = bytes(container.loads(data).payload)
+    head, side_head = seam._HEAD.size, seam._HEAD.size + seam._SIDE.size
+    flag, stored = seam._SIDE.unpack_from(payload, head)
+    side = bytearray(zlib.decompress(payload[side_head:side_head + stored]) if flag else payload[side_head:side_head + stored])
+    nt = seam._HEAD.unpack_from(payload)[2]
+    side[3 * nt:7 * nt] = np.full(nt, step, "<f4").tobytes()  # every track's step
+    forged = payload[:head] + seam._SIDE.pack(0, len(side)) + bytes(side) + payload[side_head + stored:]
+    decoded = container.loads(_resealed(data, forged), "forged.seamz")
+    c = decoded.clip()
+    assert np.isfinite(c.rotations).all() and np.isfinite(c.translations).all()
+    rot, tr = decoded.frame(clip.n_frames - 1)
+    assert np.isfinite(rot).all() and np.isfinite(tr).all()
