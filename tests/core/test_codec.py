@@ -202,6 +202,29 @@ def test_container_round_trip_is_bit_exact(small_container, tmp_path):
     assert a.frame_time == clip.frame_time and a.skeleton.names == clip.skeleton.names
 
 
+def test_planted_contacts_round_trip():
+    # the contacts section (byte-shuffled and deflated) gives back every contact as float32
+    # holds it, and writing the file again gives the same bytes
+    from core import contact, ik
+    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    data = compress(clip, "seam", 0.05)
+    packed = container.loads(data)
+    want = ik.plants(clip, contact.detect(clip))
+    assert len(packed.plants) == len(want) > 20
+    for p, q in zip(packed.plants, want):
+        assert (p.joint, p.start, p.stop) == (q.joint, q.start, q.stop)
+        np.testing.assert_array_equal(p.first, np.float32(q.first))
+        np.testing.assert_array_equal(p.last, np.float32(q.last))
+    assert container.dumps(clip, packed.codec, packed.params, packed.payload, packed.plants) == data
+    # damage inside the section is refused, never a crash
+    _, _, hlen = container._HEAD.unpack_from(data)
+    end_p = container._HEAD.size + hlen + 8 + len(packed.payload)
+    body = bytearray(data[:-4])
+    body[end_p + 10] ^= 0xFF
+    with pytest.raises(FormatError, match="planted"):
+        container.loads(bytes(body) + container._checksum(bytes(body)), "bad.seamz")
+
+
 @pytest.mark.parametrize("damage,words", [
     (lambda d: b"NOTSEAMZ" + d[8:], "not a .seamz file"),
     (lambda d: d[:8] + struct.pack("<H", 99) + d[10:], "version 99"),
