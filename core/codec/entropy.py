@@ -8,7 +8,8 @@ as FLAC's). Constant columns are not coded at all.
 
 Rice codes, split in two bit streams so that both decode without a sequential parse:
 the quotient of each symbol in unary (zeros, then a one) in one stream, its k low bits in
-the other. Symbols go row by row (frame by frame), each column with its own k for each of
+the other, least significant bit first (a code at bit o is then the little-endian 32-bit
+word at byte o // 8, shifted right by o % 8: one unaligned load). Symbols go row by row (frame by frame), each column with its own k for each of
 the three positions (sample 0, sample 1, the rest). A quotient of ESCAPE or more is written
 as ESCAPE zeros and a one, its value then raw in RAW_BITS low bits. Measured on
 fairmotion_01_01 against an ANS coder with Laplace models: 2% larger, 5x faster to decode.
@@ -130,14 +131,15 @@ def encode(r: np.ndarray, k3: np.ndarray, block: int):
     start = np.cumsum(kk) - kk
     for b in range(int(kk.max(initial=0))):  # a loop over bit positions, not symbols
         has = kk > b
-        lbits[start[has] + b] = (low[has] >> (kk[has] - 1 - b)) & 1
+        lbits[start[has] + b] = (low[has] >> b) & 1
     escaped = u[esc].astype("<u4")  # row-major order, as the symbols
     per_row = (qq + 1).reshape(F, C).sum(axis=1)
     rows_u = np.concatenate([[0], np.cumsum(per_row)])
     rows_e = np.concatenate([[0], np.cumsum(esc.sum(axis=1))])
     blk = np.minimum(np.arange(0, (F + block - 1) // block + 1) * block, F)
     starts = np.stack([rows_u[blk], rows_e[blk]], axis=1).astype(np.int64)
-    return np.packbits(ubits).tobytes(), np.packbits(lbits).tobytes(), escaped.tobytes(), starts
+    return (np.packbits(ubits).tobytes(), np.packbits(lbits, bitorder="little").tobytes(), escaped.tobytes(),
+            starts)
 
 
 def low_bit_offsets(k3: np.ndarray, F: int, block: int) -> np.ndarray:
@@ -147,21 +149,22 @@ def low_bit_offsets(k3: np.ndarray, F: int, block: int) -> np.ndarray:
 
 
 def _windows(data: np.ndarray) -> np.ndarray:
-    """32-bit big-endian windows starting at every byte (the stream padded with zeros)."""
-    b = np.concatenate([data, np.zeros(4, np.uint8)]).astype(np.uint32)
-    return (b[:-3] << 24) | (b[1:-2] << 16) | (b[2:-1] << 8) | b[3:]
+    """The little-endian 32-bit word starting at every byte of the stream (padded with
+    zeros): a view with a stride of one byte, nothing computed."""
+    b = np.concatenate([data, np.zeros(4, np.uint8)])
+    return np.ndarray((len(data) + 1,), "<u4", b, 0, (1,))  # one past the end: k = 0 codes there
 
 
 def block_tables(k3: np.ndarray, block: int):
     """What decoding needs of k3 for a whole block, made once per payload: each code's k,
-    the right shift 32 - k, each code's first bit in the block, the block's low bits."""
+    its mask 2**k - 1, each code's first bit in the block, the block's low bits."""
     k3 = k3.astype(np.int32)
     cls = np.minimum(np.arange(block), 2)
     k_t = k3[cls]
     row_w = k3.sum(axis=1, dtype=np.int32)[cls]
     col_off = np.concatenate([np.zeros((3, 1), np.int32), np.cumsum(k3, axis=1, dtype=np.int32)[:, :-1]], axis=1)
     off_t = (np.cumsum(row_w, dtype=np.int32) - row_w)[:, None] + col_off[cls]
-    return k_t, (32 - k_t).astype(np.uint32), row_w, off_t, int(row_w.sum())
+    return k_t, ((1 << k_t) - 1).astype(np.uint32), row_w, off_t, int(row_w.sum())
 
 
 def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
@@ -193,7 +196,7 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
     if q_max > ESCAPE or (q_max == ESCAPE and not len(escaped)):
         raise ValueError("a unary code is longer than the escape, or escapes a value the list lacks")
     # one block's tables (`tables`: made by block_tables once for every call)
-    k_t, down_t, row_w, off_t, block_bits = block_tables(k3, block) if tables is None else tables
+    k_t, mask_t, row_w, off_t, block_bits = block_tables(k3, block) if tables is None else tables
     full, tail = divmod(n_rows, block)
     if (lbit0 + full * block_bits + int(row_w[:tail].sum()) + 7) // 8 > len(lbytes):
         raise ValueError("the low-bit stream ends early")
@@ -207,9 +210,9 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
         off = (lbit0 + (first + np.arange(blocks, dtype=np.int32)) * block_bits)[:, None, None] + off_t[None, :count]
         wv = w[rows_here].reshape(blocks, count, C)
         np.take(windows, off >> 3, out=wv, mode="clip")  # in range: the length is checked above
-        off &= 7  # the code's first bit in its window: shifted out to the left, then the
-        wv <<= off.view(np.uint32)  # code down from the top (numpy shifts by 32 give 0: k = 0)
-        wv >>= down_t[:count]
+        off &= 7  # the code's first bit in its word
+        wv >>= off.view(np.uint32)
+        wv &= mask_t[:count]
         qv = q[rows_here].reshape(blocks, count, C)
         qv <<= k_t[:count]
     q |= w.view(np.int32)
