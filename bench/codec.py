@@ -89,7 +89,8 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
          "payload_bytes": len(container.loads(data).payload), "frames": clip.n_frames,
          "ratio": size.ratio, "bits_per_js": size.bits_per_joint_sample, "acl_eq_ratio": size.acl_equivalent_ratio,
          "max_cm": err.max, "p99_cm": err.p99, "encode_s": encode_s, "decode_Mjs_per_s": js / decode_s / 1e6,
-         "frame_ms": statistics.median(ft) * 1000, "ACL_bytes": acl[0] if acl else None,
+         "frame_ms": statistics.median(ft) * 1000, "decode_ms": decode_s * 1000, "joint_samples": js,
+         "ACL_bytes": acl[0] if acl else None,
          "ACL_max_cm": acl[1] if acl else None, "x_ACL_bytes": len(data) / acl[0] if acl else None}
     if codec == "seed":
         r["seed_payload_ratio"] = metrics.size(clip, len(seed.encode(clip)[0])).ratio
@@ -150,6 +151,10 @@ def main():
           f"on the clips of 1000 frames or more: min {min(long_rows, default=float('nan')):.1f}, median "
           f"{statistics.median(long_rows) if long_rows else float('nan'):.1f}; "
           f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)")
+    # decode time as a fixed cost per file plus a cost per joint-sample (least squares)
+    per_js, fixed = np.polyfit([r["joint_samples"] for r in seam_rows], [r["decode_ms"] for r in seam_rows], 1)
+    print(f"decode of all frames, fitted over the Seam rows: {fixed:.3f} ms a file + {per_js * 1e6:.1f} ns a "
+          f"joint-sample ({1e-3 / per_js:.1f} M joint-samples/s past the fixed cost)")
 
 
 if __name__ == "__main__":
