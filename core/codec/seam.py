@@ -141,9 +141,8 @@ class _Layout:
                 j = joints[a:b].tolist()
                 if any(y <= x for x, y in zip(j, j[1:])):
                     raise ValueError("a kind's tracks are not on distinct joints in order")
-                ref = refs[a:b] if kind in (XYZ, ROTVEC) else None
-                left = _left_matrices(ref) if ref is not None else None
-                self.groups.append((kind, runs(j), col, W, R, ref, left))
+                left = _left_matrices(refs[a:b]) if kind in (XYZ, ROTVEC) else None
+                self.groups.append((kind, runs(j), col, W, R, left))
                 column_steps += [steps[a:b]] * W
                 col += W * R
         self.columns = col
@@ -193,18 +192,9 @@ class _Layout:
         return comps
 
     @staticmethod
-    def group_motion(kind, comps, refs, left=None):
-        """Local rotations (..., R, 4) or translations (..., R, 3) from component arrays
-        (..., R); `left`: the references' product matrices, when they are at hand."""
-        c = _Layout.components(kind, comps)
-        if kind in (XYZ, ROTVEC):
-            return _ref_times(refs, *c, left)
-        x = np.stack(c, axis=-1)
-        return _unit(x, axis=-1) if kind == QUAT else x
-
-    @staticmethod
     def group_rows(kind, comps, left):
-        """The same from component rows (R, frames), as (R, 4 or 3, frames)."""
+        """One group's local rotations (R, 4, frames) or translations (R, 3, frames) from
+        its component rows (R, frames) each; `left`: the references' product matrices."""
         x = np.stack(_Layout.components(kind, comps), axis=1)
         if kind in (XYZ, ROTVEC):
             return np.matmul(left, x)  # not in place: numpy would copy x first (measured 1.8x slower)
@@ -215,33 +205,11 @@ class _Layout:
         the values as rows (columns, F): each group's components are then contiguous rows."""
         rot[...] = self.skeleton.rest_rotations
         tr[...] = self.skeleton.offsets
-        for kind, runs, col, W, R, refs, left in self.groups:
+        for kind, runs, col, W, R, left in self.groups:
             m = self.group_rows(kind, [v[col + c * R:col + (c + 1) * R] for c in range(W)], left)
             out = tr if kind == TRANS else rot
             for a, b, i in runs:
                 out[:, a:b, :] = m[i:i + b - a].transpose(2, 0, 1)
-
-    def motion(self, n: np.ndarray, source: np.ndarray | None = None):
-        """Local rotations (..., J, 4) and translations (..., J, 3) from integers (..., columns);
-        with `source`, layout column j is n[..., source[j]]."""
-        return self.motion_of_values((n if source is None else n[..., source]) * self.column_steps)
-
-    def motion_of_values(self, v: np.ndarray, rot=None, tr=None):
-        """The same from the values (..., columns): the integers times their steps; into
-        `rot` and `tr` when given."""
-        sk = self.skeleton
-        lead = v.shape[:-1]
-        rot = np.empty(lead + (sk.n_joints, 4)) if rot is None else rot
-        tr = np.empty(lead + (sk.n_joints, 3)) if tr is None else tr
-        rot[...] = sk.rest_rotations  # joints no track moves keep these (a broadcast fill
-        tr[...] = sk.offsets          # and overwriting is 5x faster than a fancy-indexed one)
-        for kind, runs, col, W, R, refs, left in self.groups:
-            comps = [v[..., col + c * R:col + (c + 1) * R] for c in range(W)]
-            m = self.group_motion(kind, comps, refs, left)
-            out = tr if kind == TRANS else rot
-            for a, b, i in runs:
-                out[..., a:b, :] = m[..., i:i + b - a, :]
-        return rot, tr
 
 
 _LEFT_PERM = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
@@ -250,12 +218,10 @@ _LEFT_SIGN = np.array([[1, -1, -1, -1], [1, 1, -1, 1], [1, 1, 1, -1], [1, -1, 1,
 
 def _unit(x: np.ndarray, axis: int) -> np.ndarray:
     """Quaternions along `axis` scaled to unit length."""
-    norm = np.sqrt(np.einsum("...i,...i->...", x, x)[..., None] if axis in (-1, x.ndim - 1)
-                   else (x * x).sum(axis=axis, keepdims=True))
+    norm = np.sqrt((x * x).sum(axis=axis, keepdims=True))
     if not norm.all():  # only a forged payload rounds a quaternion to zero: the identity
         x = np.moveaxis(x.copy(), axis, -1)
-        zero = np.moveaxis(norm, axis, -1)[..., 0] == 0
-        x[zero] = (1.0, 0.0, 0.0, 0.0)
+        x[np.moveaxis(norm, axis, -1)[..., 0] == 0] = (1.0, 0.0, 0.0, 0.0)
         x = np.moveaxis(x, -1, axis)
         norm = np.where(norm == 0, 1.0, norm)
     return x / norm
@@ -264,19 +230,6 @@ def _unit(x: np.ndarray, axis: int) -> np.ndarray:
 def _left_matrices(q: np.ndarray) -> np.ndarray:
     """(R, 4, 4) matrices L with L @ p = q * p (quaternion product as a matrix)."""
     return q[:, _LEFT_PERM] * _LEFT_SIGN
-
-
-def _ref_times(ref: np.ndarray, w, x, y, z, left=None) -> np.ndarray:
-    """ref * (w, x, y, z) on component arrays (..., R): the relative rotation applied. For
-    many frames, one batched matmul (measured 2x faster than component arithmetic)."""
-    if np.ndim(x) == 1:  # one frame (scrubbing): plain arithmetic beats a matmul's setup
-        aw, ax, ay, az = ref[:, 0], ref[:, 1], ref[:, 2], ref[:, 3]
-        return np.stack([aw * w - ax * x - ay * y - az * z, aw * x + ax * w + ay * z - az * y,
-                         aw * y - ax * z + ay * w + az * x, aw * z + ax * y - ay * x + az * w], axis=-1)
-    q = np.stack([w, x, y, z], axis=0)                      # (4, ..., R)
-    q = np.moveaxis(q, -1, 0).reshape(len(ref), 4, -1)     # (R, 4, frames)
-    out = (_left_matrices(ref) if left is None else left) @ q  # (R, 4, frames)
-    return np.moveaxis(out.reshape((len(ref), 4) + np.shape(x)[:-1]), (0, 1), (-2, -1))
 
 
 class _Search:
@@ -297,10 +250,12 @@ class _Search:
                                                    self.sk.offsets[k], [self.sk.channels[j] for j in k]))
 
     def _local(self, t: _Track, step):
+        """The track's local rotations (F, 4) or translations (F, 3) at this step, as the
+        decoder rebuilds them."""
         s = np.float64(np.float32(step))
         x = np.round(t.signal / s) * s
-        comps = [x[:, c:c + 1] for c in range(x.shape[1])]
-        return _Layout.group_motion(t.kind, comps, t.ref.astype(np.float32).astype(np.float64)[None])[:, 0]
+        left = _left_matrices(t.ref.astype(np.float32).astype(np.float64)[None])
+        return _Layout.group_rows(t.kind, [x[None, :, c] for c in range(x.shape[1])], left)[0].T
 
     def full(self, steps) -> float:
         rot = self.clip.rotations.copy()
@@ -576,13 +531,6 @@ class Decoder:
         if len(self.const_cols):
             v[self.const_cols] = (self.base[self.const_cols] * steps[self.const_cols])[:, None]
         return v
-
-    def integers(self) -> np.ndarray:
-        """Integers (F, columns) in layout order."""
-        n = np.empty((self.n, self.columns), np.int64)
-        n[:, self.coded] = self._integrated(self._residuals(0, self.n))
-        n[:, self.const_cols] = self.base[self.const_cols]
-        return n
 
     def all(self):
         """Local rotations (F, J, 4) and translations (F, J, 3) of every frame, decoded
