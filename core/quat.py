@@ -182,16 +182,19 @@ def between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Shortest rotation taking direction u to direction v."""
     u = u / np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), _EPS)
     v = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), _EPS)
-    c = np.sum(u * v, axis=-1, keepdims=True)
-    axis = np.cross(u, v)
-    q = np.concatenate([1.0 + c, axis], axis=-1)
+    # by the half-way direction h: (u . h, u x h) is the rotation, exact to rounding even
+    # when v is all but opposite to u (1 + u . v would lose every digit there)
+    h = u + v
+    n = np.linalg.norm(h, axis=-1, keepdims=True)
+    h = h / np.maximum(n, _EPS)
+    q = np.concatenate([np.sum(u * h, axis=-1, keepdims=True), np.cross(u, h)], axis=-1)
     # antiparallel: any axis orthogonal to u
-    anti = (1.0 + c[..., 0]) < 1e-9
+    anti = n[..., 0] < 1e-12
     if np.any(anti):
         ortho = np.cross(u, np.array([1.0, 0.0, 0.0]))
         small = np.linalg.norm(ortho, axis=-1, keepdims=True) < 1e-6
         ortho = np.where(small, np.cross(u, np.array([0.0, 1.0, 0.0])), ortho)
-        q = np.where(anti[..., None], np.concatenate([np.zeros_like(c), ortho], axis=-1), q)
+        q = np.where(anti[..., None], np.concatenate([np.zeros(q.shape[:-1] + (1,)), ortho], axis=-1), q)
     return normalize(q)
 
 

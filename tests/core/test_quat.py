@@ -3,7 +3,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
@@ -117,6 +117,8 @@ def test_cumulative_mul_is_the_sequential_product(d):
 
 
 @given(vecs, vecs)
+@example(np.array([[1.0, 0.0, 0.0]]), np.array([[-1.0, 1e-5, 1e-5]]))  # all but opposite: found by hypothesis
+@example(np.array([[1.0, 0.0, 0.0]]), np.array([[-1.0, 0.0, 0.0]]))
 def test_between_takes_u_to_v(u, v):
     ok = (np.linalg.norm(u, axis=-1) > 1e-3) & (np.linalg.norm(v, axis=-1) > 1e-3)
     u, v = u[ok], v[ok]
