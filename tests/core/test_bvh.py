@@ -97,6 +97,22 @@ def test_write_is_atomic(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == [out]
 
 
+def test_saved_files_get_the_usual_mode(tmp_path):
+    # a new file: 0666 less the umask (not the temporary file's private 0600); an
+    # overwritten file keeps the mode its owner gave it
+    import os
+    from core.io.atomic import write_bytes
+    umask = os.umask(0o022)
+    os.umask(umask)
+    write_bytes(tmp_path / "new.bvh", b"x")
+    assert (tmp_path / "new.bvh").stat().st_mode & 0o777 == 0o666 & ~umask
+    mine = tmp_path / "mine.bvh"
+    mine.write_bytes(b"a person's work")
+    mine.chmod(0o640)
+    write_bytes(mine, b"y")
+    assert mine.stat().st_mode & 0o777 == 0o640 and mine.read_bytes() == b"y"
+
+
 def test_error_names_file_and_line():
     with pytest.raises(FormatError) as e:
         bvh.parse(b"HIERARCHY\nROOT a\n{\n OFFSET 0 0\n", "broken.bvh")
