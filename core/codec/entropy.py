@@ -9,8 +9,9 @@ as FLAC's). Constant columns are not coded at all.
 Rice codes, split in two bit streams so that both decode without a sequential parse:
 the quotient of each symbol in unary (zeros, then a one) in one stream, its k low bits in
 the other, least significant bit first (a code at bit o is then the little-endian 32-bit
-word at byte o // 8, shifted right by o % 8: one unaligned load). Symbols go row by row (frame by frame), each column with its own k for each of
-the three positions (sample 0, sample 1, the rest). A quotient of ESCAPE or more is written
+word at byte o // 8, shifted right by o % 8: one unaligned load). Symbols go row by row
+(frame by frame), each column with its own k for each of the three positions (sample 0,
+sample 1, the rest). A quotient of ESCAPE or more is written
 as ESCAPE zeros and a one, its value then raw in RAW_BITS low bits. Measured on
 fairmotion_01_01 against an ANS coder with Laplace models: 2% larger, 5x faster to decode.
 """
@@ -167,19 +168,18 @@ def block_tables(k3: np.ndarray, block: int):
     return k_t, ((1 << k_t) - 1).astype(np.uint32), row_w, off_t, int(row_w.sum())
 
 
-def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, rows: np.ndarray,
+def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: int,
            k3: np.ndarray, C: int, block: int, tables=None) -> np.ndarray:
-    """Residuals (len(rows), C) of consecutive frames `rows`, the first on a block start.
+    """Residuals (n_rows, C) of the consecutive frames from `first`, a block start.
     Their unary codes start at bit ubit0 of `ubytes`, their low bits at bit lbit0 of
     `lbytes`; `escaped` holds their escaped values in order. Worked in 32-bit integers (half
     the memory traffic of 64: measured 1.3x faster; every code fits them, k <= MAX_K and
     quotients <= ESCAPE), and by whole blocks: every block has the same layout of low bits,
     so the per-symbol tables are one block's, broadcast."""
-    n_rows = len(rows)
     n = n_rows * C
     if n == 0:
         return np.zeros((n_rows, C), np.int32)
-    if rows[0] % block:
+    if first % block:
         raise ValueError("decoding starts inside a block")
     if 8 * len(lbytes) + 64 >= 2 ** 31:
         raise ValueError("the low-bit stream is too long")

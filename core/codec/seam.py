@@ -506,7 +506,7 @@ class Decoder:
         ub = self.ubytes[u0 >> 3:(u1 + 7) >> 3]
         lb = self.lbytes[l0 >> 3:(l1 + 7) >> 3]
         return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), int(l0 & 7),
-                              np.arange(f0, f1), self.k3, len(self.coded), self.block, self.tables)
+                              f0, f1 - f0, self.k3, len(self.coded), self.block, self.tables)
 
     def _integrated(self, r: np.ndarray) -> np.ndarray:
         """The coded columns' integers (rows, coded) from their residuals, in place; rows
