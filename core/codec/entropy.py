@@ -50,20 +50,19 @@ def residuals(n: np.ndarray, base: np.ndarray, orders: np.ndarray, block: int) -
     return r
 
 
-def integrate(r: np.ndarray, base: np.ndarray, orders: np.ndarray) -> np.ndarray:
+def integrate(r: np.ndarray, base: np.ndarray, order_starts) -> np.ndarray:
     """Inverse of `residuals` for whole blocks stacked as (nb, B, C) (or one block (B, C)),
-    in place. Columns must come sorted by order (0s, then 1s, then 2s): each is a slice."""
+    in place. Columns must come sorted by order (0s, then 1s, then 2s): each is a slice,
+    and order_starts = (first column of order 1, first of order 2)."""
     one = r.ndim == 2
     if one:
         r = r[None]
-    a1, a2 = np.searchsorted(orders, [1, 2])
+    a1, a2 = order_starts
     dt = r.dtype  # summed in the array's own type (int32 in the decoder: 1.15x faster than int64)
-    if a2 > a1:
-        np.cumsum(r[:, :, a1:a2], axis=1, out=r[:, :, a1:a2], dtype=dt)
-    if r.shape[2] > a2 and r.shape[1] > 1:
-        # first differences from sample 1 on, then the values (sample 0 holds x0 - base)
+    if r.shape[2] > a2 and r.shape[1] > 1:  # order 2: first differences from sample 1 on
         np.cumsum(r[:, 1:, a2:], axis=1, out=r[:, 1:, a2:], dtype=dt)
-        np.cumsum(r[:, :, a2:], axis=1, out=r[:, :, a2:], dtype=dt)
+    if r.shape[2] > a1:  # orders 1 and 2: the values (sample 0 holds x0 - base)
+        np.cumsum(r[:, :, a1:], axis=1, out=r[:, :, a1:], dtype=dt)
     r += base.astype(dt, copy=False)
     return r[0] if one else r
 
@@ -143,12 +142,6 @@ def encode(r: np.ndarray, k3: np.ndarray, block: int):
             starts)
 
 
-def low_bit_offsets(k3: np.ndarray, F: int, block: int) -> np.ndarray:
-    """First bit of every row in the low-bit stream: rows have a fixed width per class."""
-    width = k3.sum(axis=1)[np.minimum(np.arange(F) % block, 2)]
-    return np.concatenate([[0], np.cumsum(width)])
-
-
 def _windows(data: np.ndarray) -> np.ndarray:
     """The little-endian 32-bit word starting at every byte of the stream (padded with
     zeros): a view with a stride of one byte, nothing computed."""
@@ -169,16 +162,19 @@ def block_tables(k3: np.ndarray, block: int):
 
 
 def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: int,
-           k3: np.ndarray, C: int, block: int, tables=None) -> np.ndarray:
+           k3: np.ndarray, C: int, block: int, tables=None, whole_blocks: bool = False) -> np.ndarray:
     """Residuals (n_rows, C) of the consecutive frames from `first`, a block start.
     Their unary codes start at bit ubit0 of `ubytes`, their low bits at bit lbit0 of
-    `lbytes`; `escaped` holds their escaped values in order. Worked in 32-bit integers (half
-    the memory traffic of 64: measured 1.3x faster; every code fits them, k <= MAX_K and
-    quotients <= ESCAPE), and by whole blocks: every block has the same layout of low bits,
-    so the per-symbol tables are one block's, broadcast."""
+    `lbytes`; `escaped` holds their escaped values in order. With `whole_blocks`, the rows
+    are padded to whole blocks (the padding holds arbitrary values), ready for `integrate`.
+    Worked in 32-bit integers (half the memory traffic of 64: measured 1.3x faster; every
+    code fits them, k <= MAX_K and quotients <= ESCAPE), and by whole blocks, a last partial
+    one padded: every block has the same layout of low bits, so the per-symbol tables are
+    one block's, broadcast, and there is one pass however the rows end."""
     n = n_rows * C
+    nb = -(-n_rows // block)
     if n == 0:
-        return np.zeros((n_rows, C), np.int32)
+        return np.zeros((nb * block if whole_blocks else n_rows, C), np.int32)
     if first % block:
         raise ValueError("decoding starts inside a block")
     if 8 * len(lbytes) + 64 >= 2 ** 31:
@@ -187,35 +183,29 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: 
     ones = np.flatnonzero(bits[ubit0:] if ubit0 else bits)
     if len(ones) < n:
         raise ValueError("the unary stream ends early")
-    q = np.empty(n, np.int32)  # the zeros before each one
-    q[0] = ones[0]
-    np.subtract(ones[1:n], ones[:n - 1], out=q[1:], casting="unsafe")
-    q[1:] -= 1
-    q = q.reshape(n_rows, C)
-    q_max = int(q.max())
-    if q_max > ESCAPE or (q_max == ESCAPE and not len(escaped)):
-        raise ValueError("a unary code is longer than the escape, or escapes a value the list lacks")
     # one block's tables (`tables`: made by block_tables once for every call)
     k_t, mask_t, row_w, off_t, block_bits = block_tables(k3, block) if tables is None else tables
     full, tail = divmod(n_rows, block)
     if (lbit0 + full * block_bits + int(row_w[:tail].sum()) + 7) // 8 > len(lbytes):
         raise ValueError("the low-bit stream ends early")
+    qp = np.empty((nb, block, C), np.int32)  # the quotients: the zeros before each one
+    q = qp.reshape(-1)
+    q[0] = ones[0]
+    np.subtract(ones[1:n], ones[:n - 1], out=q[1:n], casting="unsafe")
+    q[1:n] -= 1
+    q[n:] = 0
+    q_max = int(q.max())
+    if q_max > ESCAPE or (q_max == ESCAPE and not len(escaped)):
+        raise ValueError("a unary code is longer than the escape, or escapes a value the list lacks")
     esc = q >= ESCAPE if len(escaped) else None
-    windows = _windows(lbytes)
-    w = np.empty((n_rows, C), np.uint32)
-    for first, count, blocks in ((0, block, full), (full, tail, 1 if tail else 0)):
-        if not blocks:
-            continue
-        rows_here = slice(first * block, first * block + blocks * count)
-        off = (lbit0 + (first + np.arange(blocks, dtype=np.int32)) * block_bits)[:, None, None] + off_t[None, :count]
-        wv = w[rows_here].reshape(blocks, count, C)
-        np.take(windows, off >> 3, out=wv, mode="clip")  # in range: the length is checked above
-        off &= 7  # the code's first bit in its word
-        wv >>= off.view(np.uint32)
-        wv &= mask_t[:count]
-        qv = q[rows_here].reshape(blocks, count, C)
-        qv <<= k_t[:count]
-    q |= w.view(np.int32)
+    # low bits: the word at each code's byte (the padding's lie past the stream: clipped)
+    off = (lbit0 + np.arange(nb, dtype=np.int32) * block_bits)[:, None, None] + off_t
+    w = np.take(_windows(lbytes), off >> 3, mode="clip")
+    off &= 7  # the code's first bit in its word
+    w >>= off.view(np.uint32)
+    w &= mask_t
+    qp <<= k_t
+    qp |= w.view(np.int32)
     if esc is not None:
         m = int(esc.sum())
         if len(escaped) < m:
@@ -225,4 +215,5 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: 
     q &= 1
     np.negative(q, out=q)
     r ^= q
-    return r
+    r = r.reshape(nb * block, C)
+    return r if whole_blocks else r[:n_rows]

@@ -17,6 +17,8 @@ checks the bound before it answers.
 """
 from __future__ import annotations
 
+import bisect
+import math
 import struct
 import zlib
 
@@ -117,36 +119,33 @@ class _Layout:
     Tracks come sorted by kind; each kind's columns are component-major (every track's x,
     then every track's y, ...), so that each component is one contiguous slice."""
 
-    def __init__(self, skeleton, kinds, joints, steps, refs):
-        """kinds, joints, steps: one per track; refs: (tracks of kind XYZ or ROTVEC, 4),
-        those tracks coming first (they sort first)."""
+    def __init__(self, skeleton, kinds: list, joints: list, steps: np.ndarray, refs: np.ndarray):
+        """kinds, joints: one per track (lists of ints); steps: one per track; refs: (tracks
+        of kind XYZ or ROTVEC, 4), those tracks coming first (they sort first). Worked on
+        plain lists where the arrays are a few dozen long (faster than numpy calls)."""
         self.skeleton = skeleton
-        kinds = np.asarray(kinds, np.int64)
-        joints = np.asarray(joints, np.int64)
+        if any(y < x for x, y in zip(kinds, kinds[1:])):
+            raise ValueError("tracks are not sorted by kind")
+        if kinds and (kinds[0] < XYZ or kinds[-1] > TRANS) or bisect.bisect_right(kinds, ROTVEC) != len(refs):
+            raise ValueError("a track has an unknown kind, or references are missing")
         steps = np.asarray(steps, np.float32).astype(np.float64)
         refs = np.asarray(refs, np.float32).reshape(-1, 4).astype(np.float64)
-        k = kinds.tolist()  # (plain lists: on a few dozen tracks faster than numpy calls)
-        if any(y < x for x, y in zip(k, k[1:])):
-            raise ValueError("tracks are not sorted by kind")
-        # each kind's tracks: one slice of the sorted list
-        bounds = np.searchsorted(kinds, np.arange(XYZ, TRANS + 2)).tolist()
-        if bounds[0] != 0 or bounds[-1] != len(kinds) or bounds[2] != len(refs):
-            raise ValueError("tracks are not sorted by kind, or references are missing")
+        left = _left_matrices(refs)
         self.groups = []
-        column_steps = []
-        col = 0
-        for kind, a, b in zip((XYZ, ROTVEC, QUAT, TRANS), bounds[:-1], bounds[1:]):
+        tracks_of_columns = []
+        col = a = 0
+        for kind in (XYZ, ROTVEC, QUAT, TRANS):  # each kind's tracks: one slice of the sorted list
+            b = bisect.bisect_right(kinds, kind, a)
             if b > a:
-                W, R = WIDTH[kind], b - a
-                j = joints[a:b].tolist()
+                W, R, j = WIDTH[kind], b - a, joints[a:b]
                 if any(y <= x for x, y in zip(j, j[1:])):
                     raise ValueError("a kind's tracks are not on distinct joints in order")
-                left = _left_matrices(refs[a:b]) if kind in (XYZ, ROTVEC) else None
-                self.groups.append((kind, runs(j), col, W, R, left))
-                column_steps += [steps[a:b]] * W
+                self.groups.append((kind, runs(j), col, W, R, left[a:b] if kind in (XYZ, ROTVEC) else None))
+                tracks_of_columns += list(range(a, b)) * W
                 col += W * R
+            a = b
         self.columns = col
-        self.column_steps = np.concatenate(column_steps) if column_steps else np.zeros(0)
+        self.column_steps = steps[tracks_of_columns]
 
     @staticmethod
     def columns_of(tracks, signals) -> np.ndarray:
@@ -439,45 +438,39 @@ class Decoder:
             mv = memoryview(z.decompress(mv, most + 1))
             if len(mv) > most or not z.eof:
                 raise ValueError("the side information is damaged")
-        kinds = np.frombuffer(mv, np.uint8, nt, 0)
-        joints = np.frombuffer(mv, "<u2", nt, nt)
+        kinds = list(mv[:nt])  # (a few dozen tracks: plain lists, faster than numpy calls)
+        joints = list(struct.unpack_from(f"<{nt}H", mv, nt))
         steps = np.frombuffer(mv, "<f4", nt, 3 * nt)
-        n_ref = int(np.count_nonzero(kinds <= ROTVEC))
+        n_ref = sum(k <= ROTVEC for k in kinds)
         refs = np.frombuffer(mv, "<f4", 4 * n_ref, 7 * nt).reshape(n_ref, 4)
         off = 7 * nt + 16 * n_ref
-        if nt and (int(kinds.max()) > TRANS or int(joints.max()) >= skeleton.n_joints):
-            raise ValueError("a track has an unknown kind or joint")
-        if not np.isfinite(steps).all():
+        if nt and max(joints) >= skeleton.n_joints:
+            raise ValueError("a track is on a joint the skeleton lacks")
+        if not all(map(math.isfinite, steps.tolist())):
             raise ValueError("a track's step is not finite")
-        if n_ref and not (np.abs(np.einsum("ij,ij->i", refs, refs, dtype=np.float64) - 1.0) < 2e-3).all():
+        if not all(abs(w * w + x * x + y * y + z * z - 1.0) < 2e-3 for w, x, y, z in refs.tolist()):
             raise ValueError("a track's reference is not a unit quaternion")
         self.layout = _Layout(skeleton, kinds, joints, steps, refs)
         self.skeleton_like = skeleton
-        C = self.layout.columns
+        C = self.columns = self.layout.columns
         code = np.frombuffer(mv, np.uint8, C, off)
-        if C and int(code.max()) > CONSTANT:
+        # the stream's columns sorted by predictor order, the constant ones (code 3) last
+        order = np.argsort(code, kind="stable")
+        a1, a2, cc, bad = np.searchsorted(code[order], [1, 2, CONSTANT, CONSTANT + 1]).tolist()
+        if bad != C:
             raise ValueError("bad coding parameters")
-        self.constant = code == CONSTANT
-        orders = code.astype(np.int64)
-        self.base = np.frombuffer(mv, "<i4", C, off + C).astype(np.int64)
-        off += 5 * C
-        coded = np.flatnonzero(~self.constant)
-        stream = np.argsort(orders[coded], kind="stable")
-        self.coded = coded[stream]  # the stream's column order: sorted by predictor order
-        cc = len(self.coded)
-        self.orders = orders[self.coded]
+        self.order_starts = a1, a2
+        self.coded, self.const_cols = order[:cc], order[cc:]
+        self.source = np.argsort(order)  # layout column -> its place in [coded..., constant...]
+        self.base = np.frombuffer(mv, "<i4", C, off + C)
         self.coded_base = self.base[self.coded]
-        self.const_cols = np.flatnonzero(self.constant)
-        self.order_starts = np.searchsorted(self.orders, [1, 2])
-        self.source = np.empty(C, np.int64)  # layout column -> its place in [coded..., constant...]
-        self.source[self.coded] = np.arange(cc)
-        self.source[self.const_cols] = cc + np.arange(len(self.const_cols))
-        self.k3 = np.frombuffer(mv, np.uint8, 3 * cc, off).astype(np.int64).reshape(3, cc)
+        off += 5 * C
+        self.k3 = np.frombuffer(mv, np.uint8, 3 * cc, off).reshape(3, cc).astype(np.int32)
         off += 3 * cc
         nb = (self.n + self.block - 1) // self.block
         if 8 * (nb + 1) > len(mv) - off:  # before any allocation the frame count drives
             raise ValueError(f"{self.n} frames do not fit the payload")
-        self.starts = np.frombuffer(mv, "<u4", 2 * (nb + 1), off).astype(np.int64).reshape(nb + 1, 2)
+        starts = np.frombuffer(mv, "<u4", 2 * (nb + 1), off).reshape(nb + 1, 2)
         off += 8 * (nb + 1)
         nu, nl, ne = struct.unpack_from("<III", mv, off)
         off += 12
@@ -488,48 +481,47 @@ class Decoder:
             raise ValueError("the streams do not fill the payload")
         self.ubytes = np.frombuffer(pv, np.uint8, nu, off)
         self.lbytes = np.frombuffer(pv, np.uint8, nl, off + nu)
-        self.escaped = np.frombuffer(pv, "<u4", ne // 4, off + nu + nl).astype(np.int64)
-        if np.any(np.diff(self.starts, axis=0) < 0) or self.starts[-1, 0] > 8 * nu or self.starts[-1, 1] > len(self.escaped):
+        self.escaped = np.frombuffer(pv, "<u4", ne // 4, off + nu + nl)
+        self.starts = starts.tolist()  # [first unary bit, first escape] of each block
+        if not (starts[1:] >= starts[:-1]).all() or self.starts[-1][0] > 8 * nu or self.starts[-1][1] > ne // 4:
             raise ValueError("the block table does not match the streams")
-        if self.k3.max(initial=0) > entropy.MAX_K:
+        if cc and int(self.k3.max()) > entropy.MAX_K:
             raise ValueError("bad coding parameters")
-        self.low_starts = entropy.low_bit_offsets(self.k3, self.n, self.block)
         self.tables = entropy.block_tables(self.k3, self.block)
-        self.columns = C
+        self.row_widths = self.k3.sum(axis=1).tolist()
+        steps = self.layout.column_steps
+        self.coded_steps = steps[self.coded]
+        self.const_values = (self.base[self.const_cols] * steps[self.const_cols])[:, None]
 
-    def _residuals(self, f0: int, f1: int) -> np.ndarray:
-        """Residuals of the coded columns for frames f0..f1-1, f0 on a block start."""
+    def _low_start(self, f: int) -> int:
+        """The first bit of frame f's low bits: rows have a fixed width per position class."""
+        b, t = divmod(f, self.block)
+        w0, w1, w2 = self.row_widths
+        return b * self.tables[4] + (0 if t == 0 else w0 + w1 * (t > 1) + w2 * max(t - 2, 0))
+
+    def _residuals(self, f0: int, f1: int, whole_blocks: bool = False) -> np.ndarray:
+        """Residuals of the coded columns for frames f0..f1-1, f0 on a block start (with
+        `whole_blocks`, padded to a whole number of blocks)."""
         b0, b1 = f0 // self.block, (f1 + self.block - 1) // self.block
         u0, e0 = self.starts[b0]
         u1, e1 = self.starts[b1]
-        l0, l1 = self.low_starts[f0], self.low_starts[f1]
+        l0, l1 = self._low_start(f0), self._low_start(f1)
         ub = self.ubytes[u0 >> 3:(u1 + 7) >> 3]
         lb = self.lbytes[l0 >> 3:(l1 + 7) >> 3]
-        return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), int(l0 & 7),
-                              f0, f1 - f0, self.k3, len(self.coded), self.block, self.tables)
-
-    def _integrated(self, r: np.ndarray) -> np.ndarray:
-        """The coded columns' integers (rows, coded) from their residuals, in place; rows
-        start on a block start."""
-        B = self.block
-        full = (len(r) // B) * B
-        r = np.ascontiguousarray(r)
-        if full:  # the whole blocks as one (blocks, B, coded) view, then the rest
-            entropy.integrate(r[:full].reshape(-1, B, r.shape[1]), self.coded_base, self.orders)
-        if full < len(r):
-            entropy.integrate(r[full:], self.coded_base, self.orders)
-        return r
+        return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), l0 & 7, f0, f1 - f0, self.k3,
+                              len(self.coded), self.block, self.tables, whole_blocks)
 
     def _rows(self, f0: int, f1: int) -> np.ndarray:
         """Values (columns, f1 - f0) in layout order, integers times their steps, one row a
         column (each group's components are then contiguous: measured 1.2x faster than
         frames as rows); f0 on a block start."""
-        steps = self.layout.column_steps
         v = np.empty((self.columns, f1 - f0))
         if len(self.coded):
-            v[self.coded] = (self._integrated(self._residuals(f0, f1)) * steps[self.coded]).T
+            r = self._residuals(f0, f1, whole_blocks=True)  # one (blocks, B, coded) array
+            entropy.integrate(r.reshape(-1, self.block, r.shape[1]), self.coded_base, self.order_starts)
+            v[self.coded] = (r[:f1 - f0] * self.coded_steps).T
         if len(self.const_cols):
-            v[self.const_cols] = (self.base[self.const_cols] * steps[self.const_cols])[:, None]
+            v[self.const_cols] = self.const_values
         return v
 
     def all(self):
