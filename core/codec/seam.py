@@ -33,6 +33,9 @@ from . import entropy, metrics
 NAME = "seam"
 BLOCK = 64
 CHUNK_BLOCKS = 32  # blocks decoded together: bounds the temporaries of long clips (no slower, measured)
+# fixed tracks are set apart when their values (columns x frames) reach this: it saves ~3.4 ns
+# a value and costs ~100 us to set up (measured on beemsoft_60 and animtk_120)
+FIXED_TRACKS_PAY = 32768
 XYZ, ROTVEC, QUAT, TRANS = 1, 2, 3, 4
 WIDTH = {XYZ: 3, ROTVEC: 3, QUAT: 4, TRANS: 3}
 XYZ_MIN_W = 0.5      # the relative quaternion's w stays above this: store x, y, z (against
@@ -132,7 +135,7 @@ class _Layout:
         refs = np.asarray(refs, np.float32).reshape(-1, 4).astype(np.float64)
         left = _left_matrices(refs)
         self.groups = []
-        tracks_of_columns = []
+        keys = []
         col = a = 0
         for kind in (XYZ, ROTVEC, QUAT, TRANS):  # each kind's tracks: one slice of the sorted list
             b = bisect.bisect_right(kinds, kind, a)
@@ -141,11 +144,12 @@ class _Layout:
                 if any(y <= x for x, y in zip(j, j[1:])):
                     raise ValueError("a kind's tracks are not on distinct joints in order")
                 self.groups.append((kind, runs(j), col, W, R, left[a:b] if kind in (XYZ, ROTVEC) else None))
-                tracks_of_columns += list(range(a, b)) * W
+                keys += [4 * t + c for c in range(W) for t in range(a, b)]
                 col += W * R
             a = b
         self.columns = col
-        self.column_steps = steps[tracks_of_columns]
+        self.column_keys = np.array(keys, np.int64)  # 4 track + component, of each column
+        self.column_steps = steps[self.column_keys >> 2]
 
     @staticmethod
     def columns_of(tracks, signals) -> np.ndarray:
@@ -199,11 +203,13 @@ class _Layout:
             return np.matmul(left, x)  # not in place: numpy would copy x first (measured 1.8x slower)
         return _unit(x, axis=1) if kind == QUAT else x
 
-    def motion_of_rows(self, v: np.ndarray, rot: np.ndarray, tr: np.ndarray):
+    def motion_of_rows(self, v: np.ndarray, rot: np.ndarray, tr: np.ndarray, pose=None):
         """Local rotations (F, J, 4) and translations (F, J, 3), into `rot` and `tr`, from
-        the values as rows (columns, F): each group's components are then contiguous rows."""
-        rot[...] = self.skeleton.rest_rotations
-        tr[...] = self.skeleton.offsets
+        the values as rows (columns, F): each group's components are then contiguous rows.
+        Joints without a track take `pose` (rotations (J, 4), translations (J, 3); by
+        default the skeleton's rest pose)."""
+        rot[...] = self.skeleton.rest_rotations if pose is None else pose[0]
+        tr[...] = self.skeleton.offsets if pose is None else pose[1]
         for kind, runs, col, W, R, left in self.groups:
             m = self.group_rows(kind, [v[col + c * R:col + (c + 1) * R] for c in range(W)], left)
             out = tr if kind == TRANS else rot
@@ -489,9 +495,46 @@ class Decoder:
             raise ValueError("bad coding parameters")
         self.tables = entropy.block_tables(self.k3, self.block)
         self.row_widths = self.k3.sum(axis=1).tolist()
-        steps = self.layout.column_steps
-        self.coded_steps = steps[self.coded]
-        self.const_values = (self.base[self.const_cols] * steps[self.const_cols])[:, None]
+        self._split_fixed_tracks(skeleton, kinds, joints, steps, refs, code == CONSTANT)
+
+    def _split_fixed_tracks(self, skeleton, kinds, joints, steps, refs, constant):
+        """A track whose every column is constant (a joint that never moves, or the offset
+        that every joint of some BVH files carries as channels) is decoded once, into the
+        pose the other tracks are written over; the rest go through `varying`, a layout of
+        theirs alone (beemsoft_60: 26 of 44 tracks fixed). Where that would save less than
+        it costs, `varying` is the whole layout and the pose the rest pose."""
+        full = self.layout
+        steps_c = full.column_steps
+        self.coded_steps = steps_c[self.coded]
+        moving = np.zeros(len(kinds), bool)
+        moving[full.column_keys[~constant] >> 2] = True
+        fixed_columns = full.columns - int(np.count_nonzero(moving[full.column_keys >> 2]))
+        if fixed_columns * self.n < FIXED_TRACKS_PAY:
+            self.varying, self.pose = full, None
+            self.coded_rows, self.const_rows = self.coded, self.const_cols
+            self.const_values = (self.base[self.const_cols] * steps_c[self.const_cols])[:, None]
+            self.var_source, self.var_steps = self.source, steps_c
+            return
+        keep = np.flatnonzero(moving)
+        self.varying = _Layout(skeleton, [kinds[t] for t in keep], [joints[t] for t in keep], steps[keep],
+                               refs[keep[keep < len(refs)]])
+        # each varying column's place in the full layout, by its key (4 track + component)
+        var_keys = keep[self.varying.column_keys >> 2] * 4 + (self.varying.column_keys & 3)
+        where = np.empty(4 * len(kinds), np.int64)
+        where[full.column_keys] = np.arange(full.columns)
+        var_columns = where[var_keys]
+        self.var_source = self.source[var_columns]  # (frame(): each varying column in its x)
+        self.var_steps = steps_c[var_columns]
+        row = np.full(full.columns, -1, np.int64)
+        row[var_columns] = np.arange(len(var_keys))
+        self.coded_rows = row[self.coded]  # (a coded column is never on a fixed track)
+        held = self.const_cols[row[self.const_cols] >= 0]  # constant columns of varying tracks
+        self.const_rows = row[held]
+        self.const_values = (self.base[held] * steps_c[held])[:, None]
+        # the pose: every track at its base value (the varying ones are written over it)
+        rot, tr = np.empty((1, skeleton.n_joints, 4)), np.empty((1, skeleton.n_joints, 3))
+        full.motion_of_rows((self.base * steps_c)[:, None], rot, tr)
+        self.pose = rot[0], tr[0]
 
     def _low_start(self, f: int) -> int:
         """The first bit of frame f's low bits: rows have a fixed width per position class."""
@@ -512,16 +555,16 @@ class Decoder:
                               len(self.coded), self.block, self.tables, whole_blocks)
 
     def _rows(self, f0: int, f1: int) -> np.ndarray:
-        """Values (columns, f1 - f0) in layout order, integers times their steps, one row a
-        column (each group's components are then contiguous: measured 1.2x faster than
-        frames as rows); f0 on a block start."""
-        v = np.empty((self.columns, f1 - f0))
+        """Values (columns, f1 - f0) of the varying tracks in their layout's order, integers
+        times their steps, one row a column (each group's components are then contiguous:
+        measured 1.2x faster than frames as rows); f0 on a block start."""
+        v = np.empty((self.varying.columns, f1 - f0))
         if len(self.coded):
             r = self._residuals(f0, f1, whole_blocks=True)  # one (blocks, B, coded) array
             entropy.integrate(r.reshape(-1, self.block, r.shape[1]), self.coded_base, self.order_starts)
-            v[self.coded] = (r[:f1 - f0] * self.coded_steps).T
-        if len(self.const_cols):
-            v[self.const_cols] = self.const_values
+            v[self.coded_rows] = (r[:f1 - f0] * self.coded_steps).T
+        if len(self.const_rows):
+            v[self.const_rows] = self.const_values
         return v
 
     def all(self):
@@ -532,7 +575,7 @@ class Decoder:
         rows = CHUNK_BLOCKS * self.block
         for f0 in range(0, self.n, rows):
             f1 = min(self.n, f0 + rows)
-            self.layout.motion_of_rows(self._rows(f0, f1), rot[f0:f1], tr[f0:f1])
+            self.varying.motion_of_rows(self._rows(f0, f1), rot[f0:f1], tr[f0:f1], self.pose)
         return rot, tr
 
     def frame(self, f: int):
@@ -550,5 +593,5 @@ class Decoder:
         x[cc:] = self.base[self.const_cols]
         J = self.skeleton_like.n_joints
         rot, tr = np.empty((1, J, 4)), np.empty((1, J, 3))
-        self.layout.motion_of_rows((x[self.source] * self.layout.column_steps)[:, None], rot, tr)
+        self.varying.motion_of_rows((x[self.var_source] * self.var_steps)[:, None], rot, tr, self.pose)
         return rot[0], tr[0]

@@ -69,6 +69,35 @@ def test_single_frame_decode_matches_full_decode():
         np.testing.assert_allclose(tr, full.translations[f], atol=1e-9)
 
 
+
+def _still(path, frames):
+    """A clip of the file's first pose held for `frames` frames: every track fixed."""
+    c = load(path)
+    return Clip(c.skeleton, np.repeat(c.rotations[:1], frames, 0), np.repeat(c.translations[:1], frames, 0),
+                c.frame_time, meters_per_unit=c.meters_per_unit)
+
+
+@pytest.mark.parametrize("make", [lambda: load(data_file("bvh", "beemsoft_60_05_scaled.bvh")),  # 26 of 44 fixed
+                                  lambda: _still(data_file("bvh", "fairmotion_01_01.bvh"), 400)],  # all fixed
+                         ids=["some_tracks_fixed", "all_tracks_fixed"])
+def test_fixed_tracks_decode_as_the_whole_layout_does(make, monkeypatch):
+    clip = make()
+    data = compress(clip, "seam", 0.01)
+    split = container.loads(data)
+    assert split.decoder.varying is not split.decoder.layout  # the fixed tracks are set apart
+    monkeypatch.setattr(seam, "FIXED_TRACKS_PAY", float("inf"))
+    whole = container.loads(data)
+    assert whole.decoder.varying is whole.decoder.layout
+    a, b = split.clip(), whole.clip()
+    np.testing.assert_allclose(a.rotations, b.rotations, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(a.translations, b.translations)
+    assert metrics.error(clip, a).max <= 0.01
+    for f in [0, 1, 63, 64, 65, clip.n_frames - 1]:
+        rot, tr = split.frame(f)
+        np.testing.assert_allclose(rot, a.rotations[f], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(tr, a.translations[f], rtol=0, atol=1e-12)
+
+
 # --- the metric --------------------------------------------------------------------------
 
 def _chain(frames=5, unit_cm=1.0):
