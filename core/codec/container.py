@@ -54,11 +54,25 @@ def _skeleton_json(sk: Skeleton) -> dict:
     return d
 
 
+_channel_tuples: dict[str, tuple[str, ...]] = {}  # "Xposition Yposition ..." -> its tuple
+
+
+def _channels(c: str) -> tuple[str, ...]:
+    """A joint's channels from the header's string: split once for each of the few layouts
+    files have (kept only when as short as six channel names can be)."""
+    t = _channel_tuples.get(c)
+    if t is None:
+        t = tuple(c.split())
+        if len(c) <= 65:
+            _channel_tuples[c] = t
+    return t
+
+
 def _skeleton_from(d: dict) -> Skeleton:
     n = len(d["names"])
     rest = d.get("rest_rotations")
-    return Skeleton(list(d["names"]), np.asarray(d["parents"], int), np.asarray(d["offsets"], float).reshape(n, 3),
-                    [tuple(c.split()) for c in d["channels"]],
+    return Skeleton(list(d["names"]), np.asarray(d["parents"], np.int64), np.asarray(d["offsets"], float).reshape(n, 3),
+                    [_channels(c) for c in d["channels"]],
                     rest_rotations=None if rest is None else np.asarray(rest, float).reshape(n, 4))
 
 
@@ -175,11 +189,12 @@ def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> _Plants:
         if len(raw) > most or not z.eof or z.unused_data or len(raw) % _PLANT_BYTES or not raw:
             raise FormatError(path, None, "the planted-contacts section is damaged")
     n = len(raw) // _PLANT_BYTES
-    joint = _unshuffled(raw, 0, n, "<u2").astype(np.int64)
-    start = _unshuffled(raw, 2 * n, n, "<u4").astype(np.int64)
-    stop = _unshuffled(raw, 6 * n, n, "<u4").astype(np.int64)
+    joint = _unshuffled(raw, 0, n, "<u2")
+    start = _unshuffled(raw, 2 * n, n, "<u4")
+    stop = _unshuffled(raw, 6 * n, n, "<u4")
     xyz = _unshuffled(raw, 10 * n, 6 * n, "<f4").reshape(6, n).T.astype(float)
-    if np.any(joint >= n_joints) or np.any(start >= stop) or np.any(stop > n_frames) or not np.isfinite(xyz).all():
+    if n and (int(joint.max()) >= n_joints or (start >= stop).any() or int(stop.max()) > n_frames
+              or not np.isfinite(xyz).all()):
         raise FormatError(path, None, "a planted contact lies outside the clip")
     return _Plants(joint, start, stop, xyz)
 
