@@ -506,9 +506,11 @@ class Decoder:
         full = self.layout
         steps_c = full.column_steps
         self.coded_steps = steps_c[self.coded]
-        moving = np.zeros(len(kinds), bool)
-        moving[full.column_keys[~constant] >> 2] = True
-        fixed_columns = full.columns - int(np.count_nonzero(moving[full.column_keys >> 2]))
+        fixed_columns = 0
+        if len(self.const_cols) * self.n >= FIXED_TRACKS_PAY:  # (else too few, whichever they are)
+            moving = np.zeros(len(kinds), bool)
+            moving[full.column_keys[~constant] >> 2] = True
+            fixed_columns = full.columns - int(np.count_nonzero(moving[full.column_keys >> 2]))
         if fixed_columns * self.n < FIXED_TRACKS_PAY:
             self.varying, self.pose = full, None
             self.coded_rows, self.const_rows = self.coded, self.const_cols
