@@ -31,7 +31,7 @@ from ..clip import Clip
 from ..io import read_bytes
 from ..io.atomic import write_bytes
 from ..io.errors import FormatError
-from ..skeleton import Skeleton
+from ..skeleton import CHANNEL_NAMES, Skeleton
 
 MAGIC = b"SEAMZ\r\n\x1a"
 VERSION = 3  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
@@ -55,15 +55,16 @@ def _skeleton_json(sk: Skeleton) -> dict:
 
 
 _channel_tuples: dict[str, tuple[str, ...]] = {}  # "Xposition Yposition ..." -> its tuple
+_KNOWN_CHANNELS = frozenset(CHANNEL_NAMES)
 
 
 def _channels(c: str) -> tuple[str, ...]:
     """A joint's channels from the header's string: split once for each of the few layouts
-    files have (kept only when as short as six channel names can be)."""
+    files have (only layouts of known channel names are kept, so the cache stays small)."""
     t = _channel_tuples.get(c)
     if t is None:
         t = tuple(c.split())
-        if len(c) <= 65:
+        if len(t) <= len(CHANNEL_NAMES) and set(t) <= _KNOWN_CHANNELS:
             _channel_tuples[c] = t
     return t
 
