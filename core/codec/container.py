@@ -5,11 +5,11 @@ parameters), payload, checksum. A damaged file is refused with a clear FormatErr
     0       8     magic b"SEAMZ\\r\\n\\x1a"
     8       2     format version (little-endian u16)
     10      4     header length H (u32)
-    14      H     header: zlib-compressed JSON
+    14      H     header: JSON, raw-deflated with HEADER_DICTIONARY preset (version 3: zlib, none)
     14+H    8     payload length P (u64)
     22+H    P     payload (the codec's bytes)
     22+H+P  4     planted-contacts length C (u32; 0 when there are none)
-    26+H+P  C     planted contacts, zlib-compressed: for n contacts, joints (n u16),
+    26+H+P  C     planted contacts, raw-deflated (version 3: zlib): for n contacts, joints (n u16),
                   starts (n u32), stops (n u32), then the joint's position at the first
                   and at the last contact frame as six rows of n f32 (x, y, z, x, y, z);
                   each array byte-shuffled (every value's first byte, then every second
@@ -34,10 +34,63 @@ from ..io.errors import FormatError
 from ..skeleton import CHANNEL_NAMES, Skeleton
 
 MAGIC = b"SEAMZ\r\n\x1a"
-VERSION = 3  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
-             # 3: that side information as arrays
+VERSION = 4  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
+             # 3: that side information as arrays; 4: the header and the contacts raw-deflated
+             # (the file's CRC-32 guards them: no zlib wrapper, 6 bytes each), the header
+             # against HEADER_DICTIONARY
+READS = (3, 4)
 _HEAD = struct.Struct("<8sHI")
 _CHECK = 4
+_HEADER_MOST = 64 << 20  # an inflated header no larger: 1,000 joints take about 100 KB
+
+# Version 4's preset dictionary for the header: the text most headers share (their keys, the
+# channel layouts, common joint names, frame times and units, the rest rotation every ASE
+# node gets), so that the header of a short clip, most of its file, costs only what is its
+# own. assimp_RotatingCube at the seed's error: a header of 312 bytes (version 3) is 138
+# against this, and the file 659 -> 485 bytes. Part of the format: changing a byte of it
+# needs a new version (a test pins it).
+# The most common text goes last, where a match is the cheapest to point at.
+_ROTATIONS = ["Zrotation Xrotation Yrotation", "Zrotation Yrotation Xrotation", "Xrotation Yrotation Zrotation",
+              "Yrotation Xrotation Zrotation", "Xrotation Zrotation Yrotation", "Yrotation Zrotation Xrotation"]
+_JOINTS = ["LHipJoint", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "LeftToe", "LeftToeBase_End", "LeftToe_End",
+           "RHipJoint", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase", "RightToe", "RightToeBase_End",
+           "RightToe_End", "LowerBack", "Spine", "Spine1", "Spine2", "Chest", "Neck", "Neck1", "Head", "Head_End",
+           "LeftCollar", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "LeftHand_End", "LeftFingerBase",
+           "LeftHandIndex1", "LeftHandIndex1_End", "LThumb", "LThumb_End", "RightCollar", "RightShoulder", "RightArm",
+           "RightForeArm", "RightHand", "RightHand_End", "RightFingerBase", "RightHandIndex1", "RightHandIndex1_End",
+           "RThumb", "RThumb_End"]
+HEADER_DICTIONARY = "".join([
+    '"Bip01","Bip01 Pelvis","Bip01 Spine","Bip01 L Thigh","Bip01 R Thigh","Bip01 Head",',
+    ",".join(json.dumps(n) for n in _JOINTS), ",",
+    '"frame_time":0.008333333333333333,"frame_time":0.016666666666666666,"frame_time":0.041666666666666664,',
+    '"frame_time":0.0083333,"frame_time":0.016667,"frame_time":0.033333,',
+    '"unit":"inch","meters_per_unit":0.0254}', '"unit":"m","meters_per_unit":1.0}',
+    '"unit":"CMU","meters_per_unit":0.05644444444444444}',
+    '"rest_rotations":[0.7071067811865476,-0.7071067811865475,0.0,0.0,',
+    '"channels":[', ",".join(json.dumps("Xposition Yposition Zposition " + r) for r in _ROTATIONS), ",",
+    ",".join(json.dumps(r) for r in _ROTATIONS), ',""],',
+    '{"codec":"seed","params":{"frames":,"big_tracks":[0,0,1,1],"int16":false},',
+    '{"codec":"seam","params":{"max_error_cm":0.01,"shell_cm":3.0,"root_shell_cm":null,"block":64,'
+    '"measured_max_error_cm":0.00',
+    '},"skeleton":{"names":["Hips",', '],"parents":[-1,0,1,2,3,4,0,6,7,8,9,0,11,12,13,14,15,',
+    '],"offsets":[0.0,0.0,0.0,', '"frame_time":0.03333333333333333,"frames":',
+    ',"name":"', '","unit":"cm","meters_per_unit":0.01}']).encode()
+
+
+def _deflate(data: bytes, zdict: bytes | None = None) -> bytes:
+    z = zlib.compressobj(9, zlib.DEFLATED, -15, 9, zlib.Z_DEFAULT_STRATEGY, *([zdict] if zdict else []))
+    return z.compress(data) + z.flush()
+
+
+def _inflate(data, most: int, version: int, zdict: bytes | None = None) -> bytes:
+    """A compressed section of a file of this version, inflated to no more than `most` bytes;
+    raises zlib.error when it is damaged, ends early or has bytes after its end."""
+    z = zlib.decompressobj(15) if version == 3 else \
+        zlib.decompressobj(-15, *([zdict] if zdict else []))
+    out = z.decompress(data, most + 1)
+    if len(out) > most or not z.eof or z.unused_data:
+        raise zlib.error("the section is damaged or inflates beyond its bound")
+    return out
 
 
 def _checksum(data) -> bytes:
@@ -150,9 +203,9 @@ def _pack_plants(plants) -> bytes:
     if not len(plants):
         return b""
     xyz = np.array([np.r_[p.first, p.last] for p in plants], "<f4").T  # (6, n): x y z x y z
-    return zlib.compress(b"".join([
+    return _deflate(b"".join([
         _shuffled(np.array([p.joint for p in plants], "<u2")), _shuffled(np.array([p.start for p in plants], "<u4")),
-        _shuffled(np.array([p.stop for p in plants], "<u4")), _shuffled(xyz.ravel())]), 9)
+        _shuffled(np.array([p.stop for p in plants], "<u4")), _shuffled(xyz.ravel())]))
 
 
 class _Plants(Sequence):
@@ -178,16 +231,14 @@ class _Plants(Sequence):
         return len(self._rows[0])
 
 
-def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path) -> _Plants:
+def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path, version: int = VERSION) -> _Plants:
     raw = b""
     if data:  # inflated no further than one contact a frame for every joint can need
-        most = _PLANT_BYTES * n_joints * n_frames
         try:
-            z = zlib.decompressobj()
-            raw = z.decompress(data, most + 1)
+            raw = _inflate(data, _PLANT_BYTES * n_joints * n_frames, version)
         except zlib.error as e:
             raise FormatError(path, None, f"the planted-contacts section is damaged ({e})") from e
-        if len(raw) > most or not z.eof or z.unused_data or len(raw) % _PLANT_BYTES or not raw:
+        if len(raw) % _PLANT_BYTES or not raw:
             raise FormatError(path, None, "the planted-contacts section is damaged")
     n = len(raw) // _PLANT_BYTES
     joint = _unshuffled(raw, 0, n, "<u2")
@@ -204,7 +255,7 @@ def dumps(clip: Clip, codec: str, params: dict, payload: bytes, plants=()) -> by
     header = {"codec": codec, "params": params, "skeleton": _skeleton_json(clip.skeleton),
               "frame_time": clip.frame_time, "frames": clip.n_frames, "name": clip.name,
               "unit": clip.unit, "meters_per_unit": clip.meters_per_unit}
-    h = zlib.compress(json.dumps(header, separators=(",", ":")).encode(), 9)
+    h = _deflate(json.dumps(header, separators=(",", ":")).encode(), HEADER_DICTIONARY)
     extra = _pack_plants(plants)
     body = (_HEAD.pack(MAGIC, VERSION, len(h)) + h + struct.pack("<Q", len(payload)) + payload
             + struct.pack("<I", len(extra)) + extra)
@@ -219,8 +270,9 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
     if len(data) < _HEAD.size:
         raise FormatError(path, None, f"truncated: {len(data)} bytes, the fixed header alone is {_HEAD.size}")
     _, version, hlen = _HEAD.unpack_from(data)
-    if version != VERSION:
-        raise FormatError(path, None, f"format version {version}; this Seam reads version {VERSION}")
+    if version not in READS:
+        raise FormatError(path, None, f"format version {version}; this Seam reads versions "
+                                      f"{', '.join(map(str, READS))}")
     end_h = _HEAD.size + hlen
     if len(data) < end_h + 8:
         raise FormatError(path, None, f"truncated in the header: {len(data)} bytes, the header "
@@ -239,7 +291,7 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
     if _checksum(memoryview(data)[:end_c]) != data[end_c:end_c + _CHECK]:
         raise FormatError(path, None, "checksum mismatch: the file is damaged")
     try:
-        header = json.loads(zlib.decompress(data[_HEAD.size:end_h]))
+        header = json.loads(_inflate(data[_HEAD.size:end_h], _HEADER_MOST, version, HEADER_DICTIONARY))
         from . import CODECS
         if header["codec"] not in CODECS:
             raise FormatError(path, None, f"unknown codec {header['codec']!r}")
@@ -251,7 +303,7 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
                           memoryview(data)[end_h + 8:end_p], name=header.get("name", ""),  # no copy
                           unit=header.get("unit", "cm"), meters_per_unit=float(header.get("meters_per_unit", 0.01)),
                           source=path, plants=_unpack_plants(bytes(data[end_p + 4:end_c]), skeleton.n_joints,
-                                                             frames, path))
+                                                             frames, path, version))
     except FormatError:
         raise
     except (ValueError, KeyError, TypeError, zlib.error) as e:

@@ -368,7 +368,16 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
     if progress:
         progress(1.0)
     return payload, {"max_error_cm": max_error_cm, "shell_cm": shell_cm, "root_shell_cm": root_shell_cm,
-                     "block": BLOCK, "measured_max_error_cm": err}
+                     "block": BLOCK, "measured_max_error_cm": rounded_up(err)}
+
+
+def rounded_up(x: float, digits: int = 3) -> float:
+    """x to `digits` significant digits, never below x: the header's record of the measured
+    error stays a true bound and costs 7 bytes, not 20 (a short clip's file is 1.5% smaller)."""
+    if not x > 0:
+        return 0.0
+    r = float(f"{x:.{digits - 1}e}")
+    return r if r >= x else float(f"{r + 10.0 ** (math.floor(math.log10(r)) - digits + 1):.{digits - 1}e}")
 
 
 # --- the payload ----------------------------------------------------------------------------

@@ -51,6 +51,12 @@ def test_error_measured_on_the_written_bvh(tmp_path):
     assert metrics.error(clip, load(out)).max <= 0.01
 
 
+@given(st.floats(1e-12, 1e6))
+def test_the_recorded_error_is_rounded_up(x):
+    r = seam.rounded_up(x)
+    assert x <= r <= x * 1.01 and float(f"{r:.2e}") == r  # a bound, to 3 significant digits
+
+
 def test_single_frame_decode_matches_full_decode():
     clip = load(data_file("bvh", "creativeinquiry_05_20-mb.bvh"))  # all four track kinds
     packed = container.loads(compress(clip, "seam", 0.05))
@@ -203,8 +209,13 @@ def test_seed_ratio_is_eight_to_one(path):
     assert 7.2 <= metrics.size(clip, len(payload)).ratio <= 8.8
 
 
-def test_seam_is_three_times_smaller_than_seed_at_its_error():
-    clip = load(data_file("bvh", "bvh11_131_03.bvh"))
+# whole files: for these short scenes the header both files share is most of the file
+SMALL_SCENES = [data_file("bvh", "bvh11_131_03.bvh")] + ANIMATED_ASE
+
+
+@pytest.mark.parametrize("path", SMALL_SCENES, ids=ids(SMALL_SCENES))
+def test_seam_is_three_times_smaller_than_seed_at_its_error(path):
+    clip = load(path)
     seed_data = compress(clip, "seed")
     seed_err = metrics.error(clip, container.loads(seed_data).clip()).max
     seam_data = compress(clip, "seam", seed_err)
@@ -229,6 +240,50 @@ def test_container_round_trip_is_bit_exact(small_container, tmp_path):
     a, b = container.load(tmp_path / "x.seamz").clip(), packed.clip()
     assert np.array_equal(a.rotations, b.rotations) and np.array_equal(a.translations, b.translations)
     assert a.frame_time == clip.frame_time and a.skeleton.names == clip.skeleton.names
+
+
+def _as_version_3(data: bytes) -> bytes:
+    """The same file as format version 3 wrote it: header and contacts zlib-compressed, the
+    header without a preset dictionary (written here by hand, not by the container)."""
+    _, _, hlen = container._HEAD.unpack_from(data)
+    z = zlib.decompressobj(-15, container.HEADER_DICTIONARY)
+    header = z.decompress(data[container._HEAD.size:container._HEAD.size + hlen])
+    at = container._HEAD.size + hlen
+    (plen,) = struct.unpack_from("<Q", data, at)
+    at += 8 + plen
+    (clen,) = struct.unpack_from("<I", data, at)
+    contacts = zlib.decompressobj(-15).decompress(data[at + 4:at + 4 + clen]) if clen else b""
+    h, c = zlib.compress(header, 9), zlib.compress(contacts, 9) if clen else b""
+    body = (container._HEAD.pack(container.MAGIC, 3, len(h)) + h + data[container._HEAD.size + hlen:at]
+            + struct.pack("<I", len(c)) + c)
+    return body + container._checksum(body)
+
+
+def test_version_3_files_still_read():
+    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    data = compress(clip, "seam", 0.05)
+    new, old = container.loads(data), container.loads(_as_version_3(data), "old.seamz")
+    assert len(_as_version_3(data)) > len(data)
+    assert (old.codec, old.params, old.n_frames, old.name) == (new.codec, new.params, new.n_frames, new.name)
+    assert old.skeleton.names == new.skeleton.names and np.array_equal(old.skeleton.offsets, new.skeleton.offsets)
+    assert [(p.joint, p.start, p.stop) for p in old.plants] == [(p.joint, p.start, p.stop) for p in new.plants]
+    assert np.array_equal(old.clip().rotations, new.clip().rotations)
+    # and writing it again makes the current version
+    assert container.dumps(clip, old.codec, old.params, old.payload, old.plants) == data
+
+
+def test_header_dictionary_is_pinned():
+    # the preset dictionary is part of format version 4: a file's header inflates only
+    # against the very bytes it was deflated with, so changing one needs a new version
+    assert container.VERSION == 4
+    assert (len(container.HEADER_DICTIONARY), zlib.crc32(container.HEADER_DICTIONARY)) == (2017, 1278155315)
+
+
+def test_a_header_that_inflates_too_far_is_refused(monkeypatch):
+    data = compress(load(data_file("bvh", "dme_example.bvh")), "seam", 0.05)
+    monkeypatch.setattr(container, "_HEADER_MOST", 1000)  # a deflate bomb, scaled down
+    with pytest.raises(FormatError, match="header"):
+        container.loads(data, "bomb.seamz")
 
 
 def test_planted_contacts_round_trip():
