@@ -231,22 +231,25 @@ class _Plants(Sequence):
         return len(self._rows[0])
 
 
+_NO_PLANTS = _Plants(np.zeros(0, "<u2"), np.zeros(0, "<u4"), np.zeros(0, "<u4"), np.zeros((0, 6)))
+
+
 def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path, version: int = VERSION) -> _Plants:
-    raw = b""
-    if data:  # inflated no further than one contact a frame for every joint can need
-        try:
-            raw = _inflate(data, _PLANT_BYTES * n_joints * n_frames, version)
-        except zlib.error as e:
-            raise FormatError(path, None, f"the planted-contacts section is damaged ({e})") from e
-        if len(raw) % _PLANT_BYTES or not raw:
-            raise FormatError(path, None, "the planted-contacts section is damaged")
+    if not data:  # most short clips: a fifth of `loads` on them (RotatingCube 27.9 -> 21.6 us)
+        return _NO_PLANTS
+    try:  # inflated no further than one contact a frame for every joint can need
+        raw = _inflate(data, _PLANT_BYTES * n_joints * n_frames, version)
+    except zlib.error as e:
+        raise FormatError(path, None, f"the planted-contacts section is damaged ({e})") from e
+    if len(raw) % _PLANT_BYTES or not raw:
+        raise FormatError(path, None, "the planted-contacts section is damaged")
     n = len(raw) // _PLANT_BYTES
     joint = _unshuffled(raw, 0, n, "<u2")
     start = _unshuffled(raw, 2 * n, n, "<u4")
     stop = _unshuffled(raw, 6 * n, n, "<u4")
     xyz = _unshuffled(raw, 10 * n, 6 * n, "<f4").reshape(6, n).T.astype(float)
-    if n and (int(joint.max()) >= n_joints or (start >= stop).any() or int(stop.max()) > n_frames
-              or not np.isfinite(xyz).all()):
+    if (int(joint.max()) >= n_joints or (start >= stop).any() or int(stop.max()) > n_frames
+            or not np.isfinite(xyz).all()):
         raise FormatError(path, None, "a planted contact lies outside the clip")
     return _Plants(joint, start, stop, xyz)
 
