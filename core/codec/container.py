@@ -19,6 +19,7 @@ parameters), payload, checksum. A damaged file is refused with a clear FormatErr
 from __future__ import annotations
 
 import json
+import math
 import os
 import struct
 import zlib
@@ -112,22 +113,43 @@ _KNOWN_CHANNELS = frozenset(CHANNEL_NAMES)
 
 
 def _channels(c: str) -> tuple[str, ...]:
-    """A joint's channels from the header's string: split once for each of the few layouts
-    files have (only layouts of known channel names are kept, so the cache stays small)."""
-    t = _channel_tuples.get(c)
+    """A joint's channels from the header's string, held to the rules a BVH file's are (known
+    names, none twice, 0 or 3 rotations); split and checked once for each of the few
+    layouts files have (only valid layouts are kept, so the cache stays small)."""
+    t = _channel_tuples.get(c) if type(c) is str else None
     if t is None:
+        if type(c) is not str:
+            raise ValueError(f"a joint's channels are {c!r}, not a string")
         t = tuple(c.split())
-        if len(t) <= len(CHANNEL_NAMES) and set(t) <= _KNOWN_CHANNELS:
-            _channel_tuples[c] = t
+        if not set(t) <= _KNOWN_CHANNELS or len(set(t)) != len(t) or \
+                sum(x.endswith("rotation") for x in t) not in (0, 3):
+            raise ValueError(f"a joint's channels are {c!r}: each of {', '.join(CHANNEL_NAMES)} "
+                             f"at most once, 0 or 3 rotations")
+        _channel_tuples[c] = t
     return t
 
 
 def _skeleton_from(d: dict) -> Skeleton:
-    n = len(d["names"])
-    rest = d.get("rest_rotations")
-    return Skeleton(list(d["names"]), np.asarray(d["parents"], np.int64), np.asarray(d["offsets"], float).reshape(n, 3),
-                    [_channels(c) for c in d["channels"]],
-                    rest_rotations=None if rest is None else np.asarray(rest, float).reshape(n, 4))
+    """The header's skeleton, held to what a BVH reader accepts: a forged header must not
+    make a skeleton that breaks the editor later."""
+    names, rest = d["names"], d.get("rest_rotations")
+    n = len(names)
+    if not all(type(x) is str for x in names):
+        raise ValueError("a joint name is not a string")
+    raw = d["offsets"]
+    offsets = np.asarray(raw, float).reshape(n, 3)
+    # (checked on the JSON's flat lists, in Python: faster than numpy calls on a few dozen
+    # joints; a sum is finite only when every term is, and when it is not, look closer)
+    if not math.isfinite(sum(raw)) and not all(map(math.isfinite, raw)):
+        raise ValueError("a joint offset is not finite")
+    if rest is not None:
+        q = np.asarray(rest, float).reshape(n, 4)
+        if not all(abs(w * w + x * x + y * y + z * z - 1.0) < 1e-6  # (NaN fails it too)
+                   for w, x, y, z in zip(rest[0::4], rest[1::4], rest[2::4], rest[3::4])):
+            raise ValueError("a rest rotation is not a unit quaternion")
+        rest = q
+    return Skeleton(list(names), np.asarray(d["parents"], np.int64), offsets, [_channels(c) for c in d["channels"]],
+                    rest_rotations=rest)
 
 
 @dataclass
@@ -301,15 +323,18 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
         frame_time, frames = float(header["frame_time"]), int(header["frames"])
         if not (frame_time > 0 and np.isfinite(frame_time)) or frames < 1:
             raise FormatError(path, None, f"bad timing in the header: {frames} frames of {frame_time} s")
+        name, unit, mpu = header.get("name", ""), header.get("unit", "cm"), float(header.get("meters_per_unit", 0.01))
+        if type(name) is not str or type(unit) is not str or not (0 < mpu < float("inf")) or \
+                type(header["params"]) is not dict:
+            raise FormatError(path, None, "bad name, unit, scale or codec parameters in the header")
         skeleton = _skeleton_from(header["skeleton"])
         return Compressed(skeleton, frame_time, frames, header["codec"], header["params"],
-                          memoryview(data)[end_h + 8:end_p], name=header.get("name", ""),  # no copy
-                          unit=header.get("unit", "cm"), meters_per_unit=float(header.get("meters_per_unit", 0.01)),
+                          memoryview(data)[end_h + 8:end_p], name=name, unit=unit, meters_per_unit=mpu,  # no copy
                           source=path, plants=_unpack_plants(bytes(data[end_p + 4:end_c]), skeleton.n_joints,
                                                              frames, path, version))
     except FormatError:
         raise
-    except (ValueError, KeyError, TypeError, zlib.error) as e:
+    except (ValueError, KeyError, TypeError, OverflowError, zlib.error) as e:
         raise FormatError(path, None, f"the header cannot be read ({type(e).__name__}: {e})") from e
 
 

@@ -1,5 +1,6 @@
 """Codecs: the bound holds on every real clip, the seed codec is the thesis' algorithm,
 the container round-trips bit for bit and refuses damage cleanly."""
+import json
 import struct
 import zlib
 
@@ -331,6 +332,90 @@ def _resealed(data: bytes, payload: bytes) -> bytes:
     _, _, hlen = container._HEAD.unpack_from(data)
     body = data[:container._HEAD.size + hlen] + struct.pack("<Q", len(payload)) + payload + struct.pack("<I", 0)
     return body + container._checksum(body)
+
+
+def _header_of(data: bytes) -> dict:
+    _, version, hlen = container._HEAD.unpack_from(data)
+    return json.loads(container._inflate(data[container._HEAD.size:container._HEAD.size + hlen], 1 << 20, version,
+                                         container.HEADER_DICTIONARY))
+
+
+def _reheaded(data: bytes, header) -> bytes:
+    """The same file with another header and a valid checksum: what a hostile writer makes."""
+    _, _, hlen = container._HEAD.unpack_from(data)
+    h = container._deflate(json.dumps(header).encode(), container.HEADER_DICTIONARY)
+    body = container._HEAD.pack(container.MAGIC, container.VERSION, len(h)) + h + data[container._HEAD.size + hlen:-4]
+    return body + container._checksum(body)
+
+
+def _edited(header: dict, where: tuple, value) -> dict:
+    h = json.loads(json.dumps(header))
+    node = h
+    for key in where[:-1]:
+        node = node[key]
+    node[where[-1]] = value
+    return h
+
+
+@pytest.mark.parametrize("where,value,words", [
+    (("skeleton", "offsets", 4), float("nan"), "offset is not finite"),
+    (("skeleton", "offsets", 0), float("inf"), "offset is not finite"),
+    (("skeleton", "rest_rotations"), [0.0] * 16, "not a unit quaternion"),
+    (("skeleton", "names", 1), 7, "name is not a string"),
+    (("skeleton", "channels", 1), "Xrotation Spin Zrotation", "channels are"),
+    (("skeleton", "channels", 1), "Xrotation Xrotation Zrotation", "channels are"),
+    (("skeleton", "channels", 1), "Xrotation Zrotation", "0 or 3 rotations"),
+    (("skeleton", "channels", 1), 5, "not a string"),
+    (("skeleton", "parents", 1), 3, "parents first"),
+    (("meters_per_unit",), 0.0, "scale"),
+    (("meters_per_unit",), float("nan"), "scale"),
+    (("name",), ["x"], "name"),
+    (("params",), [], "codec parameters"),
+    (("frames",), float("inf"), "header"),
+])
+def test_forged_headers_are_refused_clearly(small_container, where, value, words):
+    # a header with a valid checksum but a skeleton no BVH file could have: refused when
+    # read, as the BVH reader would refuse it, not left to break the editor later
+    _, data = small_container
+    with pytest.raises(FormatError, match=words) as e:
+        container.loads(_reheaded(data, _edited(_header_of(data), where, value)), "forged.seamz")
+    assert e.value.path == "forged.seamz"
+
+
+def _leaves(node, where=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _leaves(v, where + (k,))
+    elif isinstance(node, list) and node:
+        for i, v in enumerate(node):
+            yield from _leaves(v, where + (i,))
+    yield where
+
+
+JSON_VALUES = st.recursive(
+    st.none() | st.booleans() | st.integers(-2 ** 70, 2 ** 70) | st.floats() | st.text(max_size=12),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner, max_size=3), max_leaves=6)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_any_forged_header_is_refused_or_makes_a_sane_clip(small_container, data, tmp_path):
+    clip, good = small_container
+    header = _header_of(good)
+    where = data.draw(st.sampled_from([w for w in _leaves(header) if w]))
+    forged = _reheaded(good, _edited(header, where, data.draw(JSON_VALUES)))
+    try:
+        decoded = container.loads(forged, "forged.seamz")
+        c = decoded.clip()
+        decoded.frame(0)
+    except FormatError as e:
+        assert e.path == "forged.seamz"
+        return
+    # what is read is a clip the rest of Seam can take: finite, and it writes as a BVH
+    assert all(type(n) is str for n in c.skeleton.names) and np.isfinite(fk.positions(c)).all()
+    assert isinstance(c.name, str) and c.meters_per_unit > 0
+    bvh.write(c, tmp_path / "forged.bvh")
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow,
