@@ -334,6 +334,19 @@ def _resealed(data: bytes, payload: bytes) -> bytes:
     return body + container._checksum(body)
 
 
+def _read_or_refused(data: bytes):
+    """The clip a damaged or forged file decodes to (its first frame decoded alone too), or
+    None when it is refused, as it must be, with a FormatError that names the file."""
+    try:
+        decoded = container.loads(data, "bad.seamz")
+        c = decoded.clip()
+        decoded.frame(0)
+    except FormatError as e:
+        assert e.path == "bad.seamz"
+        return None
+    return c
+
+
 def _header_of(data: bytes) -> dict:
     _, version, hlen = container._HEAD.unpack_from(data)
     return json.loads(container._inflate(data[container._HEAD.size:container._HEAD.size + hlen], 1 << 20, version,
@@ -404,13 +417,8 @@ def test_any_forged_header_is_refused_or_makes_a_sane_clip(small_container, data
     clip, good = small_container
     header = _header_of(good)
     where = data.draw(st.sampled_from([w for w in _leaves(header) if w]))
-    forged = _reheaded(good, _edited(header, where, data.draw(JSON_VALUES)))
-    try:
-        decoded = container.loads(forged, "forged.seamz")
-        c = decoded.clip()
-        decoded.frame(0)
-    except FormatError as e:
-        assert e.path == "forged.seamz"
+    c = _read_or_refused(_reheaded(good, _edited(header, where, data.draw(JSON_VALUES))))
+    if c is None:
         return
     # what is read is a clip the rest of Seam can take: finite, and it writes as a BVH
     assert all(type(n) is str for n in c.skeleton.names) and np.isfinite(fk.positions(c)).all()
@@ -430,13 +438,8 @@ def test_corrupted_payloads_are_refused_or_decoded_never_crash(small_container, 
         payload[pos % len(payload)] ^= 1 << bit
     if cut is not None:
         payload = payload[:cut % (len(payload) + 1)]
-    bad = _resealed(data, bytes(payload))
-    try:
-        decoded = container.loads(bad, "bad.seamz")
-        c = decoded.clip()
-        decoded.frame(0)
-    except FormatError as e:
-        assert e.path == "bad.seamz"
+    c = _read_or_refused(_resealed(data, bytes(payload)))
+    if c is None:
         return
     assert c.rotations.shape == clip.rotations.shape
     # the Seam decoder promises finite values whatever it reads (the container relies on it)
