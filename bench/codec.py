@@ -11,7 +11,7 @@ skeleton and all). An ASE clip is compared with itself written to BVH and read b
 End Site has no rotation of its own, so the static orientation an ASE gives a leaf node
 (Biped's "Nub" nodes) cannot reach any BVH, decoded or not; everything else a BVH holds
 is the same (tests/core/test_ase.py checks it). Encoding times are medians of --runs runs
-(3 at most), decoding all frames of at least 25 (cheap, and this machine is noisy);
+(3 at most), decoding all frames of at least 25 runs and 0.5 s (cheap, and this machine is noisy);
 one-frame decode is the median over 200 random frames, each decoded alone.
 """
 from __future__ import annotations
@@ -43,9 +43,13 @@ ACL = {"fairmotion_01_01": (265205, 0.0137), "bvh11_131_03": (99663, 0.0129),
        "iclonecmu_005_02": (100373, 0.0417)}
 
 
-def median_time(fn, runs):
+def median_time(fn, runs, seconds=0.0):
+    """The median time of fn over `runs` runs, or more until `seconds` have passed (this
+    machine's speed drifts by up to 2x over seconds: a short clip's 25 decodes take 10 ms,
+    and their median caught whichever phase it ran in)."""
     ts = []
-    for _ in range(runs):
+    start = time.perf_counter()
+    while len(ts) < runs or time.perf_counter() - start < seconds:
         t = time.perf_counter()
         fn()
         ts.append(time.perf_counter() - t)
@@ -76,7 +80,7 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
     err = metrics.error(as_bvh(clip, tmp) if clip.format == "ase" else clip, load(bvh_out))
     size = metrics.size(clip, len(data))
     js = clip.n_frames * metrics.joints_with_channels(clip)
-    decode_s = median_time(lambda: container.loads(data).clip(), max(runs, 25))  # cheap: more runs, less noise
+    decode_s = median_time(lambda: container.loads(data).clip(), max(runs, 25), 0.5)  # cheap: more runs, less noise
     dec = container.loads(data).decoder
     frames = np.random.default_rng(0).integers(0, clip.n_frames, 200)
     ft = []
