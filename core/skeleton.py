@@ -10,6 +10,18 @@ ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
 
 
+def channel_layout_problem(channels) -> str | None:
+    """What is wrong with a joint's channel layout, or None: each name one of CHANNEL_NAMES,
+    none twice, 0 or 3 rotations (the rules of the BVH reader and of a .seamz header)."""
+    for i, c in enumerate(channels):
+        if c not in CHANNEL_NAMES:
+            return f"unknown channel {c!r}; expected one of {', '.join(CHANNEL_NAMES)}"
+        if c in channels[:i]:
+            return f"channel {c} listed twice"
+    n_rot = sum(c.endswith("rotation") for c in channels)
+    return None if n_rot in (0, 3) else f"expected 0 or 3 rotation channels, got {n_rot}"
+
+
 @dataclass(eq=False)
 class Skeleton:
     """Joints ordered parents first (parents[j] < j; a root has -1).

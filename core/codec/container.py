@@ -32,7 +32,7 @@ from ..clip import Clip
 from ..io import read_bytes
 from ..io.atomic import write_bytes
 from ..io.errors import FormatError
-from ..skeleton import CHANNEL_NAMES, Skeleton
+from ..skeleton import Skeleton, channel_layout_problem
 
 MAGIC = b"SEAMZ\r\n\x1a"
 VERSION = 4  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
@@ -109,22 +109,20 @@ def _skeleton_json(sk: Skeleton) -> dict:
 
 
 _channel_tuples: dict[str, tuple[str, ...]] = {}  # "Xposition Yposition ..." -> its tuple
-_KNOWN_CHANNELS = frozenset(CHANNEL_NAMES)
 
 
 def _channels(c: str) -> tuple[str, ...]:
-    """A joint's channels from the header's string, held to the rules a BVH file's are (known
-    names, none twice, 0 or 3 rotations); split and checked once for each of the few
-    layouts files have (only valid layouts are kept, so the cache stays small)."""
+    """A joint's channels from the header's string, held to the rules a BVH file's are;
+    split and checked once for each of the few layouts files have (only valid layouts are
+    kept, so the cache stays small)."""
     t = _channel_tuples.get(c) if type(c) is str else None
     if t is None:
         if type(c) is not str:
             raise ValueError(f"a joint's channels are {c!r}, not a string")
         t = tuple(c.split())
-        if not set(t) <= _KNOWN_CHANNELS or len(set(t)) != len(t) or \
-                sum(x.endswith("rotation") for x in t) not in (0, 3):
-            raise ValueError(f"a joint's channels are {c!r}: each of {', '.join(CHANNEL_NAMES)} "
-                             f"at most once, 0 or 3 rotations")
+        problem = channel_layout_problem(t)
+        if problem:
+            raise ValueError(f"a joint's channels are {c!r}: {problem}")
         _channel_tuples[c] = t
     return t
 

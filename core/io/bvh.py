@@ -16,7 +16,7 @@ import numpy as np
 from .. import quat
 from ..clip import Clip
 from ..runs import runs
-from ..skeleton import CHANNEL_NAMES, Skeleton
+from ..skeleton import CHANNEL_NAMES, Skeleton, channel_layout_problem
 from ..units import clip_height, guess_unit
 from .atomic import atomic_open
 from .errors import FormatError
@@ -179,19 +179,11 @@ def _parse_hierarchy(text: str, path, then: str | None):
                 listed = vals[1:]
                 if n != len(listed):
                     raise FormatError(path, line, f"CHANNELS says {n} but lists {len(listed)} channels")
-                chans = []
-                for c in listed:
-                    canon = _CHANNEL_BY_LOWER.get(c.lower())
-                    if canon is None:
-                        raise FormatError(path, line, f"unknown channel {c!r}; expected one of "
-                                                      f"{', '.join(CHANNEL_NAMES)}")
-                    if canon in chans:
-                        raise FormatError(path, line, f"channel {canon} listed twice")
-                    chans.append(canon)
-                n_rot = sum(c.endswith("rotation") for c in chans)
-                if n_rot not in (0, 3):
-                    raise FormatError(path, line, f"expected 0 or 3 rotation channels, got {n_rot}")
-                channels[j] = tuple(chans)
+                chans = tuple(_CHANNEL_BY_LOWER.get(c.lower(), c) for c in listed)  # any case
+                problem = channel_layout_problem(chans)
+                if problem:
+                    raise FormatError(path, line, problem)
+                channels[j] = chans
                 seen["CHANNELS"] = line
             elif key in ("JOINT", "END"):
                 if is_end_site[j]:

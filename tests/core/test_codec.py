@@ -377,7 +377,7 @@ def _edited(header: dict, where: tuple, value) -> dict:
     (("skeleton", "names", 1), 7, "name is not a string"),
     (("skeleton", "channels", 1), "Xrotation Spin Zrotation", "channels are"),
     (("skeleton", "channels", 1), "Xrotation Xrotation Zrotation", "channels are"),
-    (("skeleton", "channels", 1), "Xrotation Zrotation", "0 or 3 rotations"),
+    (("skeleton", "channels", 1), "Xrotation Zrotation", "0 or 3 rotation channels"),
     (("skeleton", "channels", 1), 5, "not a string"),
     (("skeleton", "parents", 1), 3, "parents first"),
     (("meters_per_unit",), 0.0, "scale"),
