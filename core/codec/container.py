@@ -84,8 +84,9 @@ def _deflate(data: bytes, zdict: bytes | None = None) -> bytes:
 
 
 def _inflate(data, most: int, version: int, zdict: bytes | None = None) -> bytes:
-    """A compressed section of a file of this version, inflated to no more than `most` bytes;
-    raises zlib.error when it is damaged, ends early or has bytes after its end."""
+    """A compressed section of a file of this version (4: raw deflate, against `zdict` if
+    given; 3: zlib, never a dictionary), inflated to no more than `most` bytes; raises
+    zlib.error when it is damaged, ends early or has bytes after its end."""
     z = zlib.decompressobj(15) if version == 3 else \
         zlib.decompressobj(-15, *([zdict] if zdict else []))
     out = z.decompress(data, most + 1)
