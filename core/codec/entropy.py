@@ -50,6 +50,13 @@ def residuals(n: np.ndarray, base: np.ndarray, orders: np.ndarray, block: int) -
     return r
 
 
+# From this many values in a frame row (blocks x columns summed), integrate adds row to row
+# in a Python loop over a (B, blocks, columns) copy: np.cumsum along the frame axis is a
+# serial loop over every column (about 2 ns a value); adding contiguous rows is vectorised.
+# (32 blocks x 68 columns: 1.9-2.1x faster; 16 x 68: 1.45x; 8 x 68: 0.88x, measured.)
+ROW_LOOP_MIN = 1024
+
+
 def integrate(r: np.ndarray, base: np.ndarray, order_starts) -> np.ndarray:
     """Inverse of `residuals` for whole blocks stacked as (nb, B, C) (or one block (B, C)),
     in place. Columns must come sorted by order (0s, then 1s, then 2s): each is a slice,
@@ -58,11 +65,22 @@ def integrate(r: np.ndarray, base: np.ndarray, order_starts) -> np.ndarray:
     if one:
         r = r[None]
     a1, a2 = order_starts
+    nb, B, C = r.shape
     dt = r.dtype  # summed in the array's own type (int32 in the decoder: 1.15x faster than int64)
-    if r.shape[2] > a2 and r.shape[1] > 1:  # order 2: first differences from sample 1 on
-        np.cumsum(r[:, 1:, a2:], axis=1, out=r[:, 1:, a2:], dtype=dt)
-    if r.shape[2] > a1:  # orders 1 and 2: the values (sample 0 holds x0 - base)
-        np.cumsum(r[:, :, a1:], axis=1, out=r[:, :, a1:], dtype=dt)
+    if C > a1 and B > 1 and nb * (C - a1) >= ROW_LOOP_MIN:
+        t = np.ascontiguousarray(r[:, :, a1:].transpose(1, 0, 2))  # (B, nb, columns of order 1, 2)
+        if C > a2:  # order 2: first differences from sample 1 on
+            t2 = t[:, :, a2 - a1:]
+            for i in range(2, B):
+                np.add(t2[i], t2[i - 1], out=t2[i])
+        for i in range(1, B):  # orders 1 and 2: the values (sample 0 holds x0 - base)
+            np.add(t[i], t[i - 1], out=t[i])
+        r[:, :, a1:] = t.transpose(1, 0, 2)
+    else:
+        if C > a2 and B > 1:
+            np.cumsum(r[:, 1:, a2:], axis=1, out=r[:, 1:, a2:], dtype=dt)
+        if C > a1:
+            np.cumsum(r[:, :, a1:], axis=1, out=r[:, :, a1:], dtype=dt)
     r += base.astype(dt, copy=False)
     return r[0] if one else r
 

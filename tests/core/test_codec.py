@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from core import fk, quat
 from core.clip import Clip
-from core.codec import compress, container, metrics, seam, seed
+from core.codec import compress, container, entropy, metrics, seam, seed
 from core.io import FormatError, bvh, load
 from core.skeleton import Skeleton
 from tests.conftest import ASE_FILES, BVH_FILES, LAFAN_FILES, data_file, ids
@@ -56,6 +56,26 @@ def test_error_measured_on_the_written_bvh(tmp_path):
 def test_the_recorded_error_is_rounded_up(x):
     r = seam.rounded_up(x)
     assert x <= r <= x * 1.01 and float(f"{r:.2e}") == r  # a bound, to 3 significant digits
+
+
+@pytest.mark.parametrize("row_min", [0, 10 ** 9], ids=["row-loop", "cumsum"])
+@settings(max_examples=60, deadline=None)
+@given(nb=st.integers(1, 12), block=st.sampled_from([1, 2, 3, 7, 64]), counts=st.tuples(*[st.integers(0, 5)] * 3),
+       seed_=st.integers(0, 2 ** 32 - 1))
+def test_integrate_inverts_residuals(row_min, nb, block, counts, seed_):
+    # both ways of integrating (rows added in a loop on big arrays, np.cumsum on small ones)
+    # give back the columns the encoder's residuals came from
+    rng = np.random.default_rng(seed_)
+    orders = np.repeat([0, 1, 2], counts)
+    n = rng.integers(-2 ** 20, 2 ** 20, (nb * block, len(orders))).astype(np.int32)
+    base = rng.integers(-2 ** 20, 2 ** 20, len(orders)).astype(np.int32)
+    r = entropy.residuals(n, base, orders, block).reshape(nb, block, len(orders))
+    old, entropy.ROW_LOOP_MIN = entropy.ROW_LOOP_MIN, row_min
+    try:
+        x = entropy.integrate(r, base, (counts[0], counts[0] + counts[1]))
+    finally:
+        entropy.ROW_LOOP_MIN = old
+    assert np.array_equal(x.reshape(n.shape), n)
 
 
 def test_single_frame_decode_matches_full_decode():
