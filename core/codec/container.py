@@ -33,6 +33,7 @@ from ..io import read_bytes
 from ..io.atomic import write_bytes
 from ..io.errors import FormatError
 from ..skeleton import Skeleton, channel_layout_problem
+from .deflate import RAW, ZLIB, deflate, inflate
 
 MAGIC = b"SEAMZ\r\n\x1a"
 VERSION = 4  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
@@ -79,20 +80,13 @@ HEADER_DICTIONARY = "".join([
 
 
 def _deflate(data: bytes, zdict: bytes | None = None) -> bytes:
-    z = zlib.compressobj(9, zlib.DEFLATED, -15, 9, zlib.Z_DEFAULT_STRATEGY, *([zdict] if zdict else []))
-    return z.compress(data) + z.flush()
+    return deflate(data, RAW, zdict)
 
 
 def _inflate(data, most: int, version: int, zdict: bytes | None = None) -> bytes:
     """A compressed section of a file of this version (4: raw deflate, against `zdict` if
-    given; 3: zlib, never a dictionary), inflated to no more than `most` bytes; raises
-    zlib.error when it is damaged, ends early or has bytes after its end."""
-    z = zlib.decompressobj(15) if version == 3 else \
-        zlib.decompressobj(-15, *([zdict] if zdict else []))
-    out = z.decompress(data, most + 1)
-    if len(out) > most or not z.eof or z.unused_data:
-        raise zlib.error("the section is damaged or inflates beyond its bound")
-    return out
+    given; 3: zlib, never a dictionary), inflated to no more than `most` bytes."""
+    return inflate(data, most, ZLIB) if version == 3 else inflate(data, most, RAW, zdict)
 
 
 def _checksum(data) -> bytes:

@@ -20,7 +20,6 @@ from __future__ import annotations
 import bisect
 import math
 import struct
-import zlib
 
 import numpy as np
 
@@ -29,6 +28,7 @@ from ..clip import Clip
 from ..runs import runs
 from ..skeleton import Skeleton
 from . import entropy, metrics
+from .deflate import deflate, inflate
 
 NAME = "seam"
 BLOCK = 64
@@ -421,7 +421,7 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
            struct.pack("<III", len(ubytes), len(lbytes), len(escaped))]
     side = b"".join(out)
     # deflated where it pays: on short clips the side information is most of the payload
-    packed = zlib.compress(side, 9)
+    packed = deflate(side)
     flag, side = (1, packed) if len(packed) < len(side) else (0, side)
     return b"".join([_HEAD.pack(b"SEAM", BLOCK, len(tracks), F), _SIDE.pack(flag, len(side)), side,
                      ubytes, lbytes, escaped])
@@ -449,10 +449,7 @@ class Decoder:
         mv = pv[s0:s0 + stored]
         if flag:  # inflated no further than the most that nt tracks and n frames can need
             most = 23 * nt + 8 * 4 * nt + 8 * (self.n // self.block + 2) + 12  # columns <= 4 nt
-            z = zlib.decompressobj()
-            mv = memoryview(z.decompress(mv, most + 1))
-            if len(mv) > most or not z.eof:
-                raise ValueError("the side information is damaged")
+            mv = memoryview(inflate(mv, most))
         kinds = list(mv[:nt])  # (a few dozen tracks: plain lists, faster than numpy calls)
         joints = list(struct.unpack_from(f"<{nt}H", mv, nt))
         steps = np.frombuffer(mv, "<f4", nt, 3 * nt)
