@@ -170,8 +170,9 @@ def hysteresis(on: np.ndarray, off: np.ndarray) -> np.ndarray:
 
 def detect(clip: Clip, parts=("foot", "toe"), positions: np.ndarray | None = None,
            limbs: Limbs | None = None, height_on=HEIGHT_ON, height_off=HEIGHT_OFF,
-           speed_on=SPEED_ON, speed_off=SPEED_OFF) -> Contacts:
-    """Contacts of the joints of `parts` over the clip."""
+           speed_on=SPEED_ON, speed_off=SPEED_OFF, ground_levels: dict | None = None) -> Contacts:
+    """Contacts of the joints of `parts` over the clip. `ground_levels` maps joints to their
+    ground level (file units) where the clip is too short to tell it (a few frames of context)."""
     limbs = limbs or find_limbs(clip.skeleton)
     found = limbs.joints(parts)
     pos = fk.positions(clip) if positions is None else positions
@@ -187,6 +188,9 @@ def detect(clip: Clip, parts=("foot", "toe"), positions: np.ndarray | None = Non
                        for k, (p, _, _) in enumerate(found)])
     # a foot whose 'down' height is far above the floor is never really down: floor it
     ground = np.minimum(ground, floor + 15.0 / cm)
+    if ground_levels is not None:
+        ground = np.array([ground_levels.get(int(j), g) for j, g in zip(joints, ground)])
+        floor = min(ground_levels.values(), default=floor)
     h = (y - ground) * cm
     v = speeds(pos[:, joints], clip.fps) * cm
     mask = hysteresis((h < height_on) & (v < speed_on), (h > height_off) | (v > speed_off))

@@ -1,0 +1,247 @@
+"""The modes of a transition from clip A's out-point to clip B's in-point: direct, search
+and graph. Each returns a blend.Join: the joined clip, where the transition is, how B was
+moved, the mode actually used (search and graph fall back to direct, and say why) and
+the pieces chosen with their alternatives."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..clip import Clip
+from . import blend, features
+from .blend import Join, Legs, Seams
+from .database import Database, Group
+from .distance import Alignment, cm
+from .search import Piece, Query, Searcher
+
+TOP_K = 24              # pieces looked at
+AVERAGE = 20            # of those, how many are averaged
+WARP = (0.7, 1.4)       # a piece may be this much shorter or longer than the transition
+AUTO_S = (0.3, 1.5)     # the transition's length in seconds when it is chosen ("auto")
+DIRECT_AUTO_S = 0.5     # a direct transition's length when none is given
+VOTE = 0.5              # share of the averaged pieces a foot must be planted in
+DIRECT_SHARE = 1.0      # the direct interpolation's weight in the average, per unit of the pieces'
+
+
+def _check(a: Clip, a_out: int, b: Clip, b_in: int) -> None:
+    if a.skeleton.n_joints != b.skeleton.n_joints or not np.array_equal(a.skeleton.parents, b.skeleton.parents):
+        raise ValueError(f"{a.name or 'A'} and {b.name or 'B'} have different skeletons "
+                         f"({a.n_joints} and {b.n_joints} joints): a transition joins clips of one skeleton")
+    if not 0 <= a_out < a.n_frames:
+        raise ValueError(f"A's out-point {a_out} is outside {a.name or 'A'} (frames 0-{a.n_frames - 1})")
+    if not 0 <= b_in < b.n_frames:
+        raise ValueError(f"B's in-point {b_in} is outside {b.name or 'B'} (frames 0-{b.n_frames - 1})")
+
+
+def _grounds(a: Clip, b: Clip, legs: Legs, group: Group | None, short: bool):
+    """Ground levels of the feet for A and B: their own where they are long enough to tell,
+    else the database's."""
+    def own(c: Clip):
+        if c.n_frames >= max(30, int(c.fps)) and not short:
+            return blend.ground_levels(c, legs)
+        if group is not None and len(group.contact_joints):
+            return {int(j): float(g) / c.cm_per_unit for j, g in zip(group.contact_joints, group.ground_cm)}
+        return blend.ground_levels(c, legs)
+    return own(a), own(b)
+
+
+def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, seams: Seams,
+          ground: dict | None = None):
+    """The joined clip with its planted feet held, and the frames each foot joint is held
+    (the masks asked for, where the lock is off)."""
+    if not seams.foot_lock or length < 1 or not masks:
+        return join_clip, masks
+    return blend.lock_feet(join_clip, first, first + length, masks, legs, ground)
+
+
+def direct(a: Clip, a_out: int, b: Clip, b_in: int, length: int | None = None, seams: Seams = Seams(),
+           b_fixed: bool = False, group: Group | None = None, notes: list[str] | None = None) -> Join:
+    """Direct interpolation from A's frame a_out to B's frame b_in over `length` frames
+    (default DIRECT_AUTO_S seconds)."""
+    _check(a, a_out, b, b_in)
+    L = int(length) if length is not None else max(1, int(round(DIRECT_AUTO_S * a.fps)))
+    move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
+    bp = blend.place(b, move) if not b_fixed else b
+    legs = Legs.of(a.skeleton)
+    ga, gb = _grounds(a, bp, legs, group, short=b_fixed)
+    sched = blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, seams.foot_alternating,
+                                 L / a.fps) if legs.foot else {}
+    rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, legs)
+    out = blend.assemble(a, a_out, bp, b_in, rot, tr)
+    first = a_out + 1
+    masks = {}
+    u = np.arange(1, L + 1) / (L + 1)
+    for side, ((u0, u1), down_a, down_b) in sched.items():
+        stay = (u0, u1) == (0.0, 1.0) and down_a and down_b
+        for j in legs.effectors(side):
+            m = np.zeros(out.n_frames, bool)
+            m[first - 1] = down_a
+            m[first + L] = down_b
+            if stay:
+                m[first:first + L] = True
+            else:
+                m[first:first + L] = (down_a & (u <= u0)) | (down_b & (u >= u1))
+            masks[j] = m
+    out, masks = _lock(out, first, L, masks, legs, seams, ga)
+    return Join(out, first, L, move, "direct", [], list(notes or []), masks)
+
+
+def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool,
+           weights=None) -> Query:
+    wa = blend.window(a, a_out, blend.WINDOW, True, g.fps)
+    wb = blend.window(b, b_in, 1 if b_fixed else blend.WINDOW, False, g.fps)
+    return Query(wa, wb, lengths, target, b_fixed, float(features.heading(wa[-1], g.body)),
+                 float(features.heading(wb[0], g.body)), g.body.root, weights)
+
+
+def searcher(g: Group) -> Searcher:
+    """The group's searcher, made once."""
+    if g.searcher is None:
+        g.searcher = Searcher(g)
+    return g.searcher
+
+
+def find(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
+         b_fixed: bool = False, top_k: int = TOP_K, weights=None) -> tuple[list[Piece], Group | None, list[str], int]:
+    """The pieces for a transition, the group searched, notes, and the transition length."""
+    notes: list[str] = []
+    g = db if isinstance(db, Group) else db.group_for(a.skeleton)
+    if isinstance(db, Database):
+        other = db.others(a.skeleton)
+        if other:
+            notes.append(other)
+    if g is None:
+        notes.append(f"the database holds no clip of {a.name or 'A'}'s skeleton")
+        return [], None, notes, length or 0
+    ratio = g.fps / a.fps
+    if length is not None:
+        target = (length + 1) * ratio
+        lengths = (max(2, int(np.floor(WARP[0] * target))), max(3, int(np.ceil(WARP[1] * target))))
+    else:
+        target = None
+        lengths = (max(2, int(round(AUTO_S[0] * g.fps))), max(3, int(round(AUTO_S[1] * g.fps))))
+    pieces = searcher(g).search(_query(a, a_out, b, b_in, g, lengths, target, b_fixed, weights), top_k)
+    if length is None and pieces:
+        length = max(1, int(round(pieces[0].length / ratio)) - 1)
+    return pieces, g, notes, length or 0
+
+
+def usable(pieces: list, notes: list[str]) -> bool:
+    if not pieces:
+        notes.append("no piece of the database fits: joined directly")
+        return False
+    best = pieces[0]
+    worst_seam = max(cm(best.cost_a), cm(best.cost_b))
+    if worst_seam > blend.FALLBACK_CM:
+        notes.append(f"the best piece is {worst_seam:.1f} cm from A or B (more than "
+                     f"{blend.FALLBACK_CM:g}): joined directly")
+        return False
+    return True
+
+
+def _b_move(use: list, b: Clip, b_in: int) -> Alignment:
+    """B goes where the pieces end: each piece's end aligned onto B, inverted, after the
+    piece's own alignment onto A; the mean of those."""
+    ms = [p.align_b.inverse().then(p.align_a) for p in use]
+    th = np.angle(np.mean([np.exp(1j * float(m.theta)) for m in ms]))
+    root_b = b.translations[b_in, b.skeleton.roots[0]] * b.cm_per_unit
+    land = np.mean([m.apply(root_b) for m in ms], axis=0)
+    at = Alignment(np.asarray(th), np.zeros(()), np.zeros(())).apply(root_b)
+    return Alignment(np.asarray(th), np.asarray(land[0] - at[0]), np.asarray(land[2] - at[2]))
+
+
+def from_pieces(a: Clip, a_out: int, b: Clip, b_in: int, pieces: list, length: int, g: Group,
+                seams: Seams, b_fixed: bool, average_k: int = AVERAGE, mode: str = "search",
+                notes: list[str] | None = None) -> Join:
+    """Join A and B through pieces (each a search.Piece, or a graph path with the same
+    fields): every piece time-warped to `length` frames, aligned onto A's end, bent onto
+    A's and B's poses, and the first `average_k` averaged, with the direct interpolation
+    as one more candidate of weight DIRECT_SHARE."""
+    L = length
+    n = L + 2
+    use = pieces[:max(1, average_k)]
+    roots = a.skeleton.roots
+    move = Alignment.identity() if b_fixed else _b_move(use, b, b_in)
+    bp = blend.place(b, move) if not b_fixed else b
+    legs = Legs.of(a.skeleton)
+    ga, gb = _grounds(a, bp, legs, g, short=b_fixed)
+    order = None
+    if seams.foot_alternating and len(legs.foot) == 2:
+        sched = blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, True, L / a.fps)
+        if any(w != (0.0, 1.0) for w, _, _ in sched.values()):
+            order = {s: w for s, (w, _, _) in sched.items()}
+    ends = (a.rotations[a_out], a.translations[a_out, roots], bp.rotations[b_in],
+            bp.translations[b_in, roots] * (bp.cm_per_unit / a.cm_per_unit))
+    seam_frames = []
+    for i, side_cost in enumerate(("cost_a", "cost_b")):
+        fixed = seams.frames[i]
+        d = float(cm(getattr(use[0], side_cost)))
+        seam_frames.append(int(fixed) if fixed is not None else
+                           int(round((blend.SEAM_MIN_S + blend.SEAM_S_PER_CM * d) * a.fps)))
+    lengths = (max(1, min(seam_frames[0], n - 1)), max(1, min(seam_frames[1], n - 1)))
+    vel = (blend._velocity(a, a_out, forward=False), blend._velocity(bp, b_in, forward=True))
+    direct = blend.direct_frames(a, a_out, bp, b_in, L) if DIRECT_SHARE > 0 else None
+    rot, tr = _bent_average(a, use, n, ends, seams.shape, lengths, legs, order, vel, direct)
+    out = blend.assemble(a, a_out, bp, b_in, rot[1:-1], tr[1:-1])
+    first = a_out + 1
+    masks = _piece_contacts(a, a_out, bp, b_in, use, g, L, legs, ga, gb, out.n_frames)
+    out, masks = _lock(out, first, L, masks, legs, seams, ga)
+    return Join(out, first, L, move, mode, list(pieces), list(notes or []), masks)
+
+
+def _bent_average(a: Clip, use: list, n: int, ends, shape: str, lengths, legs: Legs, order, vel, direct):
+    """The pieces' motions bent onto A's and B's poses and averaged (n frames, both ends
+    included), the direct interpolation `direct` counted as one more."""
+    ease = min(int(round(blend.EASE_S * a.fps)), (n - 1) // 8)
+    start_rot, start_root, end_rot, end_root = ends
+    roots = a.skeleton.roots
+    rots, trs = [], []
+    for p in use:
+        rot, tr = blend.piece_motion(p, a, n)
+        r2, t2 = blend.correct(rot, tr, start_rot, start_root, end_rot, end_root, roots, shape,
+                               lengths, legs, order, vel[0], vel[1], ease, a.fps)
+        rots.append(r2)
+        trs.append(t2)
+    w = np.ones(len(use))
+    if direct is not None:
+        # where the pieces disagree with each other, the plain path between A and B
+        dr, dt = direct
+        rots.append(np.concatenate([start_rot[None], dr, end_rot[None]]))
+        full = np.concatenate([trs[0][:1], dt, trs[0][-1:]])
+        trs.append(full)
+        w = np.r_[w, DIRECT_SHARE * w.sum()]
+    return blend.average(np.stack(rots), np.stack(trs), w)
+
+
+def _piece_contacts(a, a_out, b, b_in, pieces, g: Group, L: int, legs: Legs, ga, gb, n_out: int) -> dict:
+    """Planted feet over the joined clip's transition: a vote of the pieces' own contacts
+    (each time-warped as its motion was), and A's and B's at the seams."""
+    first = a_out + 1
+    cols = {int(j): k for k, j in enumerate(g.contact_joints)}
+    masks = {}
+    for side in legs.foot:
+        down_a = blend._planted_at(a, a_out, legs, ga, side)
+        down_b = blend._planted_at(b, b_in, legs, gb, side)
+        for j in legs.effectors(side):
+            m = np.zeros(n_out, bool)
+            m[first - 1] = down_a
+            m[first + L] = down_b
+            if j in cols:
+                votes = np.zeros(L)
+                for p in pieces:
+                    c = p.contacts()
+                    t = np.linspace(0, len(c) - 1, L + 2)[1:-1]
+                    votes += c[np.round(t).astype(int), cols[j]]
+                m[first:first + L] = votes >= VOTE * len(pieces)
+            masks[j] = m
+    return masks
+
+
+def searched(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
+             seams: Seams = Seams(), b_fixed: bool = False, top_k: int = TOP_K,
+             average_k: int = AVERAGE) -> Join:
+    """Join A and B through the best pieces of the database (falls back to direct)."""
+    _check(a, a_out, b, b_in)
+    pieces, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
+    if g is None or not usable(pieces, notes):
+        return direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
+    return from_pieces(a, a_out, b, b_in, pieces, L, g, seams, b_fixed, average_k, "search", notes)

@@ -1,0 +1,235 @@
+"""The search of thesis 5.1: pieces C = (clip, start, end) of the database whose start is
+like A's end and whose end is like B's start.
+
+A piece is scored D(A's out-window, the window ending at C's start) + D(B's in-window,
+the window starting at C's end) + a length term (a piece longer or shorter than asked is
+time-warped to fit) and, when B cannot move (in-betweening: the target frame is fixed),
+how far C's end lands from B once C's start is aligned onto A, and how much more C turns
+than the short way from A's heading to B's (a piece turning the long way round is not
+what anyone meant). Candidates come from the k-d tree of pose features on both sides;
+the distance is exact on each of them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .database import Entry, Group
+from .distance import Alignment, distance
+
+CANDIDATES = 192        # nearest frames by features, on each side
+EXPAND = 48             # of those, how many are followed to every allowed length
+LENGTH_WEIGHT = 40.0    # cm^2 for a piece twice (or half) as long as asked: (ln 2)^2 * this
+DISPLACEMENT_WEIGHT = 0.3   # per cm^2 of C's end landing off B (B fixed)
+TURN_RADIUS_CM = 40.0   # a radian of needless turning costs as much as this far off B
+SPREAD = 2              # pieces closer than this (start and end, frames) are one piece
+
+
+@dataclass
+class Query:
+    """A transition to find, in cm at the group's frame rate.
+    a_window (ka, J, 3): A's frames up to the cut; b_window (kb, J, 3): B's frames from its
+    in-point; lengths: allowed frame counts from C's start to its end (the transition's
+    frames + 1); target: the preferred count (None: the length term is off);
+    b_fixed: B cannot move; a_heading, b_heading: where A's last and B's first frame face
+    (radians, features.heading)."""
+    a_window: np.ndarray
+    b_window: np.ndarray
+    lengths: tuple[int, int]
+    target: float | None = None
+    b_fixed: bool = False
+    a_heading: float = 0.0
+    b_heading: float = 0.0
+    root: int = 0
+    weights: np.ndarray | None = None   # per-joint weights of the distance (None: the group's)
+
+
+@dataclass
+class Piece:
+    """C = frames start..end of one database clip (group frame indices), and its scores."""
+    group: Group
+    start: int
+    end: int
+    cost: float
+    cost_a: float           # D at the A-C seam (cm^2)
+    cost_b: float           # D at the C-B seam
+    miss_cm: float          # B fixed: how far C's end lands from B once aligned onto A
+    turn: float             # B fixed: radians C turns beyond the short way
+    align_a: Alignment      # takes C onto A's end
+    align_b: Alignment      # takes C's end onto B's start
+
+    @property
+    def entry(self) -> Entry:
+        return self.group.entries[int(self.group.clip_of[self.start])]
+
+    @property
+    def first(self) -> int:
+        """The piece's first frame in its own clip."""
+        return int(self.group.frame_of[self.start])
+
+    @property
+    def last(self) -> int:
+        return int(self.group.frame_of[self.end])
+
+    @property
+    def length(self) -> int:
+        return self.end - self.start
+
+    def motion(self):
+        """Local rotations (m + 1, J, 4) and translations (m + 1, J, 3), group unit, of the
+        piece's frames, in its clip's own place."""
+        return self.group.motion(np.arange(self.start, self.end + 1))
+
+    def contacts(self) -> np.ndarray:
+        """Contact masks (m + 1, K) of the piece's frames (the group's contact columns)."""
+        return self.group.contacts[self.start:self.end + 1]
+
+    def describe(self) -> dict:
+        from .distance import cm
+        e = self.entry
+        return {"clip": e.name, "file": e.source, "mirrored": e.mirrored, "start": self.first,
+                "end": self.last, "frames": self.length + 1, "distance_a_cm": float(cm(self.cost_a)),
+                "distance_b_cm": float(cm(self.cost_b)), "score": float(self.cost),
+                **({"miss_cm": float(self.miss_cm), "turn_deg": float(np.degrees(self.turn))}
+                   if np.isfinite(self.miss_cm) else {})}
+
+
+def _wrap(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+class Searcher:
+    """Answers queries on one group; the per-group work (trees, turning sums) is done once."""
+
+    def __init__(self, group: Group):
+        self.g = group
+        d = _wrap(np.diff(group.heading))
+        d[group.frame_of[1:] == 0] = 0.0  # no turning across clip boundaries
+        self.turning = np.concatenate([[0.0], np.cumsum(d)])
+
+    def _w(self, q: Query) -> np.ndarray:
+        return self.g.weights if q.weights is None else q.weights
+
+    def _windows(self, ends: np.ndarray, k: int, before: bool) -> np.ndarray:
+        """Positions (n, k, J, 3) of the windows ending at (before) or starting at `ends`."""
+        off = np.arange(-k + 1, 1) if before else np.arange(k)
+        return self.g.positions[ends[:, None] + off[None, :]].astype(float)
+
+    def _fits(self, frames: np.ndarray, k: int, before: bool) -> np.ndarray:
+        f = self.g.frame_of[frames]
+        n = self.g.clip_len[self.g.clip_of[frames]]
+        return f >= k - 1 if before else f + k <= n
+
+    def _starts_by_features(self, q: Query, m: int) -> np.ndarray:
+        g = self.g
+        feat = g.query_features(q.a_window, g.fps, "out")[-1]
+        _, idx = g.tree("out").query(feat, k=min(4 * m, g.n_frames))
+        idx = np.atleast_1d(idx)
+        idx = idx[idx < g.n_frames]
+        ka, kb = len(q.a_window), len(q.b_window)
+        ok = self._fits(idx, ka, True)
+        rest = g.clip_len[g.clip_of[idx]] - g.frame_of[idx] - 1  # frames after the start
+        ok &= rest >= q.lengths[0] + kb - 1
+        return idx[ok][:m]
+
+    def _ends_by_features(self, q: Query, m: int) -> np.ndarray:
+        g = self.g
+        kb = len(q.b_window)
+        # one target frame has no velocity: its pose alone is looked up
+        side = "pose" if kb == 1 else "in"
+        feat = g.query_features(q.b_window, g.fps, side)[0]
+        _, idx = g.tree(side).query(feat, k=min(4 * m, g.n_frames))
+        idx = np.atleast_1d(idx)
+        idx = idx[idx < g.n_frames]
+        ok = self._fits(idx, kb, False) & (g.frame_of[idx] >= q.lengths[0] + len(q.a_window) - 1)
+        return idx[ok][:m]
+
+    def _score(self, q: Query, s: np.ndarray, e: np.ndarray, ca, aa: Alignment, cb, ab: Alignment):
+        m = (e - s).astype(float)
+        cost = ca + cb
+        if q.target is not None:
+            cost = cost + LENGTH_WEIGHT * (np.log(m / q.target) / np.log(2.0)) ** 2
+        miss = np.full(len(s), np.nan)
+        turn = np.full(len(s), np.nan)
+        if q.b_fixed:
+            root_e = self.g.positions[e, q.root].astype(float)
+            landed = aa.apply(root_e)
+            b_root = q.b_window[0, q.root]
+            miss = np.hypot(landed[:, 0] - b_root[0], landed[:, 2] - b_root[2])
+            need = _wrap(q.b_heading - q.a_heading)
+            turn = np.abs(self.turning[e] - self.turning[s] - need)
+            cost = cost + DISPLACEMENT_WEIGHT * (miss ** 2 + (TURN_RADIUS_CM * turn) ** 2)
+        return cost, miss, turn
+
+    def _pairs_from_starts(self, q: Query, starts: np.ndarray):
+        g = self.g
+        ka, kb = len(q.a_window), len(q.b_window)
+        if not len(starts):
+            return None
+        ca, aa = distance(q.a_window, self._windows(starts, ka, True), self._w(q))
+        keep = np.argsort(ca, kind="stable")[:EXPAND]
+        starts, ca = starts[keep], ca[keep]
+        aa = aa[keep]
+        lens = np.arange(q.lengths[0], q.lengths[1] + 1)
+        s = np.repeat(starts, len(lens))
+        e = s + np.tile(lens, len(starts))
+        idx = np.repeat(np.arange(len(starts)), len(lens))
+        ok = (e < g.n_frames)
+        ok[ok] &= (g.clip_of[e[ok]] == g.clip_of[s[ok]]) & self._fits(e[ok], kb, False)
+        s, e, idx = s[ok], e[ok], idx[ok]
+        if not len(s):
+            return None
+        cb, ab = distance(q.b_window, self._windows(e, kb, False), self._w(q))
+        return s, e, ca[idx], aa[idx], cb, ab
+
+    def _pairs_from_ends(self, q: Query, ends: np.ndarray):
+        g = self.g
+        ka, kb = len(q.a_window), len(q.b_window)
+        if not len(ends):
+            return None
+        cb, ab = distance(q.b_window, self._windows(ends, kb, False), self._w(q))
+        keep = np.argsort(cb, kind="stable")[:EXPAND]
+        ends, cb = ends[keep], cb[keep]
+        ab = ab[keep]
+        lens = np.arange(q.lengths[0], q.lengths[1] + 1)
+        e = np.repeat(ends, len(lens))
+        s = e - np.tile(lens, len(ends))
+        idx = np.repeat(np.arange(len(ends)), len(lens))
+        ok = s >= 0
+        ok[ok] &= (g.clip_of[e[ok]] == g.clip_of[s[ok]]) & self._fits(s[ok], ka, True)
+        s, e, idx = s[ok], e[ok], idx[ok]
+        if not len(s):
+            return None
+        ca, aa = distance(q.a_window, self._windows(s, ka, True), self._w(q))
+        return s, e, ca, aa, cb[idx], ab[idx]
+
+    def search(self, q: Query, top_k: int = 10, candidates: int = CANDIDATES) -> list[Piece]:
+        """The top_k pieces, best first, none within SPREAD frames of a better one."""
+        found = [self._pairs_from_starts(q, self._starts_by_features(q, candidates)),
+                 self._pairs_from_ends(q, self._ends_by_features(q, candidates))]
+        found = [f for f in found if f is not None]
+        if not found:
+            return []
+        s = np.concatenate([f[0] for f in found])
+        e = np.concatenate([f[1] for f in found])
+        ca = np.concatenate([f[2] for f in found])
+        aa = Alignment(*(np.concatenate([getattr(f[3], a) for f in found]) for a in ("theta", "x", "z")))
+        cb = np.concatenate([f[4] for f in found])
+        ab = Alignment(*(np.concatenate([getattr(f[5], a) for f in found]) for a in ("theta", "x", "z")))
+        cost, miss, turn = self._score(q, s, e, ca, aa, cb, ab)
+        order = np.argsort(cost, kind="stable")
+        out: list[Piece] = []
+        taken_s: list[int] = []
+        taken_e: list[int] = []
+        for i in order:
+            if len(out) >= top_k:
+                break
+            si, ei = int(s[i]), int(e[i])
+            if any(abs(si - a) <= SPREAD and abs(ei - b) <= SPREAD for a, b in zip(taken_s, taken_e)):
+                continue
+            taken_s.append(si)
+            taken_e.append(ei)
+            out.append(Piece(self.g, si, ei, float(cost[i]), float(ca[i]), float(cb[i]), float(miss[i]),
+                             float(turn[i]), aa[i], ab[i]))
+        return out
