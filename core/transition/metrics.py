@@ -1,0 +1,66 @@
+"""How good generated frames are, as the in-betweening benchmark measures them (Harvey et
+al. 2020, "Robust motion in-betweening", the LAFAN1 protocol), and the foot skate of the
+motion-synthesis literature. One definition of each, used by bench/transition.py and the
+tests.
+
+All take batches: windows (B, T, J, .) of the generated frames only.
+  L2Q   mean over windows and frames of the L2 norm of global-quaternion differences (all
+        joints and components at once); quaternions sign-continuous along time.
+  L2P   the same on global positions divided by a per-coordinate standard deviation.
+  NPSS  normalised power spectrum similarity (Gopalakrishnan et al. 2019): per channel of
+        the global quaternions, the power spectrum over time (of the real part of the
+        Fourier transform, as the benchmark's code has it), normalised to sum 1; the earth
+        mover's distance between the cumulative spectra of prediction and ground truth,
+        averaged over channels weighted by the ground truth's power.
+  skate mean over the feet and frames of the horizontal step (cm/frame) times
+        clamp(2 - 2^(h / 2.5 cm), 0, 1), h the joint's height above its ground level.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..footslide import SKATE_HEIGHT_CM
+
+
+def l2q(pred: np.ndarray, gt: np.ndarray) -> float:
+    return float(np.mean(np.sqrt(np.sum((pred - gt) ** 2, axis=(-2, -1)))))
+
+
+def l2p(pred: np.ndarray, gt: np.ndarray, std: np.ndarray) -> float:
+    """pred, gt (B, T, J, 3); std (J, 3)."""
+    return float(np.mean(np.sqrt(np.sum(((pred - gt) / std) ** 2, axis=(-2, -1)))))
+
+
+def npss(pred: np.ndarray, gt: np.ndarray) -> float:
+    """pred, gt (B, T, J, 4) global quaternions (any trailing channel shape)."""
+    B, T = gt.shape[:2]
+    p = pred.reshape(B, T, -1)
+    g = gt.reshape(B, T, -1)
+    gp = np.real(np.fft.fft(g, axis=1)) ** 2
+    pp = np.real(np.fft.fft(p, axis=1)) ** 2
+    g_total = gp.sum(axis=1)
+    p_total = pp.sum(axis=1)
+    gcdf = np.cumsum(gp / np.maximum(g_total[:, None], 1e-300), axis=1)
+    pcdf = np.cumsum(pp / np.maximum(p_total[:, None], 1e-300), axis=1)
+    emd = np.abs(pcdf - gcdf).sum(axis=1)
+    if not g_total.sum() > 0:
+        return 0.0
+    return float(np.average(emd, weights=g_total))
+
+
+def skate_weight(height_cm: np.ndarray) -> np.ndarray:
+    return np.clip(2.0 - 2.0 ** (height_cm / SKATE_HEIGHT_CM), 0.0, 1.0)
+
+
+def skate(positions_cm: np.ndarray, feet: list[int], ground_cm: np.ndarray,
+          previous_cm: np.ndarray | None = None) -> float:
+    """Foot skate (cm/frame) of frames (B, T, J, 3): each frame's horizontal step from the
+    frame before (from `previous_cm` (B, J, 3) for the first), weighted by its height."""
+    p = positions_cm[..., feet, :]
+    if previous_cm is not None:
+        prev = np.concatenate([previous_cm[:, None][..., feet, :], p[:, :-1]], axis=1)
+    else:
+        prev, p = p[:, :-1], p[:, 1:]
+    step = np.hypot(p[..., 0] - prev[..., 0], p[..., 2] - prev[..., 2])
+    h = p[..., 1] - np.asarray(ground_cm)
+    return float(np.mean(step * skate_weight(h)))
