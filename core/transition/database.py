@@ -174,6 +174,12 @@ def _save_record(path: Path, r: Record) -> None:
         np.savez(f, allow_pickle=False, **arrays)
 
 
+def _finite(a: np.ndarray) -> bool:
+    """Every value finite: a NaN or an infinity makes the sum so (and so does an overflow,
+    which only costs a rebuild). One pass, no temporary the array's size."""
+    return bool(np.isfinite(np.sum(a, dtype=np.float64)))
+
+
 def _load_record(path: Path, digest: str) -> Record | None:
     """The cached record, or None when the file is missing or not exactly what it should be."""
     try:
@@ -198,8 +204,7 @@ def _load_record(path: Path, digest: str) -> Record | None:
         frame_time, cm = float(a["frame_time"]), float(a["cm_per_unit"])
         if not (frame_time > 0 and cm > 0 and np.isfinite([frame_time, cm]).all()):
             return None
-        if not (np.isfinite(rot).all() and np.isfinite(tr).all() and np.isfinite(pos).all()
-                and np.isfinite(sk.offsets).all()):
+        if not all(_finite(x) for x in (rot, tr, pos, sk.offsets)):
             return None
         mask, cj = a["contact_mask"], a["contact_joints"]
         K = len(cj)
@@ -222,7 +227,7 @@ def _load_record(path: Path, digest: str) -> Record | None:
         for key in ("heading", "features") + (("heading_m", "features_m") if mirrored else ()):
             v = a[key]
             want = (F,) if key.startswith("heading") else (F, d)
-            if v.shape != want or not np.isfinite(v).all():
+            if v.shape != want or not _finite(v):
                 return None
         rec.feature_joints = fj
         rec.heading, rec.features = a["heading"].astype(float), a["features"].astype(np.float32)
