@@ -1,0 +1,177 @@
+"""`seam index`, `seam transition` and `seam inbetween` as a person runs them: a real
+subprocess on files the project writes, every bad input one line and a status, nothing
+half-written."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from core import fk
+from core.io import bvh, load
+from tests.conftest import ROOT
+from tests.core.transition_fixtures import CHAIN_BVH, write_demo_folder
+
+
+def seam(*args, env_cache=None):
+    return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("cli")
+    a, b = write_demo_folder(root / "db")
+    return root, a, b
+
+
+def one_line(r, status):
+    assert r.returncode == status, (r.returncode, r.stdout, r.stderr)
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("seam: "), r.stderr
+    assert "Traceback" not in r.stderr
+    return err[0]
+
+
+def test_help_lists_the_transition_commands():
+    r = seam("--help")
+    for cmd in ("index", "transition", "inbetween"):
+        assert f"  {cmd} " in r.stdout
+
+
+def test_index_builds_then_reads_the_cache(files):
+    root, a, b = files
+    cache = root / "cache_index"
+    r = seam("index", root / "db", "--cache", cache, "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    assert (rep["files"], rep["from_cache"]) == (2, 0)
+    assert rep["groups"][0]["clips"] == 4 and rep["groups"][0]["mirrored"]
+    assert len(list(cache.glob("*.npz"))) == 2
+    r = seam("index", root / "db", "--cache", cache)
+    assert r.returncode == 0 and "(2 from the cache)" in r.stdout
+
+
+@pytest.mark.parametrize("mode", ["direct", "search", "graph"])
+def test_transition_writes_a_then_the_transition_then_b(files, tmp_path, mode):
+    root, a_path, b_path = files
+    out = tmp_path / "joined.bvh"
+    r = seam("transition", a_path, b_path, "--db", root / "db", "--cache", root / "cache",
+             "--a-out", 200, "--b-in", 50, "--length", 30, "--mode", mode, "-o", out, "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    a, b, c = load(a_path), load(b_path), load(out)
+    assert rep["mode"] == mode and rep["transition"] == {"first": 201, "frames": 30, "seconds": 0.5}
+    assert c.n_frames == rep["output_frames"] == 201 + 30 + b.n_frames - 50
+    # A's frames as they were (through BVH's text: to print precision)
+    np.testing.assert_allclose(fk.positions(c)[:201], fk.positions(a)[:201], atol=1e-6)
+    if mode != "direct":
+        assert {"clip", "start", "end", "distance_a_cm", "distance_b_cm"} <= set(rep["chosen"])
+        assert len(rep["alternatives"]) >= 1
+
+
+def test_transition_bad_inputs_are_one_line_each(files, tmp_path):
+    root, a_path, b_path = files
+    chain = tmp_path / "chain.bvh"
+    chain.write_text(CHAIN_BVH)
+    broken = tmp_path / "broken.bvh"
+    broken.write_text("HIERARCHY\nROOT a\n{\n")
+    out = tmp_path / "out.bvh"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "notes.txt").write_text("no capture files here")
+    db = ("--db", root / "db", "--cache", root / "cache")
+    cases = [
+        ((a_path, chain, *db), 2, "skeleton"),
+        ((a_path, b_path, *db, "--a-out", 99999), 2, "--a-out 99999 is outside"),
+        ((a_path, b_path, *db, "--b-in", -3), 2, "--b-in -3 is outside"),
+        ((a_path, b_path, "--db", tmp_path / "nowhere"), 1, "no such folder"),
+        ((a_path, b_path, "--db", empty), 1, "the database is empty"),
+        ((a_path, b_path, "--mode", "search"), 2, "needs --db"),
+        ((broken, b_path, *db), 1, f"{broken}:3: "),
+        ((a_path, b_path, *db, "--length", "soon"), 2, "--length"),
+    ]
+    for args, status, text in cases:
+        line = one_line(seam("transition", *args, "-o", out), status)
+        assert text in line, line
+        assert not out.exists()
+    line = one_line(seam("transition", a_path, b_path, *db, "-o", tmp_path / "out.txt"), 2)
+    assert "must end in .bvh" in line
+    # a database of other skeletons only: joined directly, and said so
+    others = tmp_path / "others"
+    others.mkdir()
+    (others / "chain.bvh").write_text(CHAIN_BVH)
+    r = seam("transition", a_path, b_path, "--db", others, "--cache", root / "cache", "-o", out, "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    assert rep["mode"] == "direct" and rep["asked_mode"] == "search"
+    assert any("other skeleton" in n for n in rep["notes"]) and any("no clip of" in n for n in rep["notes"])
+
+
+def _windows(folder, clip, n_windows=2, n=12, context=10):
+    """An in-betweening folder made from a clip: windows with scrambled placeholder rows."""
+    folder.mkdir(parents=True, exist_ok=True)
+    spec = {"fps": clip.fps, "context": context, "lengths": [n], "windows": []}
+    for k in range(n_windows):
+        s = 60 + 70 * k
+        w = clip.slice(s, s + context + n + 3)
+        rot = w.rotations.copy()
+        rot[context:context + n] = rot[0]  # placeholder frames: any values
+        w = w.with_motion(rot, w.translations.copy())
+        name = f"w{k}"
+        bvh.write(w, folder / f"{name}.bvh")
+        spec["windows"].append({"name": name, "n": n, "frames": w.n_frames,
+                                "transition": [context, context + n - 1], "target": context + n})
+    (folder / "windows.json").write_text(json.dumps(spec))
+    return spec
+
+
+@pytest.mark.parametrize("mode", ["direct", "search", "graph"])
+def test_inbetween_fills_only_the_placeholder_rows(files, tmp_path, mode):
+    root, a_path, b_path = files
+    spec = _windows(tmp_path / "in", load(b_path))
+    r = seam("inbetween", tmp_path / "in", "-o", tmp_path / "out", "--db", root / "db",
+             "--cache", root / "cache", "--mode", mode)
+    assert r.returncode == 0, r.stderr
+    for w in spec["windows"]:
+        src = (tmp_path / "in" / f"{w['name']}.bvh").read_bytes().split(b"\n")
+        dst = (tmp_path / "out" / f"{w['name']}.bvh").read_bytes().split(b"\n")
+        assert len(src) == len(dst)
+        first_row = src.index(b"MOTION") + 3
+        changed = [i - first_row for i, (x, y) in enumerate(zip(src, dst)) if x != y]
+        lo, hi = w["transition"]
+        assert changed and set(changed) <= set(range(lo, hi + 1))
+        assert len(changed) >= (hi - lo + 1) - 1  # the placeholders were filled
+        c = load(tmp_path / "out" / f"{w['name']}.bvh")
+        assert c.n_frames == w["frames"]
+        # the filled frames join the context to the target smoothly
+        p = fk.positions(c) * c.cm_per_unit
+        step = np.linalg.norm(np.diff(p[lo - 1:hi + 2], axis=0), axis=-1).max()
+        assert step < 10.0
+
+
+def test_inbetween_bad_inputs_write_nothing(files, tmp_path):
+    root, a_path, b_path = files
+    db = ("--db", root / "db", "--cache", root / "cache")
+    good = _windows(tmp_path / "in", load(b_path))
+
+    def spec_with(**change):
+        s = json.loads(json.dumps(good))
+        s["windows"][0].update(change)
+        (tmp_path / "in" / "windows.json").write_text(json.dumps(s))
+
+    cases = [
+        (lambda: spec_with(n=5), 2, "n is 5"),
+        (lambda: spec_with(target=3), 2, "target is 3"),
+        (lambda: spec_with(frames=999), 2, "has 25 frames, windows.json says 999"),
+        (lambda: spec_with(name="../escape"), 2, "plain file name"),
+        (lambda: spec_with(name="missing"), 1, "cannot open"),
+        (lambda: (tmp_path / "in" / "windows.json").write_text("{not json"), 2, "not valid JSON"),
+        (lambda: (tmp_path / "in" / "windows.json").write_text('{"fps": 60}'), 2, "'context' is missing"),
+    ]
+    for make, status, text in cases:
+        make()
+        line = one_line(seam("inbetween", tmp_path / "in", "-o", tmp_path / "out", *db), status)
+        assert text in line, line
+        assert not (tmp_path / "out").exists()
