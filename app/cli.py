@@ -580,6 +580,7 @@ def cmd_inbetween(argv) -> int:
         modes[j.mode] = modes.get(j.mode, 0) + 1
         outputs.append((w.name, inbetween.rewrite(data, clip, w.first, w.last, rot, tr)))
         bar.done += 1
+    bar.show("")
     bar.end()
     try:
         for name, data in outputs:
