@@ -26,6 +26,7 @@ from ..clip import Clip
 from .blend import Join, Seams, from_rotvec, rotvec
 from .database import Database, Group
 from .distance import Alignment, distance
+from .search import Span
 
 MIN_SEGMENT = 3        # frames: a shorter support state is part of the segment before it
 EDGE_CM = 8.0          # a transition edge joins windows at most this far apart
@@ -223,7 +224,7 @@ def of(group: Group) -> Graph:
 # --- paths --------------------------------------------------------------------------------------------
 
 @dataclass
-class Path:
+class Path(Span):
     """A walk through the graph, with the fields of a search.Piece."""
     group: Group
     parts: list[tuple[int, int]]       # (first, last) group frames of each stretch, in order
@@ -235,30 +236,15 @@ class Path:
     align_b: Alignment = field(default_factory=Alignment.identity)
     miss_cm: float = float("nan")
     turn: float = float("nan")
+    start: int = field(init=False)     # the first part's first frame
+    end: int = field(init=False)       # the last part's last frame
 
-    @property
-    def start(self) -> int:
-        return self.parts[0][0]
-
-    @property
-    def end(self) -> int:
-        return self.parts[-1][1]
+    def __post_init__(self):
+        self.start, self.end = self.parts[0][0], self.parts[-1][1]
 
     @property
     def length(self) -> int:
         return sum(b - a + 1 for a, b in self.parts) - 1
-
-    @property
-    def entry(self):
-        return self.group.entries[int(self.group.clip_of[self.start])]
-
-    @property
-    def first(self) -> int:
-        return int(self.group.frame_of[self.start])
-
-    @property
-    def last(self) -> int:
-        return int(self.group.frame_of[self.end])
 
     def placements(self) -> list[Alignment]:
         """For each part, the alignment taking its clip into the first part's place."""
@@ -439,24 +425,12 @@ def joined(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length
     top_k = J.TOP_K if top_k is None else top_k
     average_k = J.AVERAGE if average_k is None else average_k
     notes: list[str] = []
-    g = db if isinstance(db, Group) else db.group_for(a.skeleton)
-    if isinstance(db, Database):
-        other = db.others(a.skeleton)
-        if other:
-            notes.append(other)
+    g = J.group_of(a, db, notes)
     if g is None:
-        notes.append(f"the database holds no clip of {a.name or 'A'}'s skeleton")
         return J.direct(a, a_out, b, b_in, length, seams, b_fixed, None, notes)
-    ratio = g.fps / a.fps
-    if length is not None:
-        target = (length + 1) * ratio
-        lengths = (max(2, int(np.floor(J.WARP[0] * target))), max(3, int(np.ceil(J.WARP[1] * target))))
-    else:
-        target = None
-        lengths = (max(2, int(round(J.AUTO_S[0] * g.fps))), max(3, int(round(J.AUTO_S[1] * g.fps))))
-    q = J._query(a, a_out, b, b_in, g, lengths, target, b_fixed)
-    paths = find_paths(g, q, top_k)
+    lengths, target = J.lengths_of(a, g, length)
+    paths = find_paths(g, J._query(a, a_out, b, b_in, g, lengths, target, b_fixed), top_k)
     if not J.usable(paths, notes):
         return J.direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
-    L = length if length is not None else max(1, int(round(paths[0].length / ratio)) - 1)
+    L = length if length is not None else J.length_of(a, g, paths[0])
     return J.from_pieces(a, a_out, b, b_in, paths, L, g, seams, b_fixed, average_k, "graph", notes)

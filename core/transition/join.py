@@ -100,10 +100,8 @@ def searcher(g: Group) -> Searcher:
     return g.searcher
 
 
-def find(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
-         b_fixed: bool = False, top_k: int = TOP_K, weights=None) -> tuple[list[Piece], Group | None, list[str], int]:
-    """The pieces for a transition, the group searched, notes, and the transition length."""
-    notes: list[str] = []
+def group_of(a: Clip, db: Database | Group, notes: list[str]) -> Group | None:
+    """The group holding clips of A's skeleton; what is not searched, and why, in `notes`."""
     g = db if isinstance(db, Group) else db.group_for(a.skeleton)
     if isinstance(db, Database):
         other = db.others(a.skeleton)
@@ -111,17 +109,35 @@ def find(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: 
             notes.append(other)
     if g is None:
         notes.append(f"the database holds no clip of {a.name or 'A'}'s skeleton")
-        return [], None, notes, length or 0
-    ratio = g.fps / a.fps
+    return g
+
+
+def lengths_of(a: Clip, g: Group, length: int | None) -> tuple[tuple[int, int], float | None]:
+    """Frame counts (in the group's frames) a piece may have from its start to its end, and
+    the one asked for: the transition's length, time-warped by up to WARP, or, when the
+    length is chosen ("auto"), anything in AUTO_S."""
     if length is not None:
-        target = (length + 1) * ratio
-        lengths = (max(2, int(np.floor(WARP[0] * target))), max(3, int(np.ceil(WARP[1] * target))))
-    else:
-        target = None
-        lengths = (max(2, int(round(AUTO_S[0] * g.fps))), max(3, int(round(AUTO_S[1] * g.fps))))
+        target = (length + 1) * g.fps / a.fps
+        return (max(2, int(np.floor(WARP[0] * target))), max(3, int(np.ceil(WARP[1] * target)))), target
+    return (max(2, int(round(AUTO_S[0] * g.fps))), max(3, int(round(AUTO_S[1] * g.fps)))), None
+
+
+def length_of(a: Clip, g: Group, piece) -> int:
+    """The transition's frames when the best piece chooses them."""
+    return max(1, int(round(piece.length * a.fps / g.fps)) - 1)
+
+
+def find(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
+         b_fixed: bool = False, top_k: int = TOP_K, weights=None) -> tuple[list[Piece], Group | None, list[str], int]:
+    """The pieces for a transition, the group searched, notes, and the transition length."""
+    notes: list[str] = []
+    g = group_of(a, db, notes)
+    if g is None:
+        return [], None, notes, length or 0
+    lengths, target = lengths_of(a, g, length)
     pieces = searcher(g).search(_query(a, a_out, b, b_in, g, lengths, target, b_fixed, weights), top_k)
     if length is None and pieces:
-        length = max(1, int(round(pieces[0].length / ratio)) - 1)
+        length = length_of(a, g, pieces[0])
     return pieces, g, notes, length or 0
 
 

@@ -45,8 +45,31 @@ class Query:
     weights: np.ndarray | None = None   # per-joint weights of the distance (None: the group's)
 
 
+class Span:
+    """Where a piece-like thing (a search.Piece, a graph.Path) starts and ends in its clips:
+    it has `group`, `start` and `end` (group frames)."""
+    group: Group
+    start: int
+    end: int
+
+    @property
+    def entry(self) -> Entry:
+        """The clip the piece starts in."""
+        return self.group.entries[int(self.group.clip_of[self.start])]
+
+    @property
+    def first(self) -> int:
+        """The piece's first frame in its own clip."""
+        return int(self.group.frame_of[self.start])
+
+    @property
+    def last(self) -> int:
+        """Its last frame, in the clip it ends in."""
+        return int(self.group.frame_of[self.end])
+
+
 @dataclass
-class Piece:
+class Piece(Span):
     """C = frames start..end of one database clip (group frame indices), and its scores."""
     group: Group
     start: int
@@ -58,19 +81,6 @@ class Piece:
     turn: float             # B fixed: radians C turns beyond the short way
     align_a: Alignment      # takes C onto A's end
     align_b: Alignment      # takes C's end onto B's start
-
-    @property
-    def entry(self) -> Entry:
-        return self.group.entries[int(self.group.clip_of[self.start])]
-
-    @property
-    def first(self) -> int:
-        """The piece's first frame in its own clip."""
-        return int(self.group.frame_of[self.start])
-
-    @property
-    def last(self) -> int:
-        return int(self.group.frame_of[self.end])
 
     @property
     def length(self) -> int:
@@ -162,52 +172,38 @@ class Searcher:
             cost = cost + DISPLACEMENT_WEIGHT * (miss ** 2 + (TURN_RADIUS_CM * turn) ** 2)
         return cost, miss, turn
 
-    def _pairs_from_starts(self, q: Query, starts: np.ndarray):
+    def _pairs(self, q: Query, found: np.ndarray, at_start: bool):
+        """(start, end) pairs from frames found like A's end (at_start) or like B's start: the
+        EXPAND nearest by the exact distance, each followed to every allowed length, and both
+        distances with their alignments."""
         g = self.g
         ka, kb = len(q.a_window), len(q.b_window)
-        if not len(starts):
+        if not len(found):
             return None
-        ca, aa = distance(q.a_window, self._windows(starts, ka, True), self._w(q))
-        keep = np.argsort(ca, kind="stable")[:EXPAND]
-        starts, ca = starts[keep], ca[keep]
-        aa = aa[keep]
+        win, k = (q.a_window, ka) if at_start else (q.b_window, kb)
+        c, al = distance(win, self._windows(found, k, at_start), self._w(q))
+        keep = np.argsort(c, kind="stable")[:EXPAND]
+        found, c, al = found[keep], c[keep], al[keep]
         lens = np.arange(q.lengths[0], q.lengths[1] + 1)
-        s = np.repeat(starts, len(lens))
-        e = s + np.tile(lens, len(starts))
-        idx = np.repeat(np.arange(len(starts)), len(lens))
-        ok = (e < g.n_frames)
-        ok[ok] &= (g.clip_of[e[ok]] == g.clip_of[s[ok]]) & self._fits(e[ok], kb, False)
-        s, e, idx = s[ok], e[ok], idx[ok]
-        if not len(s):
+        here = np.repeat(found, len(lens))
+        there = here + np.tile(lens, len(found)) * (1 if at_start else -1)
+        idx = np.repeat(np.arange(len(found)), len(lens))
+        ok = (there < g.n_frames) & (there >= 0)
+        ok[ok] &= (g.clip_of[there[ok]] == g.clip_of[here[ok]]) & \
+            self._fits(there[ok], kb if at_start else ka, not at_start)
+        here, there, idx = here[ok], there[ok], idx[ok]
+        if not len(here):
             return None
-        cb, ab = distance(q.b_window, self._windows(e, kb, False), self._w(q))
-        return s, e, ca[idx], aa[idx], cb, ab
-
-    def _pairs_from_ends(self, q: Query, ends: np.ndarray):
-        g = self.g
-        ka, kb = len(q.a_window), len(q.b_window)
-        if not len(ends):
-            return None
-        cb, ab = distance(q.b_window, self._windows(ends, kb, False), self._w(q))
-        keep = np.argsort(cb, kind="stable")[:EXPAND]
-        ends, cb = ends[keep], cb[keep]
-        ab = ab[keep]
-        lens = np.arange(q.lengths[0], q.lengths[1] + 1)
-        e = np.repeat(ends, len(lens))
-        s = e - np.tile(lens, len(ends))
-        idx = np.repeat(np.arange(len(ends)), len(lens))
-        ok = s >= 0
-        ok[ok] &= (g.clip_of[e[ok]] == g.clip_of[s[ok]]) & self._fits(s[ok], ka, True)
-        s, e, idx = s[ok], e[ok], idx[ok]
-        if not len(s):
-            return None
-        ca, aa = distance(q.a_window, self._windows(s, ka, True), self._w(q))
-        return s, e, ca, aa, cb[idx], ab[idx]
+        if at_start:
+            cb, ab = distance(q.b_window, self._windows(there, kb, False), self._w(q))
+            return here, there, c[idx], al[idx], cb, ab
+        ca, aa = distance(q.a_window, self._windows(there, ka, True), self._w(q))
+        return there, here, ca, aa, c[idx], al[idx]
 
     def search(self, q: Query, top_k: int = 10, candidates: int = CANDIDATES) -> list[Piece]:
         """The top_k pieces, best first, none within SPREAD frames of a better one."""
-        found = [self._pairs_from_starts(q, self._starts_by_features(q, candidates)),
-                 self._pairs_from_ends(q, self._ends_by_features(q, candidates))]
+        found = [self._pairs(q, self._starts_by_features(q, candidates), True),
+                 self._pairs(q, self._ends_by_features(q, candidates), False)]
         found = [f for f in found if f is not None]
         if not found:
             return []
