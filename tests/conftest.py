@@ -1,12 +1,24 @@
-"""Shared test helpers: where the real capture files are (../shared/data)."""
+"""Shared test helpers. Two tiers of data:
+
+- fixtures the project makes itself: small files under tests/fixtures/ (written by
+  tests/fixtures/make.py) and the demo phrases of core/demo.py, written as BVH on demand;
+  every test that needs a file has these, so a fresh clone tests itself anywhere;
+- the corpus of real capture files, $SEAM_CORPUS or ../shared/data: tests of it run when it
+  is there and are skipped, with one line saying where it was looked for, when it is not.
+"""
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = (ROOT / ".." / "shared" / "data").resolve()
+DATA = Path(os.environ.get("SEAM_CORPUS") or (ROOT / ".." / "shared" / "data")).resolve()
+FIXTURES = ROOT / "tests" / "fixtures"
+HAVE_CORPUS = DATA.is_dir()
+NO_CORPUS = f"the corpus tests: no corpus at {DATA} (set SEAM_CORPUS=DIR)"
 
 
 def corpus(folder: str, *suffixes: str) -> list[Path]:
@@ -16,15 +28,18 @@ def corpus(folder: str, *suffixes: str) -> list[Path]:
     return sorted(p for p in d.iterdir() if p.suffix.lower() in suffixes)
 
 
-def require_data():
-    if not DATA.is_dir():
-        pytest.skip(f"the shared corpus is not at {DATA}")
+def fixtures(folder: str, *suffixes: str) -> list[Path]:
+    d = FIXTURES / folder
+    return sorted(p for p in d.iterdir() if p.suffix.lower() in suffixes)
 
 
 BVH_FILES = corpus("bvh", ".bvh")
 ASE_FILES = corpus("ase", ".ase")
 TRC_FILES = corpus("trc", ".trc")
 LAFAN_FILES = corpus("lafan1", ".bvh")
+FIX_BVH = fixtures("bvh", ".bvh")
+FIX_ASE = fixtures("ase", ".ase")
+FIX_TRC = fixtures("trc", ".trc")
 
 
 def ids(paths):
@@ -32,10 +47,48 @@ def ids(paths):
 
 
 def data_file(folder: str, name: str) -> Path:
+    """A corpus file; the test is skipped where the corpus is not."""
     p = DATA / folder / name
+    if not HAVE_CORPUS:
+        pytest.skip(NO_CORPUS)  # one reason for all: -ra shows it as one line
     if not p.is_file():
-        pytest.skip(f"{p} is not here")
+        pytest.skip(f"{p} is not in the corpus")
     return p
+
+
+def fixture_file(folder: str, name: str) -> Path:
+    return FIXTURES / folder / name
+
+
+_DEMO_DIR: list[Path] = []
+
+
+def demo_file(name: str = "demo_step_touch") -> Path:
+    """One of the demo phrases (demo_step_touch, demo_box_turn), written as BVH once per run."""
+    if not _DEMO_DIR:
+        from core import demo
+        from core.io import bvh
+        d = Path(tempfile.mkdtemp(prefix="seam-demo-"))
+        for clip in (x.clip for x in demo.demos()):
+            bvh.write(clip, d / f"{clip.name}.bvh")
+        _DEMO_DIR.append(d)
+    return _DEMO_DIR[0] / f"{name}.bvh"
+
+
+def source(name: str) -> Path:
+    """A file by where it comes from: 'fixture:bvh/sine.bvh', 'demo:demo_step_touch' (written
+    by core/demo.py) or 'corpus:bvh/fairmotion_01_01.bvh' (skipped without the corpus)."""
+    kind, _, rest = name.partition(":")
+    if kind == "fixture":
+        return FIXTURES / rest
+    if kind == "demo":
+        return demo_file(rest)
+    folder, _, file = rest.partition("/")
+    return data_file(folder, file)
+
+
+def source_id(name: str) -> str:
+    return name.split(":", 1)[1].split("/")[-1]
 
 
 def through_bvh(clip, folder: Path):
@@ -44,3 +97,11 @@ def through_bvh(clip, folder: Path):
     out = Path(folder) / f"{clip.name or 'clip'}.again.bvh"
     bvh.write(clip, out)
     return load(out)
+
+
+def pytest_report_header(config):
+    where = f"corpus: {DATA}" if HAVE_CORPUS else \
+        f"corpus: not found at {DATA} (set SEAM_CORPUS): its tests are skipped, the fixtures' run"
+    return [where]
+
+

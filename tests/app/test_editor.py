@@ -1,4 +1,5 @@
-"""The real editor, driven through the ImGui Test Engine as a person would use it."""
+"""The real editor, driven through the ImGui Test Engine as a person would use it, on files
+the project makes itself (the demo phrases as BVH, the fixtures)."""
 from __future__ import annotations
 
 import subprocess
@@ -14,10 +15,11 @@ from app.panels import viewport
 from app.state import ACTOR_COLORS
 from core import fk
 from tests.app.conftest import color_pixels, read_png
-from tests.conftest import ROOT, data_file
+from tests.conftest import ROOT, demo_file, fixture_file
 
-BVH_A = "fairmotion_01_01.bvh"
-BVH_B = "iclonecmu_005_02.bvh"
+FILE_A = demo_file("demo_step_touch")
+FILE_B = demo_file("demo_box_turn")
+BVH_A, BVH_B = FILE_A.name, FILE_B.name
 
 
 def run(editor: Editor, test) -> None:
@@ -74,8 +76,8 @@ def test_open_assign_and_move(shots, monkeypatch):
     seen = {}
 
     def test(ctx):
-        open_through_menu(ctx, data_file("bvh", BVH_A))
-        open_through_menu(ctx, data_file("bvh", BVH_B))
+        open_through_menu(ctx, FILE_A)
+        open_through_menu(ctx, FILE_B)
         seen["bin"] = [i.name for i in st.bin]
         # give them to A and B by hand, the other way round from the automatic placement
         ctx.set_ref("Clip Bin")
@@ -149,7 +151,7 @@ def test_open_assign_and_move(shots, monkeypatch):
 
 
 def test_scrub_shows_fk_of_that_frame_and_play_advances(shots):
-    ed = Editor([data_file("bvh", BVH_A), data_file("bvh", BVH_B)], ini_path=None)
+    ed = Editor([FILE_A, FILE_B], ini_path=None)
     st = ed.state
     seen = {}
 
@@ -220,7 +222,7 @@ def test_dropped_broken_file_is_reported_and_editor_keeps_running(shots, tmp_pat
         ctx.item_click("###play")
         ctx.yield_(10)
         seen["playing"] = st.playback.playing and st.playback.time > 0
-        ed.on_drop([str(data_file("trc", "osim_subject01_walk1.trc")).encode()])
+        ed.on_drop([str(fixture_file("trc", "walk_mm.trc")).encode()])
         ctx.yield_(3)
         ctx.set_ref("Clip Bin")
         ctx.item_click(f"**/A##bin{len(st.bin) - 1}")
@@ -253,7 +255,7 @@ def test_layout_is_remembered(tmp_path):
 def test_screenshot_command(tmp_path):
     out = tmp_path / "shot.png"
     r = subprocess.run([sys.executable, "-m", "app.cli", "--screenshot", str(out), "--frame", "300",
-                        "--size", "960x540", str(data_file("bvh", BVH_A)), str(data_file("bvh", BVH_B))],
+                        "--size", "960x540", str(FILE_A), str(FILE_B)],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     img = read_png(out)
@@ -262,7 +264,7 @@ def test_screenshot_command(tmp_path):
 
 
 def test_compression_preview(shots):
-    ed = Editor([data_file("bvh", "bvh11_131_03.bvh")], size=(1600, 960), ini_path=None)
+    ed = Editor([demo_file("demo_box_turn")], size=(1600, 960), ini_path=None)
     st = ed.state
     seen = {}
 
@@ -314,7 +316,7 @@ def test_compression_preview(shots):
 
 
 def test_foot_slide_inspection_and_ik_toggle(shots):
-    ed = Editor([data_file("bvh", "dme_example.bvh")], size=(1600, 960), ini_path=None)
+    ed = Editor([demo_file("demo_box_turn")], size=(1600, 960), ini_path=None)
     st = ed.state
     seen = {}
 

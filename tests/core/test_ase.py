@@ -6,13 +6,15 @@ import pytest
 
 from core import fk, quat
 from core.io import FormatError, ase, load
-from tests.conftest import ASE_FILES, data_file, ids, through_bvh
+from tests.conftest import ASE_FILES, FIX_ASE, data_file, fixture_file, ids, through_bvh
+
+ALL_ASE = FIX_ASE + ASE_FILES
 
 Z_TO_Y = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # (x, y, z) -> (x, z, -y)
 
 
-@pytest.mark.parametrize("path", ASE_FILES, ids=ids(ASE_FILES))
-def test_corpus_ase_loads(path):
+@pytest.mark.parametrize("path", ALL_ASE, ids=ids(ALL_ASE))
+def test_ase_loads(path):
     clip = load(path)
     assert clip.format == "ase"
     text = ase.decode(path.read_bytes())
@@ -33,28 +35,51 @@ def node_tms(path):
     return out
 
 
-def test_motion_capture_rom_frame0_is_the_node_tms():
-    path = data_file("ase", "assimp_MotionCaptureROM.ase")
+SCENES = [("fixture", "biped.ase"), ("fixture", "biped_utf16.ase"), ("ase", "assimp_MotionCaptureROM.ase")]
+
+
+def _scene_file(where, name):
+    return fixture_file("ase", name) if where == "fixture" else data_file(where, name)
+
+
+@pytest.mark.parametrize("where,name", SCENES, ids=[n for _, n in SCENES])
+def test_frame0_is_the_node_tms(where, name):
+    path = _scene_file(where, name)
     clip = load(path)
     pos0 = fk.positions(clip)[0]
     tms = node_tms(path)
-    assert len(tms) == clip.n_joints == 31
-    for name, (_, tm_pos) in tms.items():
-        err = np.linalg.norm(Z_TO_Y @ tm_pos - pos0[clip.skeleton.index(name)])
-        assert err < 1e-3, f"{name}: frame 0 is {err} units from its *NODE_TM"
+    assert len(tms) == clip.n_joints
+    for node, (_, tm_pos) in tms.items():
+        err = np.linalg.norm(Z_TO_Y @ tm_pos - pos0[clip.skeleton.index(node)])
+        assert err < 1e-3, f"{node}: frame 0 is {err} units from its *NODE_TM"
 
 
-def test_motion_capture_rom_rotations_match_node_tm_axes():
-    path = data_file("ase", "assimp_MotionCaptureROM.ase")
+@pytest.mark.parametrize("where,name", SCENES, ids=[n for _, n in SCENES])
+def test_rotations_match_node_tm_axes(where, name):
+    path = _scene_file(where, name)
     clip = load(path)
     wrot = fk.world(clip)[0][0]
-    for name, (rows, _) in node_tms(path).items():
+    for node, (rows, _) in node_tms(path).items():
         a = rows.T  # column-vector map; columns are the images of the local axes
         if np.linalg.det(a) < 0:
             continue  # the two mirrored helper nodes
         expect = Z_TO_Y @ a
-        got = quat.to_matrix(wrot[clip.skeleton.index(name)])
-        assert np.abs(got - expect).max() < 2e-3, name
+        got = quat.to_matrix(wrot[clip.skeleton.index(node)])
+        assert np.abs(got - expect).max() < 2e-3, node
+
+
+def test_fixture_scene_samples_deltas_gaps_and_notes():
+    """The fixture's rotations are written as deltas every 5 frames with equal ones skipped
+    (frames 15-25 still): read by tick, they hold still there and the v110 absolute file
+    reads the same motion."""
+    a = load(fixture_file("ase", "biped.ase"))
+    old = load(fixture_file("ase", "old_v110.ase"))
+    assert any("scale tracks are ignored" in n for n in a.notes)
+    assert a.skeleton.names[3] == "Bip01 L Thigh"
+    still = quat.angle_between(a.rotations[15], a.rotations[25]).max()
+    assert still < 1e-6
+    assert quat.angle_between(a.rotations[0], a.rotations[40]).max() > 0.1
+    assert quat.angle_between(a.rotations, old.rotations).max() < 2e-3  # printed to 4 decimals
 
 
 def test_footsteps_node_stays_vertical():
@@ -69,6 +94,13 @@ def test_footsteps_node_stays_vertical():
 def test_utf16_file_loads():
     clip = load(data_file("ase", "assimp_ThreeCubesGreen_UTF16LE.ASE"))
     assert clip.n_joints == 3 and clip.n_frames == 101
+
+
+def test_utf16_fixture_reads_as_its_utf8_twin():
+    a = load(fixture_file("ase", "biped.ase"))
+    b = load(fixture_file("ase", "biped_utf16.ase"))
+    assert b.skeleton.names == a.skeleton.names
+    np.testing.assert_array_equal(b.rotations, a.rotations)
 
 
 def _scene(body: str, version=200, first=0, last=10) -> bytes:
@@ -147,7 +179,7 @@ def test_parent_after_child_and_missing_parent():
     assert any("nobody" in n for n in clip.notes)
 
 
-@pytest.mark.parametrize("path", ASE_FILES, ids=ids(ASE_FILES))
+@pytest.mark.parametrize("path", ALL_ASE, ids=ids(ALL_ASE))
 def test_bvh_of_an_ase_scene_keeps_its_joint_order(path, tmp_path):
     clip = load(path)
     again = through_bvh(clip, tmp_path)

@@ -1,12 +1,11 @@
 """Broken, truncated and hostile files: a FormatError naming file, line and what was
 expected; never another exception, never a hang."""
-import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from core.io import FormatError, load, loads
-from tests.conftest import data_file
+from tests.conftest import source, source_id
 
 GOOD = """HIERARCHY
 ROOT Hips
@@ -170,11 +169,13 @@ def test_ase_bad_input():
     refuse(ase_head + "plain text\n", 2, "*KEYWORD", name="a.ase")
 
 
-# --- mutations of real files: a clean load or a FormatError, nothing else -------------
+# --- mutations of whole files: a clean load or a FormatError, nothing else -------------
 
-SMALL = [("bvh", "bvhio_example.bvh"), ("bvh", "fairmotion_sinusoidal.bvh"),
-         ("ase", "assimp_anim2.ASE"), ("ase", "assimp_CameraRollAnim.ase"),
-         ("trc", "osim_leg39_swing_short.trc")]
+SMALL = ["fixture:bvh/two_roots.bvh", "fixture:bvh/sine.bvh", "fixture:ase/biped.ase",
+         "fixture:trc/walk_mm.trc", "fixture:trc/balance_m.trc",
+         "corpus:bvh/bvhio_example.bvh", "corpus:bvh/fairmotion_sinusoidal.bvh",
+         "corpus:ase/assimp_anim2.ASE", "corpus:ase/assimp_CameraRollAnim.ase",
+         "corpus:trc/osim_leg39_swing_short.trc"]
 
 
 def _mutate(data: bytes, ops) -> bytes:
@@ -203,11 +204,13 @@ ops = st.lists(st.tuples(st.sampled_from(["flip", "byte", "truncate", "delete_li
                          st.integers(0, 10**9), st.integers(0, 10**6)), min_size=1, max_size=4)
 
 
-@pytest.mark.parametrize("folder,name", SMALL, ids=[n for _, n in SMALL])
+@pytest.mark.parametrize("name", SMALL, ids=[source_id(n) for n in SMALL])
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(ops=ops)
-def test_mutated_real_file_loads_or_is_refused(folder, name, ops):
-    data = _mutate(data_file(folder, name).read_bytes(), ops)
+def test_mutated_file_loads_or_is_refused(name, ops):
+    path = source(name)
+    name = path.name
+    data = _mutate(path.read_bytes(), ops)
     try:
         motion = loads(data, name)
     except FormatError as e:

@@ -1,14 +1,16 @@
-"""BVH: every corpus file loads, and read -> write -> read keeps the motion."""
+"""BVH: every fixture and corpus file loads, and read -> write -> read keeps the motion."""
 import numpy as np
 import pytest
 
 from core import quat
 from core.io import FormatError, bvh, load
-from tests.conftest import BVH_FILES, LAFAN_FILES, ids, through_bvh
+from tests.conftest import BVH_FILES, FIX_BVH, LAFAN_FILES, data_file, fixture_file, ids, through_bvh
+
+LOADS = FIX_BVH + BVH_FILES + LAFAN_FILES[:1]
 
 
-@pytest.mark.parametrize("path", BVH_FILES + LAFAN_FILES[:1], ids=ids(BVH_FILES + LAFAN_FILES[:1]))
-def test_corpus_bvh_loads(path):
+@pytest.mark.parametrize("path", LOADS, ids=ids(LOADS))
+def test_bvh_loads(path):
     clip = load(path)
     assert clip.format == "bvh"
     assert clip.n_frames >= 1 and clip.n_joints >= 1
@@ -20,7 +22,7 @@ def test_corpus_bvh_loads(path):
                                            if line.strip().startswith("CHANNELS"))
 
 
-@pytest.mark.parametrize("path", BVH_FILES, ids=ids(BVH_FILES))
+@pytest.mark.parametrize("path", FIX_BVH + BVH_FILES, ids=ids(FIX_BVH + BVH_FILES))
 def test_round_trip(path, tmp_path):
     a = load(path)
     b = through_bvh(a, tmp_path)
@@ -77,17 +79,40 @@ Frame Time: 0.5
     np.testing.assert_allclose(again.translations, clip.translations)
 
 
+def test_units_are_guessed_from_height_on_fixtures():
+    assert load(fixture_file("bvh", "dancer_m.bvh")).unit == "m"
+    assert load(fixture_file("bvh", "dancer_cmu.bvh")).unit == "CMU"
+    from core import demo
+    assert bvh.parse(bvh.dumps(demo.step_touch().clip).encode(), "d.bvh").unit == "cm"
+
+
 def test_units_are_guessed_from_height():
-    from tests.conftest import data_file
     assert load(data_file("bvh", "fairmotion_01_01.bvh")).unit == "CMU"
     assert load(data_file("bvh", "beemsoft_60_05_scaled.bvh")).unit == "m"
     assert load(data_file("bvh", "iclonecmu_005_02.bvh")).unit == "cm"
     assert load(data_file("lafan1", "walk4_subject1.bvh")).unit == "cm"
 
 
+def test_fixture_reader_paths():
+    """What the fixtures were made to show: mixed orders, a 6-channel joint with positions
+    after rotations, a leaf with channels, End Sites; CRLF, tabs and E notation read the same;
+    two roots."""
+    a = load(fixture_file("bvh", "orders.bvh"))
+    b = load(fixture_file("bvh", "crlf_tabs.bvh"))
+    sk = a.skeleton
+    assert [sk.rotation_order(j) for j in range(sk.n_joints) if sk.channels[j]] == \
+        ["ZXY", "XYZ", "ZYX", "YXZ", "ZYX"]
+    assert sk.channels[sk.index("Tail")][3:] == ("Yposition", "Xposition", "Zposition")
+    assert len(sk.end_sites) == 2 and not sk.children(sk.index("Tail"))
+    assert b.frame_time == 0.0333333 and a.frame_time == 0.0333333
+    np.testing.assert_allclose(b.rotations, a.rotations, atol=1e-6)
+    np.testing.assert_allclose(b.translations, a.translations, atol=1e-4)
+    two = load(fixture_file("bvh", "two_roots.bvh"))
+    assert two.skeleton.roots == [0, 3] and two.fps == pytest.approx(25.0)  # End Sites are joints
+
+
 def test_write_is_atomic(tmp_path, monkeypatch):
-    from tests.conftest import data_file
-    clip = load(data_file("bvh", "bvhio_example.bvh"))
+    clip = load(fixture_file("bvh", "orders.bvh"))
     out = tmp_path / "mine.bvh"
     out.write_text("a person's work")
     monkeypatch.setattr(bvh, "dumps", lambda c: (_ for _ in ()).throw(RuntimeError("disk full")))
@@ -101,6 +126,7 @@ def test_saved_files_get_the_usual_mode(tmp_path):
     # a new file: 0666 less the umask (not the temporary file's private 0600); an
     # overwritten file keeps the mode its owner gave it
     import os
+
     from core.io.atomic import write_bytes
     umask = os.umask(0o022)
     os.umask(umask)

@@ -9,7 +9,7 @@ import pytest
 
 from core import fk
 from core.io import load
-from tests.conftest import ROOT, data_file
+from tests.conftest import ROOT, data_file, demo_file, fixture_file
 
 
 def seam(*args):
@@ -40,19 +40,31 @@ def test_info_json():
     assert (c["format"], c["markers"], c["unit"]) == ("trc", 41, "mm")
 
 
+def test_info_json_on_fixtures():
+    r = seam("info", fixture_file("bvh", "orders.bvh"), fixture_file("ase", "biped.ase"),
+             fixture_file("trc", "walk_mm.trc"), "--json")
+    assert r.returncode == 0, r.stderr
+    a, b, c = json.loads(r.stdout)
+    assert (a["format"], a["joints"], a["joints_with_channels"], a["end_sites"], a["frames"]) == ("bvh", 7, 5, 2, 160)
+    assert a["rotation_orders"] == {"ZXY": 1, "XYZ": 1, "ZYX": 2, "YXZ": 1}
+    assert (b["format"], b["joints"], b["frames"], b["fps"]) == ("ase", 5, 41, 30.0)
+    assert any("scale tracks" in n for n in b["notes"])
+    assert (c["format"], c["markers"], c["unit"], c["frames"]) == ("trc", 3, "mm", 20)
+
+
 def test_info_text_and_bad_file(tmp_path):
     bad = tmp_path / "broken.bvh"
     bad.write_text("HIERARCHY\nROOT a\n{\n")
-    r = seam("info", data_file("bvh", "bvhio_example.bvh"), bad)
+    r = seam("info", fixture_file("bvh", "orders.bvh"), bad)
     assert r.returncode == 1
-    assert "rotations  ZXY x18" in r.stdout
+    assert "rotations  XYZ x1, YXZ x1, ZXY x1, ZYX x2" in r.stdout
     err = r.stderr.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"seam: {bad}:3: ")
     assert "Traceback" not in r.stderr
 
 
 def test_convert_ase_to_bvh_keeps_positions(tmp_path):
-    src = data_file("ase", "assimp_MotionCaptureROM.ase")
+    src = fixture_file("ase", "biped.ase")
     out = tmp_path / "rom.bvh"
     r = seam("convert", src, out)
     assert r.returncode == 0, r.stderr
@@ -67,7 +79,7 @@ def test_convert_ase_to_bvh_keeps_positions(tmp_path):
 
 
 def test_convert_to_npy_and_csv(tmp_path):
-    src = data_file("bvh", "dme_example.bvh")
+    src = demo_file("demo_box_turn")
     clip = load(src)
     expected = fk.positions(clip)
     r = seam("convert", src, tmp_path / "p.npy")
@@ -88,16 +100,16 @@ def test_convert_to_npy_and_csv(tmp_path):
 
 
 def test_convert_trc_positions(tmp_path):
-    src = data_file("trc", "osim_leg39_swing_short.trc")
+    src = fixture_file("trc", "walk_mm.trc")
     r = seam("convert", src, tmp_path / "m.npy")
     assert r.returncode == 0, r.stderr
-    np.testing.assert_array_equal(np.load(tmp_path / "m.npy"), load(src).positions)
+    np.testing.assert_array_equal(np.load(tmp_path / "m.npy"), load(src).positions)  # NaN where missing
     r = seam("convert", src, tmp_path / "m.bvh")
     assert r.returncode == 1 and "markers, not a skeleton" in r.stderr
 
 
 def test_convert_refuses_bad_targets_and_keeps_existing_files(tmp_path):
-    src = data_file("bvh", "bvhio_example.bvh")
+    src = fixture_file("bvh", "orders.bvh")
     assert seam("convert", src, tmp_path / "x.txt").returncode == 2
     bad = tmp_path / "bad.bvh"
     bad.write_text("garbage")
@@ -109,7 +121,7 @@ def test_convert_refuses_bad_targets_and_keeps_existing_files(tmp_path):
 
 def test_compress_decompress_and_stats(tmp_path):
     from core.codec import metrics
-    src = data_file("bvh", "dme_example.bvh")
+    src = demo_file("demo_box_turn")
     out = tmp_path / "dme.seamz"
     r = seam("compress", src, "-o", out, "--max-error-cm", "0.02")
     assert r.returncode == 0, r.stderr
@@ -120,9 +132,9 @@ def test_compress_decompress_and_stats(tmp_path):
     assert metrics.error(load(src), load(back)).max <= 0.02
     # several inputs into a folder, with the seed's codec
     folder = tmp_path / "many"
-    r = seam("compress", src, data_file("bvh", "fairmotion_sinusoidal.bvh"), "-o", folder, "--codec", "seed")
+    r = seam("compress", src, fixture_file("bvh", "sine.bvh"), "-o", folder, "--codec", "seed")
     assert r.returncode == 0, r.stderr
-    assert sorted(p.name for p in folder.iterdir()) == ["dme_example.seamz", "fairmotion_sinusoidal.seamz"]
+    assert sorted(p.name for p in folder.iterdir()) == ["demo_box_turn.seamz", "sine.seamz"]
     r = seam("codec-stats", src, "--max-error-cm", "0.05", "--runs", "1", "--json")
     assert r.returncode == 0, r.stderr
     row = json.loads(r.stdout)[0]
@@ -130,7 +142,7 @@ def test_compress_decompress_and_stats(tmp_path):
 
 
 def test_decompress_refuses_a_damaged_file_and_keeps_the_target(tmp_path):
-    src = data_file("bvh", "fairmotion_sinusoidal.bvh")
+    src = fixture_file("bvh", "sine.bvh")
     out = tmp_path / "s.seamz"
     assert seam("compress", src, "-o", out).returncode == 0
     data = bytearray(out.read_bytes())
@@ -147,7 +159,7 @@ def test_decompress_refuses_a_damaged_file_and_keeps_the_target(tmp_path):
 def test_footslide_and_decompress_with_ik(tmp_path):
     from core import contact
     from core.footslide import foot_slide
-    src = data_file("bvh", "dme_example.bvh")
+    src = demo_file("demo_box_turn")
     r = seam("footslide", src, "--json")
     assert r.returncode == 0, r.stderr
     row = json.loads(r.stdout)[0]

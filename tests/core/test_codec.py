@@ -1,5 +1,6 @@
-"""Codecs: the bound holds on every real clip, the seed codec is the thesis' algorithm,
-the container round-trips bit for bit and refuses damage cleanly."""
+"""Codecs: the bound holds on every clip (fixtures, demo phrases, the corpus), the seed
+codec is the thesis' algorithm, the container round-trips bit for bit and refuses damage
+cleanly."""
 import json
 import struct
 import zlib
@@ -14,13 +15,30 @@ from core.clip import Clip
 from core.codec import compress, container, entropy, metrics, seam, seed
 from core.io import FormatError, bvh, load
 from core.skeleton import Skeleton
-from tests.conftest import ASE_FILES, BVH_FILES, LAFAN_FILES, data_file, ids
+from tests.conftest import ASE_FILES, BVH_FILES, FIX_ASE, FIX_BVH, LAFAN_FILES, demo_file, ids, source, source_id
 
 ANIMATED_ASE = [p for p in ASE_FILES if "ThreeCubes" not in p.name]
-CLIPS = BVH_FILES + LAFAN_FILES + ANIMATED_ASE  # every BVH and animated ASE of the corpus
+DEMOS = [demo_file("demo_step_touch"), demo_file("demo_box_turn")]
+OWN = FIX_BVH + FIX_ASE + DEMOS  # what the project makes itself
+# and every BVH and animated ASE of the corpus; LAFAN1's 4-8k-frame takes are the long sweep
+CLIPS = OWN + BVH_FILES + [pytest.param(p, marks=pytest.mark.slow, id=p.name) for p in LAFAN_FILES] + ANIMATED_ASE
 
 
-@pytest.mark.parametrize("path", CLIPS, ids=ids(CLIPS))
+def frames_of(path) -> int:
+    """A file's frame count from its text, without reading the motion (for parametrizing)."""
+    import re
+    head = path.read_bytes()[:200_000]
+    m = re.search(rb"Frames:\s*(\d+)", head)
+    if m:
+        return int(m.group(1))
+    from core.io import ase
+    text = ase.decode(head)
+    a = re.search(r"\*SCENE_FIRSTFRAME (\d+)", text)
+    b = re.search(r"\*SCENE_LASTFRAME (\d+)", text)
+    return int(b.group(1)) - int(a.group(1)) + 1 if a and b else 0
+
+
+@pytest.mark.parametrize("path", CLIPS, ids=lambda p: p.name)
 def test_seam_bound_holds_on_every_clip(path):
     clip = load(path)
     for bound in (0.01, 0.5):
@@ -31,11 +49,15 @@ def test_seam_bound_holds_on_every_clip(path):
         assert decoded.n_frames == clip.n_frames
 
 
-@pytest.mark.parametrize("name", ["assimp_MotionCaptureROM.ase", "fairmotion_sinusoidal.bvh"])
+LOOSE = ["fixture:ase/biped.ase", "fixture:bvh/sine.bvh", "fixture:bvh/orders.bvh",
+         "corpus:ase/assimp_MotionCaptureROM.ase", "corpus:bvh/fairmotion_sinusoidal.bvh"]
+
+
+@pytest.mark.parametrize("name", LOOSE, ids=[source_id(n) for n in LOOSE])
 def test_loose_bounds_still_decode_to_rotations(name, tmp_path):
     # at a bound of metres every step widens as far as the metric allows; whole-quaternion
     # tracks once rounded to zero there and the BVH writer could not take them
-    clip = load(data_file("ase" if name.endswith(".ase") else "bvh", name))
+    clip = load(source(name))
     for bound in (10.0, 100.0):
         decoded = container.loads(compress(clip, "seam", bound)).clip()
         np.testing.assert_allclose(np.linalg.norm(decoded.rotations, axis=-1), 1.0, atol=1e-6)
@@ -43,8 +65,10 @@ def test_loose_bounds_still_decode_to_rotations(name, tmp_path):
         bvh.write(decoded, tmp_path / "d.bvh")
 
 
-def test_error_measured_on_the_written_bvh(tmp_path):
-    clip = load(data_file("bvh", "bvh11_131_03.bvh"))
+@pytest.mark.parametrize("name", ["demo:demo_box_turn", "corpus:bvh/bvh11_131_03.bvh"],
+                         ids=["demo_box_turn", "bvh11_131_03"])
+def test_error_measured_on_the_written_bvh(tmp_path, name):
+    clip = load(source(name))
     data = compress(clip, "seam", 0.01)
     (tmp_path / "c.seamz").write_bytes(data)
     out = tmp_path / "c.bvh"
@@ -78,19 +102,23 @@ def test_integrate_inverts_residuals(row_min, nb, block, counts, seed_):
     assert np.array_equal(x.reshape(n.shape), n)
 
 
-def test_single_frame_decode_matches_full_decode():
-    clip = load(data_file("bvh", "creativeinquiry_05_20-mb.bvh"))  # all four track kinds
+FOUR_KINDS = ["fixture:bvh/orders.bvh", "corpus:bvh/creativeinquiry_05_20-mb.bvh"]
+
+
+@pytest.mark.parametrize("name", FOUR_KINDS, ids=[source_id(n) for n in FOUR_KINDS])
+def test_single_frame_decode_matches_full_decode(name):
+    clip = load(source(name))  # all four track kinds
     packed = container.loads(compress(clip, "seam", 0.05))
     kinds = {t.kind for t in seam._tracks(clip)}
     assert kinds == {seam.XYZ, seam.ROTVEC, seam.QUAT, seam.TRANS}
     full = packed.clip()
-    for f in [0, 1, 2, 63, 64, 65, 500, clip.n_frames - 1]:
+    for f in sorted({0, 1, 2, 63, 64, 65, min(500, clip.n_frames - 2), clip.n_frames - 1}):
         rot, tr = packed.frame(f)
         np.testing.assert_allclose(rot, full.rotations[f], atol=1e-12)
         np.testing.assert_allclose(tr, full.translations[f], atol=1e-12)
     sp = container.loads(compress(clip, "seed"))
     full = sp.clip()
-    for f in [0, 7, 8, 9, 10, 502, clip.n_frames - 1]:
+    for f in sorted({0, 7, 8, 9, 10, min(502, clip.n_frames - 2), clip.n_frames - 1}):
         rot, tr = sp.frame(f)
         np.testing.assert_allclose(rot, full.rotations[f], atol=1e-12)
         np.testing.assert_allclose(tr, full.translations[f], atol=1e-9)
@@ -104,9 +132,20 @@ def _still(path, frames):
                 c.frame_time, meters_per_unit=c.meters_per_unit)
 
 
-@pytest.mark.parametrize("make", [lambda: load(data_file("bvh", "beemsoft_60_05_scaled.bvh")),  # 26 of 44 fixed
-                                  lambda: _still(data_file("bvh", "fairmotion_01_01.bvh"), 400)],  # all fixed
-                         ids=["some_tracks_fixed", "all_tracks_fixed"])
+def _half_still(path):
+    """The clip with every joint above the hips held at its first pose: half the tracks fixed."""
+    c = load(path)
+    rot = c.rotations.copy()
+    upper = [j for j, n in enumerate(c.skeleton.names) if not any(k in n for k in ("Leg", "Foot", "Toe", "Hip"))]
+    rot[:, upper] = rot[:1, upper]
+    return c.with_motion(rot, c.translations.copy())
+
+
+@pytest.mark.parametrize("make", [lambda: _half_still(source("demo:demo_step_touch")),  # the upper body fixed
+                                  lambda: _still(source("demo:demo_box_turn"), 400),  # all fixed
+                                  lambda: load(source("corpus:bvh/beemsoft_60_05_scaled.bvh")),  # 26 of 44 fixed
+                                  lambda: _still(source("corpus:bvh/fairmotion_01_01.bvh"), 400)],  # all fixed
+                         ids=["some_tracks_fixed", "all_tracks_fixed", "beemsoft", "fairmotion_still"])
 def test_fixed_tracks_decode_as_the_whole_layout_does(make, monkeypatch):
     clip = make()
     data = compress(clip, "seam", 0.01)
@@ -157,7 +196,7 @@ def test_metric_against_a_hand_computation():
 
 
 def test_sizes_count_as_the_seed_and_acl_do():
-    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    clip = load(source("corpus:bvh/fairmotion_01_01.bvh"))
     s = metrics.size(clip, 265205)  # ACL's bytes on this clip (ACL_BASELINE.md)
     assert s.raw_bytes == 4 * (4 * 31 + 3) * 2752
     assert s.bits_per_joint_sample == pytest.approx(24.87, abs=0.01)
@@ -221,8 +260,8 @@ def test_seed_decode_matches_a_hand_computation():
     np.testing.assert_allclose(tr[:, 0, 0], spline(np.arange(F)), atol=1e-12)
 
 
-@pytest.mark.parametrize("path", [p for p in CLIPS if load(p).n_frames >= 400],
-                         ids=ids([p for p in CLIPS if load(p).n_frames >= 400]))
+@pytest.mark.parametrize("path", [p for p in OWN + BVH_FILES + LAFAN_FILES + ANIMATED_ASE if frames_of(p) >= 400],
+                         ids=lambda p: p.name)
 def test_seed_ratio_is_eight_to_one(path):
     # the thesis counts the floats it compresses: the payload, without the skeleton header
     clip = load(path)
@@ -231,7 +270,8 @@ def test_seed_ratio_is_eight_to_one(path):
 
 
 # whole files: for these short scenes the header both files share is most of the file
-SMALL_SCENES = [data_file("bvh", "bvh11_131_03.bvh")] + ANIMATED_ASE
+# (the demo phrases are capture-like; the small fixtures' synthetic swings are not)
+SMALL_SCENES = DEMOS + [p for p in BVH_FILES if p.name == "bvh11_131_03.bvh"] + ANIMATED_ASE
 
 
 @pytest.mark.parametrize("path", SMALL_SCENES, ids=ids(SMALL_SCENES))
@@ -247,7 +287,7 @@ def test_seam_is_three_times_smaller_than_seed_at_its_error(path):
 
 @pytest.fixture(scope="module")
 def small_container():
-    clip = load(data_file("bvh", "fairmotion_sinusoidal.bvh"))
+    clip = load(source("fixture:bvh/sine.bvh"))
     return clip, compress(clip, "seam", 0.01)
 
 
@@ -281,7 +321,7 @@ def _as_version_3(data: bytes) -> bytes:
 
 
 def test_version_3_files_still_read():
-    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    clip = load(source("demo:demo_step_touch"))
     data = compress(clip, "seam", 0.05)
     new, old = container.loads(data), container.loads(_as_version_3(data), "old.seamz")
     assert len(_as_version_3(data)) > len(data)
@@ -301,7 +341,7 @@ def test_header_dictionary_is_pinned():
 
 
 def test_a_header_that_inflates_too_far_is_refused(monkeypatch):
-    data = compress(load(data_file("bvh", "dme_example.bvh")), "seam", 0.05)
+    data = compress(load(source("demo:demo_box_turn")), "seam", 0.05)
     monkeypatch.setattr(container, "_HEADER_MOST", 1000)  # a deflate bomb, scaled down
     with pytest.raises(FormatError, match="header"):
         container.loads(data, "bomb.seamz")
@@ -311,7 +351,7 @@ def test_planted_contacts_round_trip():
     # the contacts section (byte-shuffled and deflated) gives back every contact as float32
     # holds it, and writing the file again gives the same bytes
     from core import contact, ik
-    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    clip = load(source("demo:demo_box_turn"))
     data = compress(clip, "seam", 0.05)
     packed = container.loads(data)
     want = ik.plants(clip, contact.detect(clip))
@@ -480,7 +520,7 @@ def test_corrupted_files_are_refused(small_container, pos, cut):
 def test_forged_steps_still_decode_to_finite_values(step):
     # the container skips its finiteness pass for the Seam decoder (Decoder.finite): even the
     # widest float32 step times the largest 32-bit integer must decode to finite numbers
-    clip = load(data_file("bvh", "creativeinquiry_05_20-mb.bvh"))  # all four track kinds
+    clip = load(source("fixture:bvh/orders.bvh"))  # all four track kinds
     data = compress(clip, "seam", 0.05)
     payload = bytes(container.loads(data).payload)
     head, side_head = seam._HEAD.size, seam._HEAD.size + seam._SIDE.size

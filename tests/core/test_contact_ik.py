@@ -3,11 +3,11 @@ real clips the IK reaches its targets."""
 import numpy as np
 import pytest
 
-from core import contact, demo, fk, ik, quat
+from core import contact, demo, fk, ik
 from core.codec import compress, container
 from core.footslide import foot_slide
 from core.io import load
-from tests.conftest import BVH_FILES, data_file, ids
+from tests.conftest import BVH_FILES, FIX_BVH, data_file, demo_file, ids, source
 
 
 @pytest.fixture(scope="module", params=["step_touch", "box_turn"])
@@ -72,9 +72,12 @@ def test_hysteresis():
     assert contact.hysteresis(on, off)[:, 0].tolist() == [0, 1, 1, 1, 0, 0, 1, 1]
 
 
-@pytest.mark.parametrize("path", [p for p in BVH_FILES if "sinusoidal" not in p.name],
-                         ids=ids([p for p in BVH_FILES if "sinusoidal" not in p.name]))
-def test_feet_found_on_every_corpus_skeleton(path):
+WITH_FEET = [p for p in FIX_BVH if "dancer" in p.name] + [demo_file("demo_step_touch")] + \
+    [p for p in BVH_FILES if "sinusoidal" not in p.name]
+
+
+@pytest.mark.parametrize("path", WITH_FEET, ids=ids(WITH_FEET))
+def test_feet_found_on_every_skeleton(path):
     clip = load(path)
     limbs = contact.find_limbs(clip.skeleton)
     assert set(limbs.foot) == {"L", "R"}, limbs
@@ -112,11 +115,13 @@ def test_ccd_two_bone_chain_against_the_analytic_answer():
     assert not unreachable.reached.any() and unreachable.error[0] == pytest.approx(1.0, abs=1e-3)
 
 
+@pytest.mark.parametrize("name", ["demo:demo_box_turn", "corpus:bvh/fairmotion_01_01.bvh"],
+                         ids=["demo_box_turn", "fairmotion_01_01"])
 @pytest.mark.parametrize("order", ["top-down", "bottom-up"])
 @pytest.mark.parametrize("triangulate", [True, False])
-def test_ik_reaches_targets_on_a_real_clip(order, triangulate):
+def test_ik_reaches_targets(order, triangulate, name):
     # the decoded clip's feet pulled to the original's: targets a leg can reach
-    clip = load(data_file("bvh", "fairmotion_01_01.bvh"))
+    clip = load(source(name))
     decoded = container.loads(compress(clip, "seam", 1.0, plants=False)).clip()
     c = contact.detect(clip)
     pos = fk.positions(clip)
@@ -136,8 +141,10 @@ def test_ik_reaches_targets_on_a_real_clip(order, triangulate):
         assert (np.linalg.norm(got - pos[frames, j], axis=1) * clip.cm_per_unit).max() <= ik.TOLERANCE_CM
 
 
-def test_lock_leaves_frames_away_from_contacts_alone():
-    clip = load(data_file("bvh", "bvh11_131_03.bvh"))
+@pytest.mark.parametrize("name", ["demo:demo_step_touch", "corpus:bvh/bvh11_131_03.bvh"],
+                         ids=["demo_step_touch", "bvh11_131_03"])
+def test_lock_leaves_frames_away_from_contacts_alone(name):
+    clip = load(source(name))
     c = contact.detect(clip)
     k = c.of_parts(("foot",))[0]
     j = int(c.joints[k])
@@ -148,8 +155,10 @@ def test_lock_leaves_frames_away_from_contacts_alone():
     assert changed.min() >= s - 5 and changed.max() <= e - 1 + 5
 
 
-def test_post_decode_repair_restores_the_slide():
-    clip = load(data_file("bvh", "dme_example.bvh"))
+@pytest.mark.parametrize("name", ["demo:demo_box_turn", "corpus:bvh/dme_example.bvh"],
+                         ids=["demo_box_turn", "dme_example"])
+def test_post_decode_repair_restores_the_slide(name):
+    clip = load(source(name))
     c = contact.detect(clip)
     original = foot_slide(clip, c).cm_per_contact_frame
     packed = container.loads(compress(clip, "seam", 1.0))

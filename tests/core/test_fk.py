@@ -6,7 +6,7 @@ import pytest
 
 from core import fk, quat
 from core.io import load
-from tests.conftest import BVH_FILES, LAFAN_FILES, ids
+from tests.conftest import BVH_FILES, FIX_BVH, LAFAN_FILES, demo_file, fixture_file, ids
 
 
 def _axis_matrix(axis: str, deg: np.ndarray) -> np.ndarray:
@@ -69,7 +69,10 @@ def oracle_positions(path):
     return np.stack([m[:, :3, 3] for m in M], axis=1)
 
 
-@pytest.mark.parametrize("path", BVH_FILES + LAFAN_FILES[:1], ids=ids(BVH_FILES + LAFAN_FILES[:1]))
+ORACLE = FIX_BVH + [demo_file("demo_box_turn")] + BVH_FILES + LAFAN_FILES[:1]
+
+
+@pytest.mark.parametrize("path", ORACLE, ids=ids(ORACLE))
 def test_fk_matches_matrix_oracle(path):
     clip = load(path)
     expected = oracle_positions(path)
@@ -82,7 +85,7 @@ def test_fk_matches_matrix_oracle(path):
 
 
 def test_world_rotation_is_product_of_locals():
-    clip = load(BVH_FILES[0]) if BVH_FILES else pytest.skip("no corpus")
+    clip = load(fixture_file("bvh", "orders.bvh"))
     wrot, _ = fk.world(clip)
     sk = clip.skeleton
     for j in range(sk.n_joints):

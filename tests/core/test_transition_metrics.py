@@ -6,7 +6,7 @@ import pytest
 from core import fk, quat
 from core.io import load
 from core.transition import blend, database, graph, join, metrics, protocol
-from tests.conftest import DATA
+from tests.conftest import DATA, data_file
 from tests.core.transition_fixtures import demo_clips, write_demo_folder
 
 
@@ -57,10 +57,7 @@ def test_protocol_windows_are_centred_and_face_x(tmp_path):
 
 
 def _corpus_pair(a, b):
-    pa, pb = DATA / "bvh" / a, DATA / "bvh" / b
-    if not (pa.is_file() and pb.is_file()):
-        pytest.skip(f"the corpus is not at {DATA}")
-    return load(pa), load(pb)
+    return load(data_file("bvh", a)), load(data_file("bvh", b))
 
 
 @pytest.mark.parametrize("mode", ["direct", "search", "graph"])

@@ -3,11 +3,13 @@ import numpy as np
 import pytest
 
 from core.io import FormatError, load, trc
-from tests.conftest import TRC_FILES, ids
+from tests.conftest import FIX_TRC, TRC_FILES, fixture_file, ids
+
+ALL_TRC = FIX_TRC + TRC_FILES
 
 
-@pytest.mark.parametrize("path", TRC_FILES, ids=ids(TRC_FILES))
-def test_corpus_trc_loads(path):
+@pytest.mark.parametrize("path", ALL_TRC, ids=ids(ALL_TRC))
+def test_trc_loads(path):
     m = load(path)
     lines = path.read_text().splitlines()
     header = dict(zip(lines[1].split(), lines[2].split()))
@@ -19,6 +21,16 @@ def test_corpus_trc_loads(path):
     # spot check the first value against the text
     first = next(l for l in lines[5:] if l.strip())
     assert m.positions[0, 0, 0] == pytest.approx(float(first.split()[2]))
+
+
+def test_fixture_gaps_are_nan_in_either_style():
+    mm = load(fixture_file("trc", "walk_mm.trc"))
+    m = load(fixture_file("trc", "balance_m.trc"))
+    assert (mm.unit, m.unit) == ("mm", "m") and mm.names == ["LASI", "RASI", "LHEE"]
+    for markers in (mm, m):
+        assert np.isnan(markers.positions[5:9, 2]).all()
+        assert np.isfinite(markers.positions[:5]).all() and np.isfinite(markers.positions[9:]).all()
+    np.testing.assert_allclose(m.positions * 1000.0, mm.positions, rtol=1e-5, atol=1e-3)
 
 
 def _trc(rows, n_markers=2, units="mm", frames=None):
