@@ -1,5 +1,6 @@
 """The `seam` command. Subcommands call core; without one, the editor opens (and only
 then are the GUI modules imported)."""
+
 from __future__ import annotations
 
 import argparse
@@ -47,6 +48,7 @@ def _fail(message: str) -> None:
 
 # --- info -------------------------------------------------------------------------------
 
+
 def _info_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="seam info", description=COMMANDS["info"])
     p.add_argument("files", nargs="+", metavar="FILE")
@@ -59,10 +61,14 @@ def _fmt_info(d: dict) -> str:
     lines = [
         f"{d['file']}",
         f"  format     {d['format']}",
-        f"  joints     {d['joints']}" + (f" ({d['joints_with_channels']} with channels, "
-                                          f"{d['end_sites']} end sites)" if "end_sites" in d else " markers"),
+        f"  joints     {d['joints']}"
+        + (
+            f" ({d['joints_with_channels']} with channels, {d['end_sites']} end sites)"
+            if "end_sites" in d
+            else " markers"
+        ),
         f"  frames     {d['frames']}",
-        f"  fps        {d['fps']:g}" + (f" (frame time {d['frame_time']:.9g} s)" if d['fps'] != d['fps_exact'] else ""),
+        f"  fps        {d['fps']:g}" + (f" (frame time {d['frame_time']:.9g} s)" if d["fps"] != d["fps_exact"] else ""),
         f"  duration   {d['duration_s']:.3f} s",
         f"  unit       {d['unit']} ({d['cm_per_unit']:g} cm per unit)",
         f"  height     {d['height_units']:.2f} units = {d['height_cm']:.1f} cm",
@@ -75,6 +81,7 @@ def _fmt_info(d: dict) -> str:
 def cmd_info(argv) -> int:
     from core import io
     from core.info import describe
+
     args = _info_parser().parse_args(argv)
     out, status = [], 0
     for path in args.files:
@@ -94,12 +101,15 @@ def cmd_info(argv) -> int:
 
 # --- convert ----------------------------------------------------------------------------
 
+
 def _convert_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="seam convert", description=COMMANDS["convert"],
+        prog="seam convert",
+        description=COMMANDS["convert"],
         epilog=".npy: float64 array (frames, joints, 3) of world positions in the file's units, "
-               "joints in file order with End Sites. .csv: one row per frame, "
-               "frame,time,<joint>.x,<joint>.y,<joint>.z,...")
+        "joints in file order with End Sites. .csv: one row per frame, "
+        "frame,time,<joint>.x,<joint>.y,<joint>.z,...",
+    )
     p.add_argument("input", metavar="IN")
     p.add_argument("output", metavar="OUT", help="ends in .bvh, .npy or .csv")
     return p
@@ -109,6 +119,7 @@ def cmd_convert(argv) -> int:
     from core import io
     from core.clip import Markers
     from core.io import positions
+
     args = _convert_parser().parse_args(argv)
     ext = os.path.splitext(args.output)[1].lower()
     if ext not in (".bvh", ".npy", ".csv"):
@@ -135,12 +146,15 @@ def cmd_convert(argv) -> int:
     except OSError as e:
         _fail(f"{args.output}: cannot write: {e.strerror or e}")
         return 1
-    print(f"{args.input} -> {args.output}: {motion.n_frames} frames, {motion.n_joints} "
-          f"{'markers' if isinstance(motion, Markers) else 'joints'}")
+    print(
+        f"{args.input} -> {args.output}: {motion.n_frames} frames, {motion.n_joints} "
+        f"{'markers' if isinstance(motion, Markers) else 'joints'}"
+    )
     return 0
 
 
 # --- editor -----------------------------------------------------------------------------
+
 
 def _editor_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="seam", usage=argparse.SUPPRESS, add_help=False)
@@ -159,17 +173,29 @@ def cmd_editor(argv) -> int:
         _fail(f"--size must be WIDTHxHEIGHT, got {args.size!r}")
         return 2
     from app import main as editor  # the GUI stack is imported only here
+
     return editor.run(args.files, screenshot=args.screenshot, frame=args.frame, size=(w, h))
 
 
 # --- codec ------------------------------------------------------------------------------
 
+
 def _codec_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--codec", choices=("seam", "seed"), default="seam")
-    p.add_argument("--max-error-cm", type=float, default=0.01, metavar="E",
-                   help="the Seam codec's bound on the error of every joint at every frame (default 0.01)")
-    p.add_argument("--shell-cm", type=float, default=3.0, metavar="D",
-                   help="distance of the virtual vertices the error is measured on (default 3)")
+    p.add_argument(
+        "--max-error-cm",
+        type=float,
+        default=0.01,
+        metavar="E",
+        help="the Seam codec's bound on the error of every joint at every frame (default 0.01)",
+    )
+    p.add_argument(
+        "--shell-cm",
+        type=float,
+        default=3.0,
+        metavar="D",
+        help="distance of the virtual vertices the error is measured on (default 3)",
+    )
 
 
 class _Progress:
@@ -195,10 +221,12 @@ class _Progress:
 def cmd_compress(argv) -> int:
     from core import codec, io
     from core.clip import Markers
+
     p = argparse.ArgumentParser(prog="seam compress", description=COMMANDS["compress"])
     p.add_argument("inputs", nargs="+", metavar="IN")
-    p.add_argument("-o", "--output", required=True, metavar="OUT",
-                   help="a .seamz file for one input, a folder for several")
+    p.add_argument(
+        "-o", "--output", required=True, metavar="OUT", help="a .seamz file for one input, a folder for several"
+    )
     _codec_args(p)
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
     args = p.parse_args(argv)
@@ -215,8 +243,13 @@ def cmd_compress(argv) -> int:
             clip = io.load(path)
             if isinstance(clip, Markers):
                 raise io.FormatError(path, None, "a TRC file has no skeleton to compress")
-            data = codec.compress(clip, args.codec, args.max_error_cm, args.shell_cm,
-                                  progress=lambda f: bar.show(os.path.basename(path), f))
+            data = codec.compress(
+                clip,
+                args.codec,
+                args.max_error_cm,
+                args.shell_cm,
+                progress=lambda f, p=path: bar.show(os.path.basename(p), f),
+            )
             codec.container.save(out, data)
         except io.FormatError as e:
             bar.end()
@@ -232,9 +265,12 @@ def cmd_compress(argv) -> int:
         bar.show(os.path.basename(path))
         if not bar.enabled:
             from core.codec import metrics
+
             size = metrics.size(clip, len(data))
-            print(f"{path} -> {out}: {len(data)} bytes, {size.ratio:.2f}:1, "
-                  f"{size.bits_per_joint_sample:.2f} bits per joint-sample")
+            print(
+                f"{path} -> {out}: {len(data)} bytes, {size.ratio:.2f}:1, "
+                f"{size.bits_per_joint_sample:.2f} bits per joint-sample"
+            )
     bar.end()
     return status
 
@@ -242,13 +278,18 @@ def cmd_compress(argv) -> int:
 def cmd_decompress(argv) -> int:
     from core import io
     from core.codec import container
+
     p = argparse.ArgumentParser(prog="seam decompress", description=COMMANDS["decompress"])
     p.add_argument("input", metavar="IN.seamz")
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
     p.add_argument("--ik", action="store_true", help="repair foot slide: feet back to where they were planted")
-    p.add_argument("--ik-targets", choices=("stored", "spline"), default="stored",
-                   help="stored: the planted positions in the file (default); spline: the thesis' "
-                        "cubic spline through the feet at the kept frames")
+    p.add_argument(
+        "--ik-targets",
+        choices=("stored", "spline"),
+        default="stored",
+        help="stored: the planted positions in the file (default); spline: the thesis' "
+        "cubic spline through the feet at the kept frames",
+    )
     args = p.parse_args(argv)
     if not args.output.lower().endswith(".bvh"):
         _fail(f"{args.output}: OUT must end in .bvh")
@@ -262,11 +303,14 @@ def cmd_decompress(argv) -> int:
     if args.ik:
         from core import ik
         from core.codec import seed
+
         kept = seed.kept_frames(clip.n_frames) if packed.codec == "seed" else None
         clip, reached = ik.repair(clip, packed.plants, kept, args.ik_targets)
         if reached:
-            print(f"IK: {len(reached)} joints locked, {100 * np.mean(list(reached.values())):.1f}% "
-                  f"of their contact frames within 0.1 mm")
+            print(
+                f"IK: {len(reached)} joints locked, {100 * np.mean(list(reached.values())):.1f}% "
+                f"of their contact frames within 0.1 mm"
+            )
     try:
         io.save(clip, args.output)
     except OSError as e:
@@ -279,6 +323,7 @@ def cmd_decompress(argv) -> int:
 def cmd_codec_stats(argv) -> int:
     from core import io
     from core.codec.stats import STAT_COLUMNS, format_table, measure
+
     p = argparse.ArgumentParser(prog="seam codec-stats", description=COMMANDS["codec-stats"])
     p.add_argument("files", nargs="+", metavar="FILE")
     _codec_args(p)
@@ -304,6 +349,7 @@ def cmd_footslide(argv) -> int:
     from core import contact, io
     from core.clip import Markers
     from core.footslide import foot_slide
+
     p = argparse.ArgumentParser(prog="seam footslide", description=COMMANDS["footslide"])
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--json", action="store_true")
@@ -323,14 +369,20 @@ def cmd_footslide(argv) -> int:
             continue
         c = contact.detect(clip)
         rep = foot_slide(clip, c)
-        row = {"file": path, **rep.summary(),
-               "worst_contacts": [{"joint": w.name, "start": w.start, "stop": w.stop, "cm": w.travel_cm}
-                                  for w in rep.worst(args.worst)]}
+        row = {
+            "file": path,
+            **rep.summary(),
+            "worst_contacts": [
+                {"joint": w.name, "start": w.start, "stop": w.stop, "cm": w.travel_cm} for w in rep.worst(args.worst)
+            ],
+        }
         rows.append(row)
         if not args.json:
-            print(f"{path}: {row['contacts']} contacts over {row['contact_frames']} contact-frames, "
-                  f"{row['total_cm']:.2f} cm slid, {row['cm_per_contact_frame']:.4f} cm per contact-frame, "
-                  f"skating {row['skating_cm_s']:.3f} cm/s")
+            print(
+                f"{path}: {row['contacts']} contacts over {row['contact_frames']} contact-frames, "
+                f"{row['total_cm']:.2f} cm slid, {row['cm_per_contact_frame']:.4f} cm per contact-frame, "
+                f"skating {row['skating_cm_s']:.3f} cm/s"
+            )
             for w in row["worst_contacts"]:
                 print(f"  {w['joint']:<24} frames {w['start']}-{w['stop'] - 1}: {w['cm']:.2f} cm")
     if args.json:
@@ -340,11 +392,12 @@ def cmd_footslide(argv) -> int:
 
 # --- transitions --------------------------------------------------------------------------
 
+
 def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
-    p.add_argument("--db", metavar="DIR", required=required,
-                   help="folder of capture files the transition pieces come from")
-    p.add_argument("--cache", metavar="DIR",
-                   help="where the database cache goes (default: $XDG_CACHE_HOME/seam/db)")
+    p.add_argument(
+        "--db", metavar="DIR", required=required, help="folder of capture files the transition pieces come from"
+    )
+    p.add_argument("--cache", metavar="DIR", help="where the database cache goes (default: $XDG_CACHE_HOME/seam/db)")
     p.add_argument("--no-mirror", action="store_true", help="do not add the mirror image of each clip")
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
 
@@ -352,6 +405,7 @@ def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
 def _open_db(args):
     """The database of --db, or None and a message when it cannot be used."""
     from core.transition import database
+
     if not os.path.isdir(args.db):
         return None, f"{args.db}: no such folder (the --db database)"
     bar = _Progress(1, True if args.progress else None)
@@ -359,6 +413,7 @@ def _open_db(args):
     def progress(done, total, name):
         bar.total, bar.done = max(total, 1), done
         bar.show(name)
+
     db = database.build([args.db], database.Settings(mirror=not args.no_mirror), args.cache, progress)
     bar.end()
     if not db.groups:
@@ -368,6 +423,7 @@ def _open_db(args):
 
 def cmd_index(argv) -> int:
     import time
+
     p = argparse.ArgumentParser(prog="seam index", description=COMMANDS["index"])
     p.add_argument("folder", metavar="DIR")
     p.add_argument("--cache", metavar="DIR", help="where the cache goes (default: $XDG_CACHE_HOME/seam/db)")
@@ -383,20 +439,40 @@ def cmd_index(argv) -> int:
         return 1
     dt = time.perf_counter() - t0
     from core.transition.database import default_cache_dir
-    groups = [{"joints": g.skeleton.n_joints, "root": g.skeleton.names[0], "clips": g.n_clips,
-               "mirrored": g.symmetry is not None, "frames": g.n_frames, "fps": g.fps}
-              for g in db.groups.values()]
-    report = {"folder": args.folder, "files": db.n_files, "from_cache": db.from_cache, "frames": db.n_frames,
-              "seconds": round(dt, 3), "cache": str(args.cache or default_cache_dir()), "groups": groups,
-              "notes": db.notes}
+
+    groups = [
+        {
+            "joints": g.skeleton.n_joints,
+            "root": g.skeleton.names[0],
+            "clips": g.n_clips,
+            "mirrored": g.symmetry is not None,
+            "frames": g.n_frames,
+            "fps": g.fps,
+        }
+        for g in db.groups.values()
+    ]
+    report = {
+        "folder": args.folder,
+        "files": db.n_files,
+        "from_cache": db.from_cache,
+        "frames": db.n_frames,
+        "seconds": round(dt, 3),
+        "cache": str(args.cache or default_cache_dir()),
+        "groups": groups,
+        "notes": db.notes,
+    }
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        print(f"{args.folder}: {db.n_files} files ({db.from_cache} from the cache), {db.n_frames} frames "
-              f"in {len(groups)} skeleton group(s), {dt:.2f} s; cache {report['cache']}")
+        print(
+            f"{args.folder}: {db.n_files} files ({db.from_cache} from the cache), {db.n_frames} frames "
+            f"in {len(groups)} skeleton group(s), {dt:.2f} s; cache {report['cache']}"
+        )
         for g in groups:
-            print(f"  {g['joints']:>3} joints ({g['root']}...): {g['clips']} clips"
-                  f"{' with mirrors' if g['mirrored'] else ''}, {g['frames']} frames at {g['fps']:g} fps")
+            print(
+                f"  {g['joints']:>3} joints ({g['root']}...): {g['clips']} clips"
+                f"{' with mirrors' if g['mirrored'] else ''}, {g['frames']} frames at {g['fps']:g} fps"
+            )
         for n in db.notes:
             print(f"  note: {n}")
     return 0
@@ -405,6 +481,7 @@ def cmd_index(argv) -> int:
 def _load_clip(path, role):
     from core import io
     from core.clip import Markers
+
     clip = io.load(path)
     if isinstance(clip, Markers):
         raise io.FormatError(path, None, f"a TRC file has markers, not a skeleton: it cannot be clip {role}")
@@ -413,14 +490,24 @@ def _load_clip(path, role):
 
 def _report(join, args, a, b) -> dict:
     from core.transition.distance import cm
+
     j = join
-    out = {"a": args.a, "b": args.b, "a_out": args.a_out_frame, "b_in": args.b_in_frame,
-           "mode": j.mode, "asked_mode": args.mode,
-           "transition": {"first": j.first, "frames": j.length, "seconds": j.length / a.fps},
-           "output_frames": j.clip.n_frames,
-           "b_move": {"yaw_deg": float(np.degrees(float(j.b_move.theta))), "x_cm": float(j.b_move.x),
-                      "z_cm": float(j.b_move.z)},
-           "notes": j.notes}
+    out = {
+        "a": args.a,
+        "b": args.b,
+        "a_out": args.a_out_frame,
+        "b_in": args.b_in_frame,
+        "mode": j.mode,
+        "asked_mode": args.mode,
+        "transition": {"first": j.first, "frames": j.length, "seconds": j.length / a.fps},
+        "output_frames": j.clip.n_frames,
+        "b_move": {
+            "yaw_deg": float(np.degrees(float(j.b_move.theta))),
+            "x_cm": float(j.b_move.x),
+            "z_cm": float(j.b_move.z),
+        },
+        "notes": j.notes,
+    }
     if j.pieces:
         out["chosen"] = j.pieces[0].describe()
         out["alternatives"] = [p.describe() for p in j.pieces[1:]]
@@ -434,27 +521,49 @@ def cmd_transition(argv) -> int:
     from core.resample import resample
     from core.transition import graph, join
     from core.transition.blend import SHAPES, Seams
-    p = argparse.ArgumentParser(prog="seam transition", description=COMMANDS["transition"],
-                                epilog="OUT is A's frames up to the out-point, the transition, then B's "
-                                       "frames from the in-point, B turned and slid onto A's path, on "
-                                       "A's skeleton and frame rate.")
+
+    p = argparse.ArgumentParser(
+        prog="seam transition",
+        description=COMMANDS["transition"],
+        epilog="OUT is A's frames up to the out-point, the transition, then B's "
+        "frames from the in-point, B turned and slid onto A's path, on "
+        "A's skeleton and frame rate.",
+    )
     p.add_argument("a", metavar="A")
     p.add_argument("b", metavar="B")
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
     p.add_argument("--a-out", type=int, default=None, metavar="F", help="A's last frame kept (default: its last)")
     p.add_argument("--b-in", type=int, default=0, metavar="F", help="B's first frame kept (default 0)")
-    p.add_argument("--length", default="auto", metavar="L|auto",
-                   help="frames of the transition, or auto: from the best piece found (default)")
+    p.add_argument(
+        "--length",
+        default="auto",
+        metavar="L|auto",
+        help="frames of the transition, or auto: from the best piece found (default)",
+    )
     p.add_argument("--mode", choices=("direct", "search", "graph"), default="search")
     p.add_argument("--top-k", type=int, default=join.TOP_K, metavar="K", help="pieces looked at (default %(default)s)")
-    p.add_argument("--average", type=int, default=join.AVERAGE, metavar="N",
-                   help="how many of the best pieces are averaged (default %(default)s; 1: the best alone)")
-    p.add_argument("--seam", choices=SHAPES, default=Seams().shape,
-                   help="how the offsets left at the A-C and C-B seams are spread over the piece: linear "
-                        "(default, over all of it), smooth, crossfade (over seam lengths chosen from the "
-                        "seam distances, or --seam-frames), inertialize (Bollo 2016)")
-    p.add_argument("--seam-frames", type=int, nargs=2, metavar=("NA", "NB"),
-                   help="the crossfade's seam lengths at A and at B, in frames")
+    p.add_argument(
+        "--average",
+        type=int,
+        default=join.AVERAGE,
+        metavar="N",
+        help="how many of the best pieces are averaged (default %(default)s; 1: the best alone)",
+    )
+    p.add_argument(
+        "--seam",
+        choices=SHAPES,
+        default=Seams().shape,
+        help="how the offsets left at the A-C and C-B seams are spread over the piece: linear "
+        "(default, over all of it), smooth, crossfade (over seam lengths chosen from the "
+        "seam distances, or --seam-frames), inertialize (Bollo 2016)",
+    )
+    p.add_argument(
+        "--seam-frames",
+        type=int,
+        nargs=2,
+        metavar=("NA", "NB"),
+        help="the crossfade's seam lengths at A and at B, in frames",
+    )
     p.add_argument("--no-alternate", action="store_true", help="blend both legs at once")
     p.add_argument("--no-lock", action="store_true", help="no foot locking (IK) after blending")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -479,8 +588,7 @@ def cmd_transition(argv) -> int:
             _fail(f"--length must be at least 1 frame, got {length}")
             return 2
     if args.mode != "direct" and not args.db:
-        _fail(f"--mode {args.mode} needs --db DIR (the clips transition pieces come from); "
-              f"--mode direct needs none")
+        _fail(f"--mode {args.mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
         return 2
     try:
         a = _load_clip(args.a, "A")
@@ -496,8 +604,10 @@ def cmd_transition(argv) -> int:
         _fail(f"{args.b}: --b-in {args.b_in} is outside the clip (frames 0-{b.n_frames - 1})")
         return 2
     if a.skeleton.n_joints != b.skeleton.n_joints or not np.array_equal(a.skeleton.parents, b.skeleton.parents):
-        _fail(f"{args.b}: its skeleton ({b.n_joints} joints) is not A's ({a.n_joints} joints, "
-              f"{args.a}): a transition joins clips of one skeleton")
+        _fail(
+            f"{args.b}: its skeleton ({b.n_joints} joints) is not A's ({a.n_joints} joints, "
+            f"{args.a}): a transition joins clips of one skeleton"
+        )
         return 2
     args.a_out_frame, args.b_in_frame = a_out, args.b_in
     b_in = args.b_in
@@ -513,11 +623,14 @@ def cmd_transition(argv) -> int:
         if db is None:
             _fail(problem)
             return 1
-    seams = Seams(shape=args.seam, foot_alternating=not args.no_alternate, foot_lock=not args.no_lock,
-                  frames=tuple(args.seam_frames) if args.seam_frames else (None, None))
+    seams = Seams(
+        shape=args.seam,
+        foot_alternating=not args.no_alternate,
+        foot_lock=not args.no_lock,
+        frames=tuple(args.seam_frames) if args.seam_frames else (None, None),
+    )
     if args.mode == "direct":
-        j = join.direct(a, a_out, b, b_in, length, seams,
-                        group=db.group_for(a.skeleton) if db is not None else None)
+        j = join.direct(a, a_out, b, b_in, length, seams, group=db.group_for(a.skeleton) if db is not None else None)
     elif args.mode == "search":
         j = join.searched(a, a_out, b, b_in, db, length, seams, top_k=args.top_k, average_k=args.average)
     else:
@@ -532,12 +645,16 @@ def cmd_transition(argv) -> int:
     if args.json:
         print(json.dumps(rep, indent=2))
     else:
-        print(f"{args.a}[0..{a_out}] + {j.length} frames ({j.mode}) + {args.b}[{args.b_in}..] -> "
-              f"{args.output}: {j.clip.n_frames} frames")
+        print(
+            f"{args.a}[0..{a_out}] + {j.length} frames ({j.mode}) + {args.b}[{args.b_in}..] -> "
+            f"{args.output}: {j.clip.n_frames} frames"
+        )
         if j.pieces:
             c = rep["chosen"]
-            print(f"  piece: {c['clip']} frames {c['start']}-{c['end']}, seams {c['distance_a_cm']:.1f} / "
-                  f"{c['distance_b_cm']:.1f} cm; {len(j.pieces) - 1} alternatives, {rep['averaged']} averaged")
+            print(
+                f"  piece: {c['clip']} frames {c['start']}-{c['end']}, seams {c['distance_a_cm']:.1f} / "
+                f"{c['distance_b_cm']:.1f} cm; {len(j.pieces) - 1} alternatives, {rep['averaged']} averaged"
+            )
         for n in j.notes:
             print(f"  note: {n}")
     return 0
@@ -546,10 +663,14 @@ def cmd_transition(argv) -> int:
 def cmd_inbetween(argv) -> int:
     from core import io
     from core.transition import inbetween
-    p = argparse.ArgumentParser(prog="seam inbetween", description=COMMANDS["inbetween"],
-                                epilog="IN_DIR/windows.json: {fps, context, lengths, windows: [{name, n, "
-                                       "frames, transition: [first, last], target}]}; each IN_DIR/<name>.bvh "
-                                       "is written to OUT_DIR with its placeholder rows filled.")
+
+    p = argparse.ArgumentParser(
+        prog="seam inbetween",
+        description=COMMANDS["inbetween"],
+        epilog="IN_DIR/windows.json: {fps, context, lengths, windows: [{name, n, "
+        "frames, transition: [first, last], target}]}; each IN_DIR/<name>.bvh "
+        "is written to OUT_DIR with its placeholder rows filled.",
+    )
     p.add_argument("input", metavar="IN_DIR")
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR")
     p.add_argument("--mode", choices=("direct", "search", "graph"), default="search")
@@ -593,9 +714,17 @@ def cmd_inbetween(argv) -> int:
     return 0
 
 
-HANDLERS = {"info": cmd_info, "convert": cmd_convert, "compress": cmd_compress,
-            "decompress": cmd_decompress, "codec-stats": cmd_codec_stats, "footslide": cmd_footslide,
-            "index": cmd_index, "transition": cmd_transition, "inbetween": cmd_inbetween}
+HANDLERS = {
+    "info": cmd_info,
+    "convert": cmd_convert,
+    "compress": cmd_compress,
+    "decompress": cmd_decompress,
+    "codec-stats": cmd_codec_stats,
+    "footslide": cmd_footslide,
+    "index": cmd_index,
+    "transition": cmd_transition,
+    "inbetween": cmd_inbetween,
+}
 
 
 def main(argv=None) -> int:
@@ -606,8 +735,7 @@ def main(argv=None) -> int:
         return 0
     if argv and argv[0] in HANDLERS:
         return HANDLERS[argv[0]](argv[1:])
-    if argv and not argv[0].startswith("-") and not os.path.exists(argv[0]) and \
-            os.path.splitext(argv[0])[1] == "":
+    if argv and not argv[0].startswith("-") and not os.path.exists(argv[0]) and os.path.splitext(argv[0])[1] == "":
         _fail(f"unknown command {argv[0]!r}\n\n{_usage()}")
         return 2
     return cmd_editor(argv)

@@ -3,6 +3,7 @@ actor B (over or beside the original on A), its joints coloured by their error.
 
 Plain state and a thread; no GL, no imgui. The numbers shown are those of
 core.codec.metrics, the same the benchmark prints."""
+
 from __future__ import annotations
 
 import threading
@@ -34,7 +35,7 @@ class CompressionPreview:
         self.bound_cm = 0.01
         self.shell_cm = metrics.DEFAULT_SHELL_CM
         self.overlay = True
-        self.item = None          # the bin item being (or last) compressed
+        self.item = None  # the bin item being (or last) compressed
         self.progress = 0.0
         self.running = False
         self.result: PreviewResult | None = None
@@ -57,8 +58,16 @@ class CompressionPreview:
                 decoded = packed.clip()
                 decoded.name = f"{clip.name} [{name}{f' {bound:g} cm' if name == 'seam' else ''}]"
                 err = metrics.error(clip, decoded, shell)
-                self.result = PreviewResult(clip, decoded, err, metrics.size(clip, len(data)), name,
-                                            bound if name == "seam" else None, encode_s, packed.plants)
+                self.result = PreviewResult(
+                    clip,
+                    decoded,
+                    err,
+                    metrics.size(clip, len(data)),
+                    name,
+                    bound if name == "seam" else None,
+                    encode_s,
+                    packed.plants,
+                )
                 self.message = f"{len(data)} bytes in {encode_s:.1f} s"
             except Exception as e:  # the editor shows it; it never takes the editor down
                 self.result = None
@@ -66,6 +75,7 @@ class CompressionPreview:
             finally:
                 self.progress = 1.0
                 self.running = False
+
         self._thread = threading.Thread(target=work, name="seam-compress", daemon=True)
         self._thread.start()
         return True

@@ -1,6 +1,7 @@
 """Foot-slide inspection: contacts and slide of what each actor shows, measured on the
 original's contacts (core.contact, core.footslide), and the IK-corrected decoded clip.
 Plain state and a worker thread; no GL, no imgui."""
+
 from __future__ import annotations
 
 import threading
@@ -32,7 +33,7 @@ class FootSlideView:
     def __init__(self):
         self.ik_on_b = False
         self.show_overlay = True
-        self.trail_scale_cm = 2.0   # a trail is red at this much slide within its contact
+        self.trail_scale_cm = 2.0  # a trail is red at this much slide within its contact
         self._cache: dict[int, Analysis] = {}
         self._repaired: dict[int, Clip] = {}
         self.busy = False
@@ -69,6 +70,7 @@ class FootSlideView:
                 self.message = f"IK failed: {type(e).__name__}: {e}"
             finally:
                 self.busy = False
+
         threading.Thread(target=work, name="seam-ik", daemon=True).start()
         return True
 

@@ -4,6 +4,7 @@ Phases each frame, in order: files (command line, drops, dialog answers), keys t
 everywhere (space), advance time, then the panels; the viewport samples the pose (FK of
 the current frame only), moves the camera and renders.
 """
+
 from __future__ import annotations
 
 import os
@@ -37,7 +38,7 @@ class Editor:
         self.frames = 0
         self._drop_callback = None
         self.on_frame = None  # hook for scripted runs (screenshots, benches)
-        self.pixels = None    # the viewport's last frame, when asked for (tests)
+        self.pixels = None  # the viewport's last frame, when asked for (tests)
         files = list(files)
         if files:
             self.state.pending_files.extend(files)
@@ -67,9 +68,13 @@ class Editor:
     def open_dialog(self) -> None:
         if any(shutil.which(t) for t in DIALOG_TOOLS):
             from imgui_bundle import portable_file_dialogs as pfd
-            self.dialog = pfd.open_file("Open capture files", os.getcwd(),
-                                        ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC",
-                                         "All files", "*"], pfd.opt.multiselect)
+
+            self.dialog = pfd.open_file(
+                "Open capture files",
+                os.getcwd(),
+                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC", "All files", "*"],
+                pfd.opt.multiselect,
+            )
         else:  # no native dialog on this machine: ask for a path
             self.path_popup = True
 
@@ -85,6 +90,7 @@ class Editor:
                 return fn(*args)
             finally:
                 self.state.perf["python"] += time.perf_counter() - t
+
         return run
 
     def _post_init(self) -> None:
@@ -93,6 +99,7 @@ class Editor:
         try:
             import glfw
             from imgui_bundle import glfw_utils
+
             self._drop_callback = lambda _win, paths: self.on_drop(paths)
             glfw.set_drop_callback(glfw_utils.glfw_window_hello_imgui(), self._drop_callback)
         except Exception as e:  # drops are a convenience; the editor works without them
@@ -116,8 +123,8 @@ class Editor:
             pos, size = imgui.get_window_pos(), imgui.get_window_size()
             top = pos.y + imgui.get_frame_height()
             imgui.get_window_draw_list().add_rect_filled(
-                imgui.ImVec2(pos.x, top), imgui.ImVec2(pos.x + size.x, pos.y + size.y),
-                imgui.get_color_u32(self._bg))
+                imgui.ImVec2(pos.x, top), imgui.ImVec2(pos.x + size.x, pos.y + size.y), imgui.get_color_u32(self._bg)
+            )
 
     def _pre_new_frame(self) -> None:
         self._style()
@@ -153,8 +160,7 @@ class Editor:
         if imgui.begin_popup_modal("Open file", None, imgui.WindowFlags_.always_auto_resize)[0]:
             imgui.text("No native file dialog on this machine: type the path of a BVH, ASE or TRC file.")
             imgui.set_next_item_width(520)
-            enter, self.path_text = imgui.input_text("Path", self.path_text,
-                                                     imgui.InputTextFlags_.enter_returns_true)
+            enter, self.path_text = imgui.input_text("Path", self.path_text, imgui.InputTextFlags_.enter_returns_true)
             if imgui.button("Open") or enter:
                 self.open_files([os.path.expanduser(self.path_text.strip())])
                 imgui.close_current_popup()
@@ -207,8 +213,9 @@ class Editor:
         p = hello_imgui.RunnerParams()
         p.app_window_params.window_title = "Seam"
         p.app_window_params.window_geometry.size = tuple(size)
-        p.imgui_window_params.default_imgui_window_type = \
+        p.imgui_window_params.default_imgui_window_type = (
             hello_imgui.DefaultImGuiWindowType.provide_full_screen_dock_space
+        )
         p.imgui_window_params.show_menu_bar = True
         p.imgui_window_params.show_menu_app = False
         p.imgui_window_params.show_menu_view = False  # shown after File, in _menus
@@ -235,6 +242,7 @@ class Editor:
             s = hello_imgui.DockingSplit()
             s.initial_dock, s.new_dock, s.direction, s.ratio = initial, new, direction, ratio
             return s
+
         p.docking_params.docking_splits = [
             split("TimelineSpace", imgui.Dir.down, 0.16),
             split("BinSpace", imgui.Dir.left, 0.20),
@@ -247,9 +255,11 @@ class Editor:
             def gui():
                 self._panel_background()
                 fn()
+
             w = hello_imgui.DockableWindow()
             w.label, w.dock_space_name, w.gui_function = label, dock, self._timed(gui)
             return w
+
         p.docking_params.dockable_windows = [
             window("Clip Bin", "BinSpace", lambda: bin_panel.show(st, self)),
             window("Viewport", "MainDockSpace", self._viewport),
@@ -287,6 +297,7 @@ def run(files, screenshot=None, frame=0, size=(1280, 720)) -> int:
     def finish(editor):
         if editor.frames >= 6:
             editor.params.app_shall_exit = True
+
     ed.on_frame = finish
     ed.params.fps_idling.enable_idling = False
     ed.run()

@@ -3,6 +3,7 @@
 Panels read it and change it through its methods; the frame loop's phases advance it.
 Every default sits here.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,6 +29,7 @@ FLOOR_RANGE = (2.0, 40.0)
 @dataclass
 class BinItem:
     """One entry of the clip bin: a motion, or the error that stopped it from loading."""
+
     name: str
     path: str | None = None
     motion: Clip | Markers | None = None
@@ -42,8 +44,14 @@ class BinItem:
         m = self.motion
         if m is None:
             return {}
-        return {"format": m.format.upper(), "joints": m.n_joints, "frames": m.n_frames,
-                "fps": m.display_fps, "duration": m.duration, "unit": m.unit}
+        return {
+            "format": m.format.upper(),
+            "joints": m.n_joints,
+            "frames": m.n_frames,
+            "fps": m.display_fps,
+            "duration": m.duration,
+            "unit": m.unit,
+        }
 
 
 @dataclass
@@ -53,6 +61,7 @@ class Actor:
     World space is metres, Y up. A clip's file-unit positions map to world by removing
     its start position on the ground and its floor height, scaling to metres (and by the
     actor-size dial), then adding the actor's own ground offset (moved with I J K L)."""
+
     label: str
     color: tuple
     item: BinItem | None = None
@@ -213,8 +222,10 @@ class AppState:
         b.origin = a.origin.copy()
         if cp.overlay:
             b.offset = a.offset.copy()
-        self.status = (f"{r.codec}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
-                       f"joint-sample, max error {r.error.max:.4f} cm")
+        self.status = (
+            f"{r.codec}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
+            f"joint-sample, max error {r.error.max:.4f} cm"
+        )
 
         self._sync_ik()
 
@@ -241,8 +252,11 @@ class AppState:
     def slide_reference(self, actor) -> Clip | None:
         """The clip whose contacts measure `actor`'s slide: the original, for a decoded preview."""
         r = self.compression.result
-        if r is not None and actor.motion is not None and \
-                any(actor.motion is m for m in (r.decoded, self.footslide.repaired(r.decoded))):
+        if (
+            r is not None
+            and actor.motion is not None
+            and any(actor.motion is m for m in (r.decoded, self.footslide.repaired(r.decoded)))
+        ):
             return r.source
         return actor.motion if isinstance(actor.motion, Clip) else None
 

@@ -8,10 +8,10 @@ the same size showing an empty moderngl framebuffer of the viewport's size. Fram
 the wall time between frames; Python time is the time in Seam's callbacks (core and GUI
 code) minus the time in the renderer's GL calls.
 """
+
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -27,8 +27,10 @@ WARMUP = 30
 
 def editor_run(frames: int, size):
     from app.main import Editor
-    ed = Editor([DATA / "bvh" / "fairmotion_01_01.bvh", DATA / "bvh" / "iclonecmu_005_02.bvh"],
-                size=size, ini_path=None)
+
+    ed = Editor(
+        [DATA / "bvh" / "fairmotion_01_01.bvh", DATA / "bvh" / "iclonecmu_005_02.bvh"], size=size, ini_path=None
+    )
     stamps, python, last = [], [], {"py": 0.0, "gl": 0.0}
 
     def on_frame(e):
@@ -42,17 +44,19 @@ def editor_run(frames: int, size):
         last["py"], last["gl"] = py, gl
         if e.frames >= frames + WARMUP:
             e.params.app_shall_exit = True
+
     ed.on_frame = on_frame
     ed.params.fps_idling.enable_idling = False
     ed.run()
     vp = ed.renderer.size
     dt = np.diff(stamps)[WARMUP:]
-    return dt, np.array(python[WARMUP + 1:]), vp, ed.state.playback.time
+    return dt, np.array(python[WARMUP + 1 :]), vp, ed.state.playback.time
 
 
 def floor_run(frames: int, size, fb_size):
     import moderngl
     from imgui_bundle import hello_imgui, imgui, immapp
+
     st = {"ctx": None, "tex": None, "fbo": None, "n": 0, "stamps": []}
 
     def post_init():
@@ -89,19 +93,24 @@ def main():
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     from core.allocator import reuse_freed_memory
+
     reuse_freed_memory()
     dt, py, fb, played = editor_run(args.frames, size)
     floor = floor_run(args.frames, size, fb)
     ms = lambda x, q=50: float(np.percentile(x, q) * 1000)
-    print(f"{len(dt)} frames at {size[0]}x{size[1]}, viewport framebuffer {fb[0]}x{fb[1]}, "
-          f"{played:.2f} s of motion played")
+    print(
+        f"{len(dt)} frames at {size[0]}x{size[1]}, viewport framebuffer {fb[0]}x{fb[1]}, "
+        f"{played:.2f} s of motion played"
+    )
     print("| run | median ms | p95 ms | Python ms/frame (median) | Python p95 |")
     print("|---|---|---|---|---|")
     print(f"| editor, two actors playing | {ms(dt):.1f} | {ms(dt, 95):.1f} | {ms(py):.2f} | {ms(py, 95):.2f} |")
     print(f"| floor: bare window + empty framebuffer | {ms(floor):.1f} | {ms(floor, 95):.1f} | - | - |")
     print()
-    print(f"editor / floor (median): {ms(dt) / ms(floor):.2f} (target <= 1.3); "
-          f"Python {ms(py):.2f} ms per frame (target <= 4)")
+    print(
+        f"editor / floor (median): {ms(dt) / ms(floor):.2f} (target <= 1.3); "
+        f"Python {ms(py):.2f} ms per frame (target <= 4)"
+    )
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ is the same (tests/core/test_ase.py checks it). Encoding times are medians of --
 (3 at most), decoding all frames of at least 25 runs and 0.5 s (cheap, and this machine is noisy);
 one-frame decode is the median over 200 random frames, each decoded alone.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,9 +39,13 @@ from core.io import load, save  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"
 # ACL 2.1 with default settings on these clips (../shared/docs/ACL_BASELINE.md)
-ACL = {"fairmotion_01_01": (265205, 0.0137), "bvh11_131_03": (99663, 0.0129),
-       "creativeinquiry_05_20-mb": (108843, 0.0147), "beemsoft_60_05_scaled": (123169, 0.0120),
-       "iclonecmu_005_02": (100373, 0.0417)}
+ACL = {
+    "fairmotion_01_01": (265205, 0.0137),
+    "bvh11_131_03": (99663, 0.0129),
+    "creativeinquiry_05_20-mb": (108843, 0.0147),
+    "beemsoft_60_05_scaled": (123169, 0.0120),
+    "iclonecmu_005_02": (100373, 0.0417),
+}
 
 
 def median_time(fn, runs, seconds=0.0):
@@ -69,8 +74,9 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
     data = compress(clip, codec, bound if bound else 0.01)
     encode_s = time.perf_counter() - t
     if runs > 1:
-        encode_s = statistics.median([encode_s] + [median_time(lambda: compress(clip, codec, bound or 0.01), 1)
-                                                   for _ in range(min(runs, 3) - 1)])
+        encode_s = statistics.median(
+            [encode_s] + [median_time(lambda: compress(clip, codec, bound or 0.01), 1) for _ in range(min(runs, 3) - 1)]
+        )
     seamz, bvh_out = tmp / f"{clip.name}.seamz", tmp / f"{clip.name}.bvh"
     container.save(seamz, data)
     with contextlib.redirect_stdout(io.StringIO()):
@@ -89,13 +95,27 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
         dec.frame(int(f))
         ft.append(time.perf_counter() - t)
     acl = ACL.get(clip.name)
-    r = {"clip": clip.name, "codec": codec + note, "bound_cm": bound, "bytes": len(data),
-         "payload_bytes": len(container.loads(data).payload), "frames": clip.n_frames,
-         "ratio": size.ratio, "bits_per_js": size.bits_per_joint_sample, "acl_eq_ratio": size.acl_equivalent_ratio,
-         "max_cm": err.max, "p99_cm": err.p99, "encode_s": encode_s, "decode_Mjs_per_s": js / decode_s / 1e6,
-         "frame_ms": statistics.median(ft) * 1000, "decode_ms": decode_s * 1000, "joint_samples": js,
-         "ACL_bytes": acl[0] if acl else None,
-         "ACL_max_cm": acl[1] if acl else None, "x_ACL_bytes": len(data) / acl[0] if acl else None}
+    r = {
+        "clip": clip.name,
+        "codec": codec + note,
+        "bound_cm": bound,
+        "bytes": len(data),
+        "payload_bytes": len(container.loads(data).payload),
+        "frames": clip.n_frames,
+        "ratio": size.ratio,
+        "bits_per_js": size.bits_per_joint_sample,
+        "acl_eq_ratio": size.acl_equivalent_ratio,
+        "max_cm": err.max,
+        "p99_cm": err.p99,
+        "encode_s": encode_s,
+        "decode_Mjs_per_s": js / decode_s / 1e6,
+        "frame_ms": statistics.median(ft) * 1000,
+        "decode_ms": decode_s * 1000,
+        "joint_samples": js,
+        "ACL_bytes": acl[0] if acl else None,
+        "ACL_max_cm": acl[1] if acl else None,
+        "x_ACL_bytes": len(data) / acl[0] if acl else None,
+    }
     if codec == "seed":
         r["seed_payload_ratio"] = metrics.size(clip, len(seed.encode(clip)[0])).ratio
     return r
@@ -107,8 +127,11 @@ def main():
     ap.add_argument("--only", nargs="*", help="clip names to run (default: all)")
     args = ap.parse_args()
     reuse_freed_memory()  # as the `seam` command does
-    paths = sorted((DATA / "bvh").glob("*.bvh")) + sorted((DATA / "lafan1").glob("*.bvh")) + \
-        sorted(p for p in (DATA / "ase").glob("*") if p.suffix.lower() == ".ase" and "ThreeCubes" not in p.name)
+    paths = (
+        sorted((DATA / "bvh").glob("*.bvh"))
+        + sorted((DATA / "lafan1").glob("*.bvh"))
+        + sorted(p for p in (DATA / "ase").glob("*") if p.suffix.lower() == ".ase" and "ThreeCubes" not in p.name)
+    )
     rows, checks = [], []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -120,10 +143,18 @@ def main():
             rows.append(s)
             at_seed = row(clip, "seam", round(s["max_cm"], 6), args.runs, tmp, " @seed err")
             rows.append(at_seed)
-            checks.append((clip.name, "seam @ seed error, x smaller than seed (files)", s["bytes"] / at_seed["bytes"], ">= 3"))
-            checks.append((clip.name, "seam @ seed error, x smaller than seed (payloads: the codecs "
-                                      "alone, without the header both files share)",
-                           s["payload_bytes"] / at_seed["payload_bytes"], ">= 3"))
+            checks.append(
+                (clip.name, "seam @ seed error, x smaller than seed (files)", s["bytes"] / at_seed["bytes"], ">= 3")
+            )
+            checks.append(
+                (
+                    clip.name,
+                    "seam @ seed error, x smaller than seed (payloads: the codecs "
+                    "alone, without the header both files share)",
+                    s["payload_bytes"] / at_seed["payload_bytes"],
+                    ">= 3",
+                )
+            )
             if clip.name in ACL:
                 at_acl = row(clip, "seam", ACL[clip.name][1], args.runs, tmp, " @ACL err")
                 rows.append(at_acl)
@@ -133,10 +164,29 @@ def main():
             if clip.name in ACL:
                 checks.append((clip.name, "seam @ 0.01 cm / ACL bytes", r01["x_ACL_bytes"], "goal < 1"))
             if clip.n_frames >= 400:
-                checks.append((clip.name, "seed ratio (payload, the thesis' count)", s["seed_payload_ratio"], "8 +- 10%"))
+                checks.append(
+                    (clip.name, "seed ratio (payload, the thesis' count)", s["seed_payload_ratio"], "8 +- 10%")
+                )
             print(f"  {clip.name} done", file=sys.stderr)
-    cols = ["clip", "frames", "codec", "bound_cm", "bytes", "payload_bytes", "ratio", "bits_per_js", "acl_eq_ratio", "max_cm", "p99_cm",
-            "encode_s", "decode_Mjs_per_s", "frame_ms", "ACL_bytes", "ACL_max_cm", "x_ACL_bytes"]
+    cols = [
+        "clip",
+        "frames",
+        "codec",
+        "bound_cm",
+        "bytes",
+        "payload_bytes",
+        "ratio",
+        "bits_per_js",
+        "acl_eq_ratio",
+        "max_cm",
+        "p99_cm",
+        "encode_s",
+        "decode_Mjs_per_s",
+        "frame_ms",
+        "ACL_bytes",
+        "ACL_max_cm",
+        "x_ACL_bytes",
+    ]
     print(f"runs {args.runs} (medians); errors on the BVH `seam decompress` wrote; bytes = the .seamz file")
     print(format_table(rows, cols))
     print()
@@ -149,16 +199,20 @@ def main():
     big = [r for r in seam_rows if r["clip"] == "fairmotion_01_01" and r["bound_cm"] == 0.01]
     print()
     long_rows = [r["decode_Mjs_per_s"] for r in seam_rows if r["frames"] >= 1000]
-    print(f"every Seam row within its bound: {bounds_ok}; decode of all frames: min "
-          f"{min(r['decode_Mjs_per_s'] for r in seam_rows):.1f}, median "
-          f"{statistics.median(r['decode_Mjs_per_s'] for r in seam_rows):.1f} M joint-samples/s (>= 10); "
-          f"on the clips of 1000 frames or more: min {min(long_rows, default=float('nan')):.1f}, median "
-          f"{statistics.median(long_rows) if long_rows else float('nan'):.1f}; "
-          f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)")
+    print(
+        f"every Seam row within its bound: {bounds_ok}; decode of all frames: min "
+        f"{min(r['decode_Mjs_per_s'] for r in seam_rows):.1f}, median "
+        f"{statistics.median(r['decode_Mjs_per_s'] for r in seam_rows):.1f} M joint-samples/s (>= 10); "
+        f"on the clips of 1000 frames or more: min {min(long_rows, default=float('nan')):.1f}, median "
+        f"{statistics.median(long_rows) if long_rows else float('nan'):.1f}; "
+        f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)"
+    )
     # decode time as a fixed cost per file plus a cost per joint-sample (least squares)
     per_js, fixed = np.polyfit([r["joint_samples"] for r in seam_rows], [r["decode_ms"] for r in seam_rows], 1)
-    print(f"decode of all frames, fitted over the Seam rows: {fixed:.3f} ms a file + {per_js * 1e6:.1f} ns a "
-          f"joint-sample ({1e-3 / per_js:.1f} M joint-samples/s past the fixed cost)")
+    print(
+        f"decode of all frames, fitted over the Seam rows: {fixed:.3f} ms a file + {per_js * 1e6:.1f} ns a "
+        f"joint-sample ({1e-3 / per_js:.1f} M joint-samples/s past the fixed cost)"
+    )
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ codec + IK; the Seam codec at 0.1 cm and 1 cm, without and with IK. IK targets: 
 a cubic spline through the feet at the kept frames, on the decoded clip's own contacts).
 Then the time of IK over every frame of a 3,600-frame clip (median of --runs).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -81,33 +82,48 @@ def main():
             res[name] = rep.cm_per_contact_frame
             w = rep.worst(1)
             r = f"{100 * np.mean(list(reached.values())):.1f}%" if reached else "-"
-            print(f"| {clip.name} | {name} | {rep.cm_per_contact_frame:.4f} | {rep.skating_cm_s:.3f} | "
-                  f"{w[0].travel_cm if w else 0:.2f} | {r} |")
+            print(
+                f"| {clip.name} | {name} | {rep.cm_per_contact_frame:.4f} | {rep.skating_cm_s:.3f} | "
+                f"{w[0].travel_cm if w else 0:.2f} | {r} |"
+            )
         for base in ("seed", "seam 0.1 cm", "seam 1 cm"):
             for method in ("stored", "spline"):
                 after = res[f"{base} + IK ({method})"]
                 checks.append((clip.name, base, method, after - res["original"], after <= res[base] + 1e-12))
     print()
-    print("| clip | codec | IK targets | after IK minus original (cm per contact-frame, <= 0.05) | no worse than without IK |")
+    print(
+        "| clip | codec | IK targets | after IK minus original (cm per contact-frame, <= 0.05) "
+        "| no worse than without IK |"
+    )
     print("|---|---|---|---|---|")
     for name, base, method, d, ok in checks:
         print(f"| {name} | {base} | {method} | {d:+.4f} | {ok} |")
     for method in ("stored", "spline"):
         ds = [d for _, _, m, d, _ in checks if m == method]
         ok = [o for _, _, m, _, o in checks if m == method]
-        print(f"{method}: worst after-minus-original {max(ds):+.4f}, mean {np.mean(ds):+.4f}; "
-              f"within 0.05: {sum(d <= 0.05 for d in ds)}/{len(ds)}; no worse than without IK: {sum(ok)}/{len(ok)}")
+        print(
+            f"{method}: worst after-minus-original {max(ds):+.4f}, mean {np.mean(ds):+.4f}; "
+            f"within 0.05: {sum(d <= 0.05 for d in ds)}/{len(ds)}; no worse than without IK: {sum(ok)}/{len(ok)}"
+        )
     # IK over every frame of a 3,600-frame clip (LAFAN1 walking at 30 fps, its first 3,600 frames)
-    src = load(DATA / "lafan1" / "walk4_subject1.bvh") if (DATA / "lafan1").is_dir() else load(DATA / "bvh" / "fairmotion_01_01.bvh")
+    src = (
+        load(DATA / "lafan1" / "walk4_subject1.bvh")
+        if (DATA / "lafan1").is_dir()
+        else load(DATA / "bvh" / "fairmotion_01_01.bvh")
+    )
     if src.n_frames < 3600:
         reps = int(np.ceil(3600 / src.n_frames))
-        src = src.with_motion(np.tile(src.rotations, (reps, 1, 1))[:3600], np.tile(src.translations, (reps, 1, 1))[:3600])
+        src = src.with_motion(
+            np.tile(src.rotations, (reps, 1, 1))[:3600], np.tile(src.translations, (reps, 1, 1))[:3600]
+        )
     clip = src.slice(0, 3600)
     t, reached = ik_every_frame(clip, args.runs)
     print()
-    print(f"IK over every frame of a 3,600-frame clip ({clip.name}, both feet, {clip.n_joints} joints): "
-          f"{t:.3f} s median of {args.runs} (target <= 1 s); frames reached within 0.1 mm: "
-          f"{100 * np.mean(list(reached.values())):.2f}%")
+    print(
+        f"IK over every frame of a 3,600-frame clip ({clip.name}, both feet, {clip.n_joints} joints): "
+        f"{t:.3f} s median of {args.runs} (target <= 1 s); frames reached within 0.1 mm: "
+        f"{100 * np.mean(list(reached.values())):.2f}%"
+    )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ Prints one table row per file: medians of --runs runs. 'load' is bytes on disk t
 joint (End Sites included) at every frame. Peak memory is tracemalloc's peak over load+FK,
 against the float64 arrays of the clip (rotations + translations).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -44,8 +45,10 @@ def median_time(fn, runs: int) -> float:
 
 # --- the libraries, used the way their documentation shows --------------------------------
 
+
 def bvhio_load_fk(path):
     import bvhio
+
     root = bvhio.readAsHierarchy(str(path))
     joints = [j for j, _, _ in root.layout()]
     frames = root.getKeyframeRange()[1] + 1
@@ -71,6 +74,7 @@ def _axis(axis: str, deg: float) -> np.ndarray:
 def bvh_load_fk(path):
     """The `bvh` package parses; it has no FK, so this is the per-frame loop its users write."""
     from bvh import Bvh
+
     with open(path) as f:
         mocap = Bvh(f.read())
     names = mocap.get_joints_names()
@@ -105,7 +109,7 @@ def bvh_load_fk(path):
 
 LIBS = {"bvhio": bvhio_load_fk, "bvh": bvh_load_fk}
 LIB_TIMEOUT = 900.0  # seconds for one library run; beyond it the run is stopped and said so
-LONG_RUN = 60.0      # a library run this long is not repeated (its median would take hours)
+LONG_RUN = 60.0  # a library run this long is not repeated (its median would take hours)
 
 
 def _lib_child(name, path, runs, conn):
@@ -126,6 +130,7 @@ def lib_time(name, path, runs):
     """Median seconds of `runs` runs of a library in a child process (with a time limit),
     the number of runs made, or why there is no figure."""
     import multiprocessing as mp
+
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe()
     proc = ctx.Process(target=_lib_child, args=(name, path, runs, child))
@@ -150,8 +155,7 @@ def make_big(frames: int, folder: str) -> Path:
     rows = src[body_start:].rstrip(b"\n").split(b"\n")
     rows = (rows * (frames // len(rows) + 1))[:frames]
     path = Path(folder) / f"fairmotion_01_01_x{frames}.bvh"
-    path.write_bytes(src[:head_end] + b"Frames: %d\nFrame Time: .0083333\n" % frames
-                     + b"\n".join(rows) + b"\n")
+    path.write_bytes(src[:head_end] + b"Frames: %d\nFrame Time: .0083333\n" % frames + b"\n".join(rows) + b"\n")
     return path
 
 
@@ -161,10 +165,11 @@ def measure(path: Path, runs: int, lib_runs: int, libs: bool):
     F, J = clip.n_frames, clip.n_joints
     t_load = median_time(lambda: seam_bvh.read(path), runs)
     t_fk = median_time(lambda: fk.world(clip), runs)
-    t_frame = median_time(lambda: [fk.frame(clip, f) for f in range(0, F, max(1, F // 50))], runs) \
-        / len(range(0, F, max(1, F // 50)))
+    t_frame = median_time(lambda: [fk.frame(clip, f) for f in range(0, F, max(1, F // 50))], runs) / len(
+        range(0, F, max(1, F // 50))
+    )
     arrays = clip.rotations.nbytes + clip.translations.nbytes
-    del clip
+    clip = None  # let it go before measuring peak memory
     gc.collect()
     tracemalloc.start()
     c = seam_bvh.read(path)
@@ -172,10 +177,18 @@ def measure(path: Path, runs: int, lib_runs: int, libs: bool):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     del c, w
-    row = {"file": path.name, "MB": size / 1e6, "frames": F, "joints": J,
-           "load MB/s": size / t_load / 1e6, "FK Mjf/s": F * J / t_fk / 1e6,
-           "frame us": t_frame * 1e6, "peak MB": peak / 1e6, "peak/arrays": peak / arrays,
-           "seam s": t_load + t_fk}
+    row = {
+        "file": path.name,
+        "MB": size / 1e6,
+        "frames": F,
+        "joints": J,
+        "load MB/s": size / t_load / 1e6,
+        "FK Mjf/s": F * J / t_fk / 1e6,
+        "frame us": t_frame * 1e6,
+        "peak MB": peak / 1e6,
+        "peak/arrays": peak / arrays,
+        "seam s": t_load + t_fk,
+    }
     if libs:
         stopped = []
         for name in LIBS:
@@ -193,7 +206,9 @@ def print_table(rows):
     cols = list(rows[0].keys())
     for r in rows:
         cols += [k for k in r if k not in cols]
-    fmt = lambda v: f"{v:.3g}" if isinstance(v, float) and abs(v) < 100 else (f"{v:.0f}" if isinstance(v, float) else str(v))
+    fmt = lambda v: (
+        f"{v:.3g}" if isinstance(v, float) and abs(v) < 100 else (f"{v:.0f}" if isinstance(v, float) else str(v))
+    )
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))
     for r in rows:
@@ -209,7 +224,8 @@ def main():
     ap.add_argument("--only-big", action="store_true")
     args = ap.parse_args()
     reuse_freed_memory()  # as the `seam` command does
-    import bvhio, bvh  # noqa: F401  (fail early when the bench extra is missing)
+    import bvhio  # noqa: F401  (fail early when the bench extra is missing)
+
     rows = []
     if not args.only_big:
         for path in sorted((DATA / "bvh").glob("*.bvh")):
@@ -218,17 +234,24 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         big = make_big(args.frames, tmp)
         rows.append(measure(big, args.runs, args.lib_runs, not args.no_libs))
-    print(f"runs: {args.runs} (libraries {args.lib_runs}); medians; numpy {np.__version__}; "
-          f"{os.cpu_count()} cores")
+    print(f"runs: {args.runs} (libraries {args.lib_runs}); medians; numpy {np.__version__}; {os.cpu_count()} cores")
     print_table(rows)
     big = rows[-1]
-    print("(a library run over 60 s is not repeated; one over 900 s is stopped, and the ratio "
-          "then counts it as 900 s: a lower bound)")
+    print(
+        "(a library run over 60 s is not repeated; one over 900 s is stopped, and the ratio "
+        "then counts it as 900 s: a lower bound)"
+    )
     print()
-    print(f"targets on {big['file']}: load {big['load MB/s']:.0f} MB/s (>= 100); "
-          f"FK {big['FK Mjf/s']:.1f} M joint-frames/s (>= 10); peak {big['peak/arrays']:.2f}x the "
-          f"clip's arrays (<= 3)" + (f"; load+FK {big['x fastest lib']:.0f}x faster than the fastest "
-                                     f"library (>= 10)" if "x fastest lib" in big else ""))
+    print(
+        f"targets on {big['file']}: load {big['load MB/s']:.0f} MB/s (>= 100); "
+        f"FK {big['FK Mjf/s']:.1f} M joint-frames/s (>= 10); peak {big['peak/arrays']:.2f}x the "
+        f"clip's arrays (<= 3)"
+        + (
+            f"; load+FK {big['x fastest lib']:.0f}x faster than the fastest library (>= 10)"
+            if "x fastest lib" in big
+            else ""
+        )
+    )
 
 
 if __name__ == "__main__":

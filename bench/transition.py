@@ -5,6 +5,7 @@ with the ratios against interpolation.
 
     .venv/bin/python bench/transition.py [--lengths 5 15 30 45] [--methods ...] [--limit N]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,10 +43,16 @@ def main(argv=None) -> int:
     ap.add_argument("--no-alternate", action="store_true")
     ap.add_argument("--average", type=int, default=join.AVERAGE)
     ap.add_argument("--cache", default=None)
-    ap.add_argument("--set", nargs="*", default=[], metavar="MODULE.NAME=VALUE",
-                    help="override a tuning constant of core.transition, e.g. blend.DECAY_S=0.2")
+    ap.add_argument(
+        "--set",
+        nargs="*",
+        default=[],
+        metavar="MODULE.NAME=VALUE",
+        help="override a tuning constant of core.transition, e.g. blend.DECAY_S=0.2",
+    )
     args = ap.parse_args(argv)
     import importlib
+
     for item in args.set:
         name, value = item.split("=", 1)
         mod, attr = name.rsplit(".", 1)
@@ -63,19 +70,25 @@ def main(argv=None) -> int:
     g = db.group_for(sk)
     ws = protocol.join([protocol.windows(c) for c in clips])
     if args.limit:
-        ws = protocol.Windows(ws.rotations[::args.limit], ws.translations[::args.limit], ws.origin[::args.limit])
+        ws = protocol.Windows(ws.rotations[:: args.limit], ws.translations[:: args.limit], ws.origin[:: args.limit])
     ends = set(int(e) for e in sk.end_sites)
     joints = [j for j in range(sk.n_joints) if j not in ends]
     feet = [joints.index(sk.index(n)) for n in ("LeftFoot", "LeftToe", "RightFoot", "RightToe")]
-    ground = np.array([g.ground_cm[list(g.contact_joints).index(sk.index(n))]
-                       for n in ("LeftFoot", "LeftToe", "RightFoot", "RightToe")])
+    ground = np.array(
+        [
+            g.ground_cm[list(g.contact_joints).index(sk.index(n))]
+            for n in ("LeftFoot", "LeftToe", "RightFoot", "RightToe")
+        ]
+    )
     # per-coordinate spread of global positions over the database's own windows
     dbw = protocol.join([protocol.windows(g.clip(i)) for i, e in enumerate(g.entries) if not e.mirrored])
     _, dbp = protocol.global_motion(sk, dbw.rotations, dbw.translations, joints)
     std = dbp.reshape(-1, len(joints), 3).std(axis=0)
     seams = Seams(shape=args.shape, foot_alternating=not args.no_alternate, foot_lock=not args.no_lock)
-    print(f"database: {db.n_frames} frames ({g.n_clips} clips with mirrors) of {len(files(args.db))} files "
-          f"in {t_db:.1f} s; test: {len(ws)} windows of {len(clips)} files")
+    print(
+        f"database: {db.n_frames} frames ({g.n_clips} clips with mirrors) of {len(files(args.db))} files "
+        f"in {t_db:.1f} s; test: {len(ws)} windows of {len(clips)} files"
+    )
 
     rows = {}
     for n in args.lengths:
@@ -92,20 +105,32 @@ def main(argv=None) -> int:
                 rot[:, sl], tr[:, sl] = protocol.interpolation(ws.rotations, ws.translations, n)
             else:
                 for i in range(len(ws)):
-                    a = Clip(sk, ws.rotations[i, :protocol.CONTEXT], ws.translations[i, :protocol.CONTEXT],
-                             1.0 / 30, name="context")
-                    b = Clip(sk, ws.rotations[i, protocol.CONTEXT + n:protocol.CONTEXT + n + 1],
-                             ws.translations[i, protocol.CONTEXT + n:protocol.CONTEXT + n + 1], 1.0 / 30,
-                             name="target")
+                    a = Clip(
+                        sk,
+                        ws.rotations[i, : protocol.CONTEXT],
+                        ws.translations[i, : protocol.CONTEXT],
+                        1.0 / 30,
+                        name="context",
+                    )
+                    b = Clip(
+                        sk,
+                        ws.rotations[i, protocol.CONTEXT + n : protocol.CONTEXT + n + 1],
+                        ws.translations[i, protocol.CONTEXT + n : protocol.CONTEXT + n + 1],
+                        1.0 / 30,
+                        name="target",
+                    )
                     if m == "direct":
                         j = join.direct(a, protocol.CONTEXT - 1, b, 0, n, seams, b_fixed=True, group=g)
                     elif m == "search":
-                        j = join.searched(a, protocol.CONTEXT - 1, b, 0, g, n, seams, b_fixed=True,
-                                          average_k=args.average)
+                        j = join.searched(
+                            a, protocol.CONTEXT - 1, b, 0, g, n, seams, b_fixed=True, average_k=args.average
+                        )
                     else:
                         from core.transition import graph
-                        j = graph.joined(a, protocol.CONTEXT - 1, b, 0, g, n, seams, b_fixed=True,
-                                         average_k=args.average)
+
+                        j = graph.joined(
+                            a, protocol.CONTEXT - 1, b, 0, g, n, seams, b_fixed=True, average_k=args.average
+                        )
                     if j.mode != m:
                         notes[j.mode] = notes.get(j.mode, 0) + 1
                     rot[i, sl] = j.clip.rotations[j.transition]
@@ -116,16 +141,27 @@ def main(argv=None) -> int:
                 "L2Q": metrics.l2q(pq[:, sl], gq[:, sl]),
                 "L2P": metrics.l2p(pp[:, sl], gp[:, sl], std),
                 "NPSS": metrics.npss(pq[:, sl], gq[:, sl]),
-                "skate": metrics.skate(pp[:, sl][..., feet, :] * 1.0, list(range(4)), ground,
-                                       pp[:, protocol.CONTEXT - 1][:, feet]),
-                "ms": 1000 * dt / len(ws), "notes": notes}
-        rows[(n, "truth")] = {"skate": metrics.skate(gp[:, sl][..., feet, :], list(range(4)), ground,
-                                                     gp[:, protocol.CONTEXT - 1][:, feet])}
+                "skate": metrics.skate(
+                    pp[:, sl][..., feet, :] * 1.0, list(range(4)), ground, pp[:, protocol.CONTEXT - 1][:, feet]
+                ),
+                "ms": 1000 * dt / len(ws),
+                "notes": notes,
+            }
+        rows[(n, "truth")] = {
+            "skate": metrics.skate(
+                gp[:, sl][..., feet, :], list(range(4)), ground, gp[:, protocol.CONTEXT - 1][:, feet]
+            )
+        }
         print(f"n = {n} done", file=sys.stderr)
 
     cols = ("L2Q", "L2P", "NPSS", "skate")
-    head = f"{'n':>3} {'method':<8} " + " ".join(f"{c:>8}" for c in cols) + "  " + \
-        " ".join(f"{c + '/int':>9}" for c in cols) + f" {'ms/win':>7}"
+    head = (
+        f"{'n':>3} {'method':<8} "
+        + " ".join(f"{c:>8}" for c in cols)
+        + "  "
+        + " ".join(f"{c + '/int':>9}" for c in cols)
+        + f" {'ms/win':>7}"
+    )
     print(head)
     print("-" * len(head))
     for n in args.lengths:
@@ -134,8 +170,9 @@ def main(argv=None) -> int:
             r = rows[(n, m)]
             ratio = " ".join(f"{r[c] / base[c]:>9.4f}" if base and base[c] else f"{'':>9}" for c in cols)
             extra = "  " + ", ".join(f"{k}: {v}" for k, v in r["notes"].items()) if r["notes"] else ""
-            print(f"{n:>3} {m:<8} " + " ".join(f"{r[c]:>8.4g}" for c in cols) + "  " + ratio +
-                  f" {r['ms']:>7.1f}" + extra)
+            print(
+                f"{n:>3} {m:<8} " + " ".join(f"{r[c]:>8.4g}" for c in cols) + "  " + ratio + f" {r['ms']:>7.1f}" + extra
+            )
         print(f"{n:>3} {'truth':<8} {'':>8} {'':>8} {'':>8} {rows[(n, 'truth')]['skate']:>8.4g}")
     print("skate in cm/frame; L2P on positions / the database's per-coordinate std; ratios against interp")
     return 0

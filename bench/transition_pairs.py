@@ -6,6 +6,7 @@ database, on the corpus's LAFAN1 files and the rest.
 
     .venv/bin/python bench/transition_pairs.py [--cache DIR]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,13 +39,14 @@ def accel(pos_cm: np.ndarray) -> np.ndarray:
 
 
 def skate_of(pos_cm, feet, ground_cm):
-    return metrics.skate(pos_cm[None][:, 1:][..., feet, :], list(range(len(feet))), ground_cm,
-                         pos_cm[None][:, 0][:, feet])
+    return metrics.skate(
+        pos_cm[None][:, 1:][..., feet, :], list(range(len(feet))), ground_cm, pos_cm[None][:, 0][:, feet]
+    )
 
 
 def check(j, a, a_out, b, b_in) -> dict:
     c = j.clip
-    keep_a = float(np.abs(c.rotations[:a_out + 1] - a.rotations[:a_out + 1]).max())
+    keep_a = float(np.abs(c.rotations[: a_out + 1] - a.rotations[: a_out + 1]).max())
     bs = slice(j.first + j.length, None)
     roots = a.skeleton.roots
     others = [k for k in range(a.n_joints) if k not in roots]
@@ -52,24 +54,34 @@ def check(j, a, a_out, b, b_in) -> dict:
     # B's roots: one yaw and one ground translation for every frame
     moved = blend.place(b, j.b_move)
     root_b = float(quat.angle_between(c.rotations[bs][:, roots], moved.rotations[b_in:][:, roots]).max())
-    tr_b = float(np.abs(c.translations[bs][:, roots] * c.cm_per_unit -
-                        moved.translations[b_in:][:, roots] * b.cm_per_unit).max())
+    tr_b = float(
+        np.abs(c.translations[bs][:, roots] * c.cm_per_unit - moved.translations[b_in:][:, roots] * b.cm_per_unit).max()
+    )
     pos = fk.positions(c) * c.cm_per_unit
-    acc = accel(pos)                      # acc[t] is at frame t + 1
-    pa = accel(fk.positions(a)[:a_out + 1] * a.cm_per_unit).max(axis=0)
+    acc = accel(pos)  # acc[t] is at frame t + 1
+    pa = accel(fk.positions(a)[: a_out + 1] * a.cm_per_unit).max(axis=0)
     pb = accel(fk.positions(b)[b_in:] * b.cm_per_unit).max(axis=0)
-    lo, hi = j.first - 1, j.first + j.length     # the seam frames and everything between
-    trans = acc[lo - 1:hi].max(axis=0)
+    lo, hi = j.first - 1, j.first + j.length  # the seam frames and everything between
+    trans = acc[lo - 1 : hi].max(axis=0)
     pop = float((trans / np.maximum(np.maximum(pa, pb), 1e-9)).max())
     legs = blend.Legs.of(a.skeleton)
     feet = [f for s in legs.foot for f in legs.effectors(s)]
     g = blend.ground_levels(a, legs)
     ground = np.array([g[f] * a.cm_per_unit for f in feet])
-    sk = skate_of(pos[lo:hi + 1], feet, ground)
-    own = 0.5 * (skate_of(fk.positions(a) * a.cm_per_unit, feet, ground) +
-                 skate_of(fk.positions(b) * b.cm_per_unit, feet, ground))
-    return {"keep_a": keep_a, "keep_b": keep_b, "root_b_rad": root_b, "root_b_cm": tr_b, "pop": pop,
-            "skate": sk, "own_skate": own}
+    sk = skate_of(pos[lo : hi + 1], feet, ground)
+    own = 0.5 * (
+        skate_of(fk.positions(a) * a.cm_per_unit, feet, ground)
+        + skate_of(fk.positions(b) * b.cm_per_unit, feet, ground)
+    )
+    return {
+        "keep_a": keep_a,
+        "keep_b": keep_b,
+        "root_b_rad": root_b,
+        "root_b_cm": tr_b,
+        "pop": pop,
+        "skate": sk,
+        "own_skate": own,
+    }
 
 
 def main(argv=None) -> int:
@@ -80,8 +92,10 @@ def main(argv=None) -> int:
     if not DATA.is_dir():
         print(f"the corpus is not at {DATA}")
         return 1
-    print(f"{'pair':<58} {'mode':<7} {'L':>4} {'A kept':>7} {'B kept':>7} {'pop':>5} {'skate':>6} "
-          f"{'/direct':>7} {'/own':>6}  used")
+    print(
+        f"{'pair':<58} {'mode':<7} {'L':>4} {'A kept':>7} {'B kept':>7} {'pop':>5} {'skate':>6} "
+        f"{'/direct':>7} {'/own':>6}  used"
+    )
     for pa, pb, fa, fb, folders in PAIRS:
         if not ((DATA / pa).is_file() and (DATA / pb).is_file()):
             continue
@@ -103,11 +117,15 @@ def main(argv=None) -> int:
             name = f"{Path(pa).stem}[..{a_out}] -> {Path(pb).stem}[{b_in}..]"
             d = rows["direct"]["skate"]
             vs_direct = f"{r['skate'] / d:>7.2f}" if d > 1e-3 else f"{'(~0)':>7}"
-            print(f"{name:<58} {mode:<7} {j.length:>4} {ok_a:>7} {ok_b:>7} {r['pop']:>5.2f} "
-                  f"{r['skate']:>6.4f} {vs_direct} {r['skate'] / max(r['own_skate'], 1e-9):>6.2f}  {j.mode}")
-    print("A kept: A's frames up to the cut equal in local rotations; B kept: B's from its in-point, "
-          "the root moved by one yaw and ground translation; pop: the largest (acceleration in the "
-          "transition / the joint's peak in A and B); skate in cm/frame over the transition")
+            print(
+                f"{name:<58} {mode:<7} {j.length:>4} {ok_a:>7} {ok_b:>7} {r['pop']:>5.2f} "
+                f"{r['skate']:>6.4f} {vs_direct} {r['skate'] / max(r['own_skate'], 1e-9):>6.2f}  {j.mode}"
+            )
+    print(
+        "A kept: A's frames up to the cut equal in local rotations; B kept: B's from its in-point, "
+        "the root moved by one yaw and ground translation; pop: the largest (acceleration in the "
+        "transition / the joint's peak in A and B); skate in cm/frame over the transition"
+    )
 
     # speed: database build and one search query on a >= 100k-frame database
     print()
@@ -127,9 +145,11 @@ def main(argv=None) -> int:
             times.append(time.perf_counter() - t0)
         src = sum(sum(not e.mirrored for e in g.entries) for g in db.groups.values())
         n_src = sum(sum(e.n for e in g.entries if not e.mirrored) for g in db.groups.values())
-        print(f"database: {src} clips, {n_src} frames read ({db.n_frames} with mirrors); first build "
-              f"{t_first:.2f} s = {t_first / n_src * 1e5:.2f} s per 100k frames; from the cache (trees "
-              f"included) median {np.median(times):.2f} s = {np.median(times) / n_src * 1e5:.2f} s per 100k")
+        print(
+            f"database: {src} clips, {n_src} frames read ({db.n_frames} with mirrors); first build "
+            f"{t_first:.2f} s = {t_first / n_src * 1e5:.2f} s per 100k frames; from the cache (trees "
+            f"included) median {np.median(times):.2f} s = {np.median(times) / n_src * 1e5:.2f} s per 100k"
+        )
         _ = cache
     a = io.load(DATA / "lafan1" / "walk4_subject1.bvh")
     b = io.load(DATA / "lafan1" / "multipleActions1_subject2.bvh")
@@ -145,8 +165,10 @@ def main(argv=None) -> int:
             join.find(a, ao, b, bi, g, L, fixed)
             qt[kind].append(time.perf_counter() - t0)
     for kind, ts in qt.items():
-        print(f"one search query, {kind}, on {g.n_frames} frames: median {1000 * np.median(ts):.1f} ms "
-              f"(p90 {1000 * np.percentile(ts, 90):.1f}) over {len(ts)} queries")
+        print(
+            f"one search query, {kind}, on {g.n_frames} frames: median {1000 * np.median(ts):.1f} ms "
+            f"(p90 {1000 * np.percentile(ts, 90):.1f}) over {len(ts)} queries"
+        )
     t0 = time.perf_counter()
     gr = graph.Graph(g)
     print(f"motion graph of {g.n_frames} frames: {gr.summary()} in {time.perf_counter() - t0:.2f} s")

@@ -5,6 +5,7 @@ for the next one; on the machines we measured (virtual, 2 cores) that page fault
 more than the arithmetic: loading a 75 MB BVH took 0.87 s with the defaults and 0.74 s with
 freed memory kept for reuse, FK 0.30-0.75 s against a steady 0.27 s. Only the allocator's
 thresholds change; nothing else about the process does."""
+
 from __future__ import annotations
 
 import ctypes
@@ -24,8 +25,9 @@ def reuse_freed_memory(mmap_threshold: int = 1 << 30, trim_threshold: int = 2 <<
         return _done
     try:
         libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        ok = bool(libc.mallopt(_M_MMAP_THRESHOLD, mmap_threshold)) and \
-            bool(libc.mallopt(_M_TRIM_THRESHOLD, trim_threshold))
+        ok = bool(libc.mallopt(_M_MMAP_THRESHOLD, mmap_threshold)) and bool(
+            libc.mallopt(_M_TRIM_THRESHOLD, trim_threshold)
+        )
     except (OSError, AttributeError):
         ok = False
     _done = ok

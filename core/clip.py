@@ -1,4 +1,5 @@
 """Clip (a skeleton's motion) and Markers (points without a skeleton)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -23,6 +24,7 @@ class Clip:
     Joints without translation channels carry their rest offset in every frame.
     `frame_time` is the exact value read from the file (kept for writing back).
     """
+
     skeleton: Skeleton
     rotations: np.ndarray
     translations: np.ndarray
@@ -37,8 +39,10 @@ class Clip:
     def __post_init__(self):
         F, J = self.rotations.shape[:2]
         if self.rotations.shape != (F, J, 4) or self.translations.shape != (F, J, 3):
-            raise ValueError(f"rotations must be (F, J, 4) and translations (F, J, 3), got "
-                             f"{self.rotations.shape} and {self.translations.shape}")
+            raise ValueError(
+                f"rotations must be (F, J, 4) and translations (F, J, 3), got "
+                f"{self.rotations.shape} and {self.translations.shape}"
+            )
         if J != self.skeleton.n_joints:
             raise ValueError(f"clip has {J} joints, skeleton {self.skeleton.n_joints}")
         if not self.frame_time > 0:
@@ -69,18 +73,18 @@ class Clip:
     def cm_per_unit(self) -> float:
         return self.meters_per_unit * 100.0
 
-    def with_motion(self, rotations: np.ndarray, translations: np.ndarray, **changes) -> "Clip":
+    def with_motion(self, rotations: np.ndarray, translations: np.ndarray, **changes) -> Clip:
         """A clip on the same skeleton with other motion (same frame time unless changed)."""
-        return replace(self, rotations=rotations, translations=translations,
-                       notes=list(self.notes), **changes)
+        return replace(self, rotations=rotations, translations=translations, notes=list(self.notes), **changes)
 
-    def slice(self, start: int, stop: int) -> "Clip":
+    def slice(self, start: int, stop: int) -> Clip:
         return self.with_motion(self.rotations[start:stop].copy(), self.translations[start:stop].copy())
 
 
 @dataclass(eq=False)
 class Markers:
     """Marker trajectories: positions (F, M, 3), NaN where a marker is missing."""
+
     names: list[str]
     positions: np.ndarray
     frame_time: float

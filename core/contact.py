@@ -6,6 +6,7 @@ goes over `height_off` / `speed_off` (hysteresis: no flicker at the thresholds).
 frame is the smaller of the speeds arriving and leaving, so the frame a foot lands on and
 the frame it lifts from both count as planted. Thresholds are in real centimetres.
 """
+
 from __future__ import annotations
 
 import re
@@ -16,9 +17,9 @@ import numpy as np
 from . import fk
 from .clip import Clip
 
-HEIGHT_ON, HEIGHT_OFF = 4.0, 7.0     # cm above the joint's own ground level
-SPEED_ON, SPEED_OFF = 20.0, 35.0     # cm/s
-HAND_CLEARANCE = 8.0                 # cm above the floor for hands, knees and hips
+HEIGHT_ON, HEIGHT_OFF = 4.0, 7.0  # cm above the joint's own ground level
+SPEED_ON, SPEED_OFF = 20.0, 35.0  # cm/s
+HAND_CLEARANCE = 8.0  # cm above the floor for hands, knees and hips
 
 PARTS = ("foot", "toe", "hand", "knee", "hip")
 _LEFT = re.compile(r"(^|[^a-z])(l|left)([^a-z]|$)|^l(?=[A-Z])|left", re.I)
@@ -44,6 +45,7 @@ def _side(name: str) -> str | None:
 @dataclass
 class Limbs:
     """Joint indices of the body parts that can carry the body, per side ('L', 'R')."""
+
     foot: dict = field(default_factory=dict)
     toe: dict = field(default_factory=dict)
     hand: dict = field(default_factory=dict)
@@ -96,8 +98,10 @@ def find_limbs(skeleton, rest: np.ndarray | None = None) -> Limbs:
         if f is not None and f not in skeleton.chain(t):
             del limbs.toe[side]
     roots = skeleton.roots
-    limbs.hip = next((j for j, n in enumerate(names) if re.search(r"^(hips?|pelvis|.*becken|.*_hip)$", n, re.I)),
-                     roots[0] if roots else None)
+    limbs.hip = next(
+        (j for j, n in enumerate(names) if re.search(r"^(hips?|pelvis|.*becken|.*_hip)$", n, re.I)),
+        roots[0] if roots else None,
+    )
     if len(limbs.foot) < 2:
         _geometric_feet(skeleton, limbs, fk.rest_positions(skeleton) if rest is None else rest)
     return limbs
@@ -112,8 +116,14 @@ def _geometric_feet(skeleton, limbs: Limbs, rest: np.ndarray) -> None:
     lo = rest[:, 1].min()
     height = max(rest[:, 1].max() - lo, 1e-9)
     for side, sign in (("L", 1.0), ("R", -1.0)):
-        cand = [j for j in range(skeleton.n_joints) if has_child[j] and skeleton.parents[j] >= 0
-                and sign * (rest[j, 0] - root[0]) > 0.02 * height and rest[j, 1] - lo < 0.2 * height]
+        cand = [
+            j
+            for j in range(skeleton.n_joints)
+            if has_child[j]
+            and skeleton.parents[j] >= 0
+            and sign * (rest[j, 0] - root[0]) > 0.02 * height
+            and rest[j, 1] - lo < 0.2 * height
+        ]
         if not cand or side in limbs.foot:
             continue
         foot = min(cand, key=lambda j: (rest[j, 1], -j))
@@ -126,12 +136,13 @@ def _geometric_feet(skeleton, limbs: Limbs, rest: np.ndarray) -> None:
 @dataclass
 class Contacts:
     """Which joints touch the ground at which frames."""
-    joints: np.ndarray          # (K,) joint indices
-    parts: list[str]            # (K,) 'foot', 'toe', 'hand', 'knee' or 'hip'
-    sides: list[str]            # (K,) 'L', 'R' or ''
-    mask: np.ndarray            # (F, K) bool
-    ground: np.ndarray          # (K,) each joint's ground level (file units): its height when down
-    floor: float                # the floor (file units)
+
+    joints: np.ndarray  # (K,) joint indices
+    parts: list[str]  # (K,) 'foot', 'toe', 'hand', 'knee' or 'hip'
+    sides: list[str]  # (K,) 'L', 'R' or ''
+    mask: np.ndarray  # (F, K) bool
+    ground: np.ndarray  # (K,) each joint's ground level (file units): its height when down
+    floor: float  # the floor (file units)
 
     def intervals(self, k: int) -> list[tuple[int, int]]:
         """[start, stop) frame runs in which contact joint k is down."""
@@ -168,9 +179,17 @@ def hysteresis(on: np.ndarray, off: np.ndarray) -> np.ndarray:
     return state & (last >= 0)
 
 
-def detect(clip: Clip, parts=("foot", "toe"), positions: np.ndarray | None = None,
-           limbs: Limbs | None = None, height_on=HEIGHT_ON, height_off=HEIGHT_OFF,
-           speed_on=SPEED_ON, speed_off=SPEED_OFF, ground_levels: dict | None = None) -> Contacts:
+def detect(
+    clip: Clip,
+    parts=("foot", "toe"),
+    positions: np.ndarray | None = None,
+    limbs: Limbs | None = None,
+    height_on=HEIGHT_ON,
+    height_off=HEIGHT_OFF,
+    speed_on=SPEED_ON,
+    speed_off=SPEED_OFF,
+    ground_levels: dict | None = None,
+) -> Contacts:
     """Contacts of the joints of `parts` over the clip. `ground_levels` maps joints to their
     ground level (file units) where the clip is too short to tell it (a few frames of context)."""
     limbs = limbs or find_limbs(clip.skeleton)
@@ -184,8 +203,9 @@ def detect(clip: Clip, parts=("foot", "toe"), positions: np.ndarray | None = Non
     feet = [k for k, (p, _, _) in enumerate(found) if p in ("foot", "toe")]
     low = np.percentile(y, 5, axis=0)  # each joint's height when down
     floor = float(low[feet].min()) if feet else float(np.percentile(pos[..., 1].min(axis=1), 2))
-    ground = np.array([low[k] if p in ("foot", "toe") else floor + HAND_CLEARANCE / cm
-                       for k, (p, _, _) in enumerate(found)])
+    ground = np.array(
+        [low[k] if p in ("foot", "toe") else floor + HAND_CLEARANCE / cm for k, (p, _, _) in enumerate(found)]
+    )
     # a foot whose 'down' height is far above the floor is never really down: floor it
     ground = np.minimum(ground, floor + 15.0 / cm)
     if ground_levels is not None:
@@ -205,14 +225,20 @@ _PART_NAMES = {"foot": "foot", "toe": "foot", "hand": "hand", "knee": "knee", "h
 def support_states(contacts: Contacts) -> list[str]:
     """Per frame, which parts carry the body: 'both feet', 'left foot', 'left foot + right
     hand', 'hips + both feet', 'none' (in the air) ..."""
-    groups = {}
+    groups: dict[tuple[str, str], list[int]] = {}
     for k, (p, s) in enumerate(zip(contacts.parts, contacts.sides)):
         groups.setdefault((_PART_NAMES[p], s), []).append(k)
     keys = list(groups)
-    down = np.stack([contacts.mask[:, groups[g]].any(axis=1) for g in keys], axis=1) if keys else \
-        np.zeros((contacts.mask.shape[0], 0), bool)
-    codes = down.astype(np.int64) @ (1 << np.arange(len(keys), dtype=np.int64)) if keys else \
-        np.zeros(contacts.mask.shape[0], np.int64)
+    down = (
+        np.stack([contacts.mask[:, groups[g]].any(axis=1) for g in keys], axis=1)
+        if keys
+        else np.zeros((contacts.mask.shape[0], 0), bool)
+    )
+    codes = (
+        down.astype(np.int64) @ (1 << np.arange(len(keys), dtype=np.int64))
+        if keys
+        else np.zeros(contacts.mask.shape[0], np.int64)
+    )
     names = {}
     for code in np.unique(codes):  # one label per distinct combination, not per frame
         on = [keys[i] for i in range(len(keys)) if code >> i & 1]

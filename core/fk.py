@@ -4,6 +4,7 @@ All frames at once loop over depth levels of the skeleton (joints of one level a
 independent), never over frames. One frame for scrubbing uses 3x3 matrices, which
 are cheaper than quaternion algebra at that size.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -80,7 +81,7 @@ def forward(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray)
 
 def _plan(skeleton: Skeleton) -> list[tuple[np.ndarray, np.ndarray | None]]:
     """(joints, their parents) per depth level; roots as their own step (parents None)."""
-    out = []
+    out: list[tuple[np.ndarray, np.ndarray | None]] = []
     for level in skeleton.levels:
         p = skeleton.parents[level]
         if (p < 0).any():

@@ -7,6 +7,7 @@ clamp(2 - 2^(h / 2.5 cm), 0, 1), h the foot's height above its ground level, ave
 feet and frames (cm/s). Contacts come from core.contact, usually those of the original clip,
 so that a clip and its decoded or corrected versions are measured on the same contacts.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -32,7 +33,7 @@ class ContactSlide:
 @dataclass
 class SlideReport:
     contacts: list[ContactSlide]
-    per_frame_cm: np.ndarray   # (F,) horizontal travel of the contacting feet at each frame
+    per_frame_cm: np.ndarray  # (F,) horizontal travel of the contacting feet at each frame
     contact_frames: int
     skating_cm_s: float
 
@@ -49,10 +50,14 @@ class SlideReport:
 
     def summary(self) -> dict:
         w = self.worst(1)
-        return {"contacts": len(self.contacts), "contact_frames": self.contact_frames,
-                "total_cm": self.total_cm, "cm_per_contact_frame": self.cm_per_contact_frame,
-                "skating_cm_s": self.skating_cm_s,
-                "worst": (f"{w[0].name} frames {w[0].start}-{w[0].stop - 1}: {w[0].travel_cm:.2f} cm" if w else "-")}
+        return {
+            "contacts": len(self.contacts),
+            "contact_frames": self.contact_frames,
+            "total_cm": self.total_cm,
+            "cm_per_contact_frame": self.cm_per_contact_frame,
+            "skating_cm_s": self.skating_cm_s,
+            "worst": (f"{w[0].name} frames {w[0].start}-{w[0].stop - 1}: {w[0].travel_cm:.2f} cm" if w else "-"),
+        }
 
 
 def foot_slide(clip: Clip, contacts: Contacts, positions: np.ndarray | None = None) -> SlideReport:

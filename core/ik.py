@@ -6,6 +6,7 @@ rotation taking CA to CB (axis CA x CB, angle from CA . CB, eq. 3.3) is applied 
 rotation, Q_C = Quat * Q_C (eq. 3.4). The thesis goes top-down (root to tip) so that the
 intermediate joints stay close to where they were; the usual bottom-up order is here too.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,9 +23,9 @@ MAX_ITERATIONS = 30
 
 @dataclass
 class Solve:
-    rotations: np.ndarray   # (n, len(chain), 4) new local rotations of the chain's joints
-    reached: np.ndarray     # (n,) the effector is within tolerance of its target
-    error: np.ndarray       # (n,) remaining distance, file units
+    rotations: np.ndarray  # (n, len(chain), 4) new local rotations of the chain's joints
+    reached: np.ndarray  # (n,) the effector is within tolerance of its target
+    error: np.ndarray  # (n,) remaining distance, file units
     iterations: int
 
 
@@ -56,17 +57,26 @@ def _knee_step(wr_a, wp_a, target, c):
     straight = nn <= 1e-9 * np.maximum(a * b, 1e-300)
     if straight.any():  # a straight knee has no bend plane: bend towards the target's side
         alt = np.cross(u, target - H)
-        alt = np.where((np.linalg.norm(alt, axis=-1) > 1e-12)[:, None], alt,
-                       quat.mul_vec(wr_a[:, c], np.array([1.0, 0, 0])))
+        alt = np.where(
+            (np.linalg.norm(alt, axis=-1) > 1e-12)[:, None], alt, quat.mul_vec(wr_a[:, c], np.array([1.0, 0, 0]))
+        )
         n = np.where(straight[:, None], alt, n)
         nn = np.linalg.norm(n, axis=-1)
     angle = np.arccos(cos1) - np.arccos(cos0)
     return quat.mul(quat.from_axis_angle(n / np.maximum(nn, 1e-300)[:, None], angle), wr_a[:, c])
 
 
-def ccd(parent_rot: np.ndarray, parent_pos: np.ndarray, local_rot: np.ndarray, local_tr: np.ndarray,
-        target: np.ndarray, tolerance: float, order: str = "top-down",
-        max_iterations: int = MAX_ITERATIONS, triangulate: bool = True) -> Solve:
+def ccd(
+    parent_rot: np.ndarray,
+    parent_pos: np.ndarray,
+    local_rot: np.ndarray,
+    local_tr: np.ndarray,
+    target: np.ndarray,
+    tolerance: float,
+    order: str = "top-down",
+    max_iterations: int = MAX_ITERATIONS,
+    triangulate: bool = True,
+) -> Solve:
     """Move the chain's last joint (the effector) to `target` (n, 3) by rotating the joints
     above it. parent_*: world transform of the chain's parent (n, 4) / (n, 3); local_rot
     (n, L, 4), local_tr (n, L, 3): the chain's local motion. With `triangulate`, the joint
@@ -95,8 +105,8 @@ def ccd(parent_rot: np.ndarray, parent_pos: np.ndarray, local_rot: np.ndarray, l
             else:
                 ca = wp_a[:, -1] - wp_a[:, c]
                 cb = target[a] - wp_a[:, c]
-                q = quat.between(ca, cb)                      # eq. 3.3
-                new_world = quat.mul(q, wr_a[:, c])           # eq. 3.4: Q_C = Quat * Q_C
+                q = quat.between(ca, cb)  # eq. 3.3
+                new_world = quat.mul(q, wr_a[:, c])  # eq. 3.4: Q_C = Quat * Q_C
             up = parent_rot[a] if c == 0 else wr_a[:, c - 1]
             rot[a, c] = quat.mul(quat.inv(up), new_world)
         wr, wp = _chain_world(parent_rot, parent_pos, rot, local_tr)
@@ -112,9 +122,15 @@ def leg_chain(skeleton: Skeleton, effector: int, length: int = 3) -> list[int]:
     return chain[::-1]
 
 
-def solve_targets(clip: Clip, effector: int, frames: np.ndarray, targets: np.ndarray,
-                  order: str = "top-down", chain_length: int = 3,
-                  tolerance_cm: float = TOLERANCE_CM) -> tuple[Clip, Solve]:
+def solve_targets(
+    clip: Clip,
+    effector: int,
+    frames: np.ndarray,
+    targets: np.ndarray,
+    order: str = "top-down",
+    chain_length: int = 3,
+    tolerance_cm: float = TOLERANCE_CM,
+) -> tuple[Clip, Solve]:
     """A copy of `clip` whose `effector` reaches `targets` (n, 3, file units) at `frames`."""
     sk = clip.skeleton
     chain = leg_chain(sk, effector, chain_length)
@@ -126,20 +142,29 @@ def solve_targets(clip: Clip, effector: int, frames: np.ndarray, targets: np.nda
     else:
         pr = np.tile([1.0, 0, 0, 0], (len(frames), 1))
         pp = np.zeros((len(frames), 3))
-    sol = ccd(pr, pp, clip.rotations[frames][:, chain], clip.translations[frames][:, chain],
-              np.asarray(targets, float), tolerance_cm / clip.cm_per_unit, order)
+    sol = ccd(
+        pr,
+        pp,
+        clip.rotations[frames][:, chain],
+        clip.translations[frames][:, chain],
+        np.asarray(targets, float),
+        tolerance_cm / clip.cm_per_unit,
+        order,
+    )
     rot = clip.rotations.copy()
-    rot[np.ix_(frames, chain)] = sol.rotations
+    rot[np.ix_(frames, np.asarray(chain))] = sol.rotations
     return clip.with_motion(rot, clip.translations.copy()), sol
 
 
 # --- foot locking after decoding or blending ----------------------------------------------------
+
 
 @dataclass
 class Plant:
     """A contact of joint `joint` over frames [start, stop): where it was at its first and
     last frame (file units). In between, the joint goes straight from one to the other: a
     planted foot stays put, a rolling one (heel to toe) drifts as it did."""
+
     joint: int
     start: int
     stop: int
@@ -168,8 +193,9 @@ def _smoothstep(x):
     return x * x * (3 - 2 * x)
 
 
-def lock(clip: Clip, targets: dict, ramp: int | None = None, order: str = "top-down",
-         chain_length: int = 3) -> tuple[Clip, dict]:
+def lock(
+    clip: Clip, targets: dict, ramp: int | None = None, order: str = "top-down", chain_length: int = 3
+) -> tuple[Clip, dict]:
     """Pull joints onto targets: `targets` maps a joint to (frames, positions (n, 3)) of its
     contact frames. Around each run of frames, the correction ramps in and out over `ramp`
     frames (smoothstep, default 0.1 s); other frames are not touched. Joints are solved
@@ -209,7 +235,7 @@ def lock(clip: Clip, targets: dict, ramp: int | None = None, order: str = "top-d
 
 def stored_targets(plants_: list[Plant]) -> dict:
     """lock() targets from planted contacts: each joint on its plant's path."""
-    by_joint = {}
+    by_joint: dict[int, tuple[list[np.ndarray], list[np.ndarray]]] = {}
     for p in plants_:
         f, t = by_joint.setdefault(p.joint, ([], []))
         f.append(np.arange(p.start, p.stop))
@@ -217,11 +243,13 @@ def stored_targets(plants_: list[Plant]) -> dict:
     return {j: (np.concatenate(f), np.concatenate(t)) for j, (f, t) in by_joint.items()}
 
 
-def spline_targets(clip: Clip, contacts, kept: np.ndarray, positions: np.ndarray | None = None,
-                   parts=("foot", "toe")) -> dict:
+def spline_targets(
+    clip: Clip, contacts, kept: np.ndarray, positions: np.ndarray | None = None, parts=("foot", "toe")
+) -> dict:
     """lock() targets the thesis' way: at the contact frames, the feet where a cubic spline
     through their positions at the kept frames puts them."""
     from scipy.interpolate import CubicSpline
+
     pos = fk.positions(clip) if positions is None else positions
     kept = np.asarray(kept, int)
     out = {}
@@ -233,13 +261,19 @@ def spline_targets(clip: Clip, contacts, kept: np.ndarray, positions: np.ndarray
     return out
 
 
-def repair(decoded: Clip, plants_: list[Plant] | None = None, kept: np.ndarray | None = None,
-           method: str = "stored", order: str = "top-down") -> tuple[Clip, dict]:
+def repair(
+    decoded: Clip,
+    plants_: list[Plant] | None = None,
+    kept: np.ndarray | None = None,
+    method: str = "stored",
+    order: str = "top-down",
+) -> tuple[Clip, dict]:
     """Foot slide repaired after decoding: the feet pulled back to where the original
     planted them (`plants_`, stored in the .seamz file), or, the thesis' way, to a cubic
     spline through their positions at the `kept` frames on the contacts found in the
     decoded clip. Frames away from contacts are unchanged."""
     from . import contact
+
     if method == "stored":
         if not plants_:
             return decoded, {}

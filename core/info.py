@@ -1,4 +1,5 @@
 """What `seam info` reports about a clip: one dictionary per file."""
+
 from __future__ import annotations
 
 from collections import Counter
@@ -10,7 +11,7 @@ from .units import clip_height
 
 
 def describe(motion: Clip | Markers) -> dict:
-    d = {
+    d: dict[str, object] = {
         "file": motion.source,
         "name": motion.name,
         "format": motion.format,
@@ -26,22 +27,30 @@ def describe(motion: Clip | Markers) -> dict:
     if isinstance(motion, Markers):
         pos = motion.positions
         height = float(np.nanmax(np.ptp(pos[..., 1], axis=1))) if pos.size and not np.isnan(pos[..., 1]).all() else 0.0
-        d.update({"markers": motion.n_joints, "joints": motion.n_joints,
-                  "missing_values": int(np.isnan(pos).sum()),
-                  "height_units": height, "height_cm": height * motion.cm_per_unit,
-                  "rotation_orders": {}})
+        d.update(
+            {
+                "markers": motion.n_joints,
+                "joints": motion.n_joints,
+                "missing_values": int(np.isnan(pos).sum()),
+                "height_units": height,
+                "height_cm": height * motion.cm_per_unit,
+                "rotation_orders": {},
+            }
+        )
         return d
     sk = motion.skeleton
     orders = Counter(o for o in (sk.rotation_order(j) for j in range(sk.n_joints)) if o)
     height = clip_height(motion)
-    d.update({
-        "joints": sk.n_joints,
-        "joints_with_channels": int(sum(1 for c in sk.channels if c)),
-        "end_sites": int(len(sk.end_sites)),
-        "channels": sk.n_channels,
-        "roots": [sk.names[r] for r in sk.roots],
-        "height_units": height,
-        "height_cm": height * motion.cm_per_unit,
-        "rotation_orders": dict(orders),
-    })
+    d.update(
+        {
+            "joints": sk.n_joints,
+            "joints_with_channels": int(sum(1 for c in sk.channels if c)),
+            "end_sites": int(len(sk.end_sites)),
+            "channels": sk.n_channels,
+            "roots": [sk.names[r] for r in sk.roots],
+            "height_units": height,
+            "height_cm": height * motion.cm_per_unit,
+            "rotation_orders": dict(orders),
+        }
+    )
     return d

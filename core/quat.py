@@ -3,6 +3,7 @@
 Every function takes any leading shape and broadcasts; none loops over frames.
 Rotations act on column vectors: mul(a, b) applies b first, then a.
 """
+
 from __future__ import annotations
 
 import warnings
@@ -27,12 +28,15 @@ def normalize(q: np.ndarray) -> np.ndarray:
 def mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return np.stack([
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ], axis=-1)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
 
 
 def inv(q: np.ndarray) -> np.ndarray:
@@ -105,8 +109,9 @@ def squad_control(q_prev: np.ndarray, q: np.ndarray, q_next: np.ndarray) -> np.n
 def squad(q0: np.ndarray, q1: np.ndarray, s0: np.ndarray, s1: np.ndarray, t) -> np.ndarray:
     """Spherical quadrangle interpolation between q0 and q1 with controls s0, s1."""
     t = np.asarray(t, dtype=float)
-    return slerp(slerp(q0, q1, t, shortest=False), slerp(s0, s1, t, shortest=False),
-                 2.0 * t * (1.0 - t), shortest=False)
+    return slerp(
+        slerp(q0, q1, t, shortest=False), slerp(s0, s1, t, shortest=False), 2.0 * t * (1.0 - t), shortest=False
+    )
 
 
 def unroll(q: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -148,11 +153,20 @@ def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def to_matrix(q: np.ndarray) -> np.ndarray:
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
-    ], axis=-1).reshape(q.shape[:-1] + (3, 3))
+    return np.stack(
+        [
+            1 - 2 * (y * y + z * z),
+            2 * (x * y - w * z),
+            2 * (x * z + w * y),
+            2 * (x * y + w * z),
+            1 - 2 * (x * x + z * z),
+            2 * (y * z - w * x),
+            2 * (x * z - w * y),
+            2 * (y * z + w * x),
+            1 - 2 * (x * x + y * y),
+        ],
+        axis=-1,
+    ).reshape(q.shape[:-1] + (3, 3))
 
 
 def from_matrix(m: np.ndarray) -> np.ndarray:
@@ -202,10 +216,10 @@ _AXIS = {"X": 0, "Y": 1, "Z": 2}
 
 
 def _check_order(order: str) -> str:
-    if len(order) != 3 or not (order.isupper() or order.islower()) or \
-            any(ch.upper() not in _AXIS for ch in order):
-        raise ValueError(f"Euler order must be three of X, Y, Z, all upper (intrinsic) "
-                         f"or all lower (extrinsic) case, not {order!r}")
+    if len(order) != 3 or not (order.isupper() or order.islower()) or any(ch.upper() not in _AXIS for ch in order):
+        raise ValueError(
+            f"Euler order must be three of X, Y, Z, all upper (intrinsic) or all lower (extrinsic) case, not {order!r}"
+        )
     return order
 
 

@@ -1,6 +1,7 @@
 """Poses between frames: slerp of local rotations and lerp of translations at fractional
 frame indices. Time-warping a piece of motion and changing a clip's frame rate are both
 sampling at other times."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -1,6 +1,7 @@
 """Runs of consecutive indices: a sorted index list as slices, so that copying whole joints
 between arrays is a few slice assignments instead of one fancy-indexed one (several times
 slower on per-frame arrays, measured)."""
+
 from __future__ import annotations
 
 

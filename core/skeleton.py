@@ -1,6 +1,8 @@
 """Skeleton: joint names, parents, rest offsets and the channel layout of each joint."""
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,11 +33,12 @@ class Skeleton:
     End sites are joints without channels and without children.
     `rest_rotations` is the parent-local rotation of the rest pose (identity for BVH).
     """
+
     names: list[str]
-    parents: np.ndarray
+    parents: np.ndarray  # anything array-like of ints at construction
     offsets: np.ndarray
-    channels: list[tuple[str, ...]]
-    rest_rotations: np.ndarray | None = None
+    channels: Sequence[tuple[str, ...]]
+    rest_rotations: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))  # (J, 4); none: identity
     _levels: list[np.ndarray] | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -47,7 +50,7 @@ class Skeleton:
             raise ValueError("names, parents, offsets and channels must have one entry per joint")
         if np.any(self.parents >= np.arange(n)) or np.any(self.parents < -1):
             raise ValueError("joints must be ordered parents first")
-        if self.rest_rotations is None:
+        if self.rest_rotations is None or np.size(self.rest_rotations) == 0:
             self.rest_rotations = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
         self.rest_rotations = np.asarray(self.rest_rotations, dtype=float).reshape(n, 4)
 
@@ -88,8 +91,7 @@ class Skeleton:
     def end_sites(self) -> np.ndarray:
         has_child = np.zeros(self.n_joints, bool)
         has_child[self.parents[self.parents >= 0]] = True
-        return np.array([j for j in range(self.n_joints)
-                         if not self.channels[j] and not has_child[j]], dtype=np.int64)
+        return np.array([j for j in range(self.n_joints) if not self.channels[j] and not has_child[j]], dtype=np.int64)
 
     @property
     def n_channels(self) -> int:

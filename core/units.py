@@ -1,4 +1,5 @@
 """Length units of capture files, and a guess of the unit from a skeleton's height."""
+
 from __future__ import annotations
 
 import math
@@ -29,9 +30,17 @@ def guess_unit(height_units: float) -> tuple[str, float]:
 def unit_from_name(name: str) -> float:
     """Metres per unit for a unit name (case-insensitive; 'in', 'inches' and 'meters' accepted)."""
     key = name.strip().lower()
-    aliases = {"millimeters": "mm", "millimetres": "mm", "centimeters": "cm", "centimetres": "cm",
-               "in": "inch", "inches": "inch", "meters": "m", "metres": "m", "cmu": "CMU",
-               }
+    aliases = {
+        "millimeters": "mm",
+        "millimetres": "mm",
+        "centimeters": "cm",
+        "centimetres": "cm",
+        "in": "inch",
+        "inches": "inch",
+        "meters": "m",
+        "metres": "m",
+        "cmu": "CMU",
+    }
     key = aliases.get(key, key)
     for unit, value in UNITS.items():
         if unit.lower() == key.lower():
@@ -44,6 +53,7 @@ def clip_height(clip, samples: int = 64) -> float:
     pose and of up to `samples` frames spread over the clip (some rest poses, LAFAN1's,
     are not standing)."""
     from . import fk
+
     rest = fk.rest_positions(clip.skeleton)
     best = float(np.ptp(rest[:, 1])) if len(rest) else 0.0
     if clip.n_frames:

@@ -6,6 +6,7 @@
 - the corpus of real capture files, $SEAM_CORPUS or ../shared/data: tests of it run when it
   is there and are skipped, with one line saying where it was looked for, when it is not.
 """
+
 from __future__ import annotations
 
 import os
@@ -68,6 +69,7 @@ def demo_file(name: str = "demo_step_touch") -> Path:
     if not _DEMO_DIR:
         from core import demo
         from core.io import bvh
+
         d = Path(tempfile.mkdtemp(prefix="seam-demo-"))
         for clip in (x.clip for x in demo.demos()):
             bvh.write(clip, d / f"{clip.name}.bvh")
@@ -94,14 +96,16 @@ def source_id(name: str) -> str:
 def through_bvh(clip, folder: Path):
     """The clip written to a BVH in `folder` and read back."""
     from core.io import bvh, load
+
     out = Path(folder) / f"{clip.name or 'clip'}.again.bvh"
     bvh.write(clip, out)
     return load(out)
 
 
 def pytest_report_header(config):
-    where = f"corpus: {DATA}" if HAVE_CORPUS else \
-        f"corpus: not found at {DATA} (set SEAM_CORPUS): its tests are skipped, the fixtures' run"
+    where = (
+        f"corpus: {DATA}"
+        if HAVE_CORPUS
+        else f"corpus: not found at {DATA} (set SEAM_CORPUS): its tests are skipped, the fixtures' run"
+    )
     return [where]
-
-

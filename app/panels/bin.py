@@ -1,5 +1,6 @@
 """Clip Bin: the loaded clips with their metadata; show one on A or B; remove it.
 A file that failed to load stays listed with its error."""
+
 from __future__ import annotations
 
 from imgui_bundle import imgui
@@ -29,8 +30,9 @@ def show(state: AppState, actions) -> None:
             if clicked:
                 state.bin_selection = i
             s = item.summary()
-            imgui.text_disabled(f"{s['format']}  {s['joints']} {'markers' if s['format'] == 'TRC' else 'joints'}  "
-                                f"{s['frames']} frames")
+            imgui.text_disabled(
+                f"{s['format']}  {s['joints']} {'markers' if s['format'] == 'TRC' else 'joints'}  {s['frames']} frames"
+            )
             imgui.text_disabled(f"{s['fps']:g} fps  {s['duration']:.2f} s  unit {s['unit']}")
             if imgui.small_button(f"A##bin{i}"):
                 state.assign(item, "A")

@@ -1,6 +1,7 @@
 """Compression preview (in the Inspector): pick a clip, a codec and a bound; the decoded
 clip plays on actor B with its joints coloured by their error; a curve of the error per
 frame, with the playhead. Encoding runs in a worker thread."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -31,8 +32,9 @@ def show(state: AppState) -> None:
         cp.codec = "seed"
     if cp.codec == "seam":
         imgui.set_next_item_width(140)
-        _, cp.bound_cm = imgui.slider_float("Max error (cm)", cp.bound_cm, 0.001, 2.0, "%.3f",
-                                            imgui.SliderFlags_.logarithmic)
+        _, cp.bound_cm = imgui.slider_float(
+            "Max error (cm)", cp.bound_cm, 0.001, 2.0, "%.3f", imgui.SliderFlags_.logarithmic
+        )
     _, cp.overlay = imgui.checkbox("Overlay B on A", cp.overlay)
     imgui.begin_disabled(cp.running)
     if imgui.button("Compress"):
@@ -40,8 +42,11 @@ def show(state: AppState) -> None:
         state.status = f"Compressing {item.name}..."
     imgui.end_disabled()
     imgui.same_line()
-    imgui.progress_bar(cp.progress if cp.running or cp.result else 0.0, imgui.ImVec2(-1, 0),
-                       "encoding..." if cp.running else (cp.message or ""))
+    imgui.progress_bar(
+        cp.progress if cp.running or cp.result else 0.0,
+        imgui.ImVec2(-1, 0),
+        "encoding..." if cp.running else (cp.message or ""),
+    )
     r = cp.result
     if r is None:
         return

@@ -1,6 +1,7 @@
 """Foot slide: each actor's slide on the original's contacts (cm per contact-frame, skating),
 an IK-correction toggle for the decoded actor, a curve of slide per frame with the playhead,
 and the worst contacts (click one to go to it)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,8 +14,9 @@ def show(state: AppState) -> None:
     fs = state.footslide
     r = state.compression.result
     b = state.actors["B"]
-    decoded_on_b = r is not None and b.motion is not None and \
-        any(b.motion is m for m in (r.decoded, fs.repaired(r.decoded)))
+    decoded_on_b = (
+        r is not None and b.motion is not None and any(b.motion is m for m in (r.decoded, fs.repaired(r.decoded)))
+    )
     _, fs.show_overlay = imgui.checkbox("Contacts and trails in the viewport", fs.show_overlay)
     imgui.begin_disabled(not decoded_on_b)
     changed, fs.ik_on_b = imgui.checkbox("IK correction on B", fs.ik_on_b)
@@ -36,8 +38,10 @@ def show(state: AppState) -> None:
         col = imgui.ImVec4(*actor.color, 1.0)
         imgui.text_colored(col, f"{label}")
         imgui.same_line()
-        imgui.text(f"{rep.cm_per_contact_frame:.4f} cm per contact-frame, skating {rep.skating_cm_s:.2f} cm/s, "
-                   f"{len(rep.contacts)} contacts")
+        imgui.text(
+            f"{rep.cm_per_contact_frame:.4f} cm per contact-frame, skating {rep.skating_cm_s:.2f} cm/s, "
+            f"{len(rep.contacts)} contacts"
+        )
         rows.append((label, actor, an))
     if not rows:
         imgui.text_disabled("No clip with feet on A or B.")
@@ -60,8 +64,7 @@ def show(state: AppState) -> None:
             for i, w in enumerate(an.report.worst(6)):
                 imgui.table_next_row()
                 imgui.table_next_column()
-                if imgui.selectable(f"{label}##worst{label}{i}", False,
-                                    imgui.SelectableFlags_.span_all_columns)[0]:
+                if imgui.selectable(f"{label}##worst{label}{i}", False, imgui.SelectableFlags_.span_all_columns)[0]:
                     state.set_frame(w.start, actor)
                     state.playback.playing = False
                 imgui.table_next_column()

@@ -1,16 +1,23 @@
 """Inspector: the selected actor, display settings and the seed's three dials
 (playback speed, actor size, floor size)."""
+
 from __future__ import annotations
 
 from imgui_bundle import imgui, imgui_knobs
 
 from ..state import FLOOR_RANGE, SIZE_RANGE, SPEED_RANGE, AppState
 
-KEYS = [("Space", "play / pause"), ("N", "stick figure / numbered points"),
-        ("I J K L", "move the selected actor on the ground"),
-        ("W A S D", "move the camera"), ("Up / Down", "dolly in / out"),
-        ("right-drag", "orbit"), ("wheel", "zoom"), ("F", "frame both actors"),
-        ("Left / Right", "step one frame")]
+KEYS = [
+    ("Space", "play / pause"),
+    ("N", "stick figure / numbered points"),
+    ("I J K L", "move the selected actor on the ground"),
+    ("W A S D", "move the camera"),
+    ("Up / Down", "dolly in / out"),
+    ("right-drag", "orbit"),
+    ("wheel", "zoom"),
+    ("F", "frame both actors"),
+    ("Left / Right", "step one frame"),
+]
 
 
 def show(state: AppState) -> None:

@@ -1,5 +1,6 @@
 """Timeline: play/pause, step, loop, and a frame-accurate scrub bar. Both actors play in
 sync by time, each at its own frame rate."""
+
 from __future__ import annotations
 
 from imgui_bundle import imgui

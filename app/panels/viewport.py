@@ -1,5 +1,6 @@
 """Viewport: the two actors and the ground, rendered offscreen and shown as an image.
 Keys act only while the viewport is hovered or focused and no text field has the keyboard."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,7 +13,7 @@ from ..footslide_view import slide_color
 from ..render.renderer import Figure, Renderer
 from ..state import AppState
 
-ACTOR_SPEED = 1.0      # m/s while I J K L are held
+ACTOR_SPEED = 1.0  # m/s while I J K L are held
 ORBIT_PER_PIXEL = 0.008
 
 
@@ -33,9 +34,13 @@ def figures(state: AppState) -> list[tuple]:
         f = a.frame_at(state.playback.time)
         pos = a.world_positions(f, size)
         markers = isinstance(a.motion, Markers)
-        fig = Figure(pos, np.zeros((0, 2), int) if (points or markers) else _bones(a.motion), a.color,
-                     joint_radius=(0.018 if points or markers else 0.024) * size,
-                     bone_radius=0.0 if points or markers else 0.017 * size)
+        fig = Figure(
+            pos,
+            np.zeros((0, 2), int) if (points or markers) else _bones(a.motion),
+            a.color,
+            joint_radius=(0.018 if points or markers else 0.024) * size,
+            bone_radius=0.0 if points or markers else 0.017 * size,
+        )
         errors = state.preview_errors(a)
         if errors is not None:  # the decoded preview: joints coloured by their error now
             fig.joint_colors = error_colors(errors, legend_scale(state))
@@ -48,7 +53,6 @@ def figures(state: AppState) -> list[tuple]:
 
 
 def handle_keys(state: AppState, dt: float) -> None:
-    io = imgui.get_io()
     cam = state.view.camera
     K = imgui.Key
     if imgui.is_key_pressed(K.n, False):
@@ -145,8 +149,9 @@ def _legend(state: AppState, origin, w, h) -> None:
     for k in range(steps):
         c = error_colors(np.array([(k + 0.5) / steps * scale]), scale)[0]
         y = y1 - (k + 1) * 6
-        dl.add_rect_filled(imgui.ImVec2(x0, y), imgui.ImVec2(x0 + 14, y + 6),
-                           imgui.get_color_u32(imgui.ImVec4(*c, 1.0)))
+        dl.add_rect_filled(
+            imgui.ImVec2(x0, y), imgui.ImVec2(x0 + 14, y + 6), imgui.get_color_u32(imgui.ImVec4(*c, 1.0))
+        )
     text = imgui.get_color_u32(imgui.Col_.text)
     for frac in (0.0, 0.5, 1.0):
         y = y1 - frac * steps * 6 - 6
@@ -177,9 +182,9 @@ def slide_overlay(state: AppState) -> np.ndarray:
             while s > 0 and c.mask[s - 1, k]:  # the start of this contact (a short walk back)
                 s -= 1
             base = an.cumulative[k][s]
-            p = a.to_world(an.positions[s:f + 1, j], size)
+            p = a.to_world(an.positions[s : f + 1, j], size)
             p[:, 1] = floor_y + 0.002
-            slid = an.cumulative[k][s:f + 1] - base
+            slid = an.cumulative[k][s : f + 1] - base
             col = np.array([slide_color(v, fs.trail_scale_cm) for v in slid])
             if len(p) > 1:
                 v = np.empty((2 * (len(p) - 1), 7))
@@ -188,8 +193,9 @@ def slide_overlay(state: AppState) -> np.ndarray:
                 segs.append(v)
             center = p[-1]
             r = 0.06 * size
-            circle = np.c_[center[0] + r * np.cos(ring), np.full(len(ring), floor_y + 0.003),
-                           center[2] + r * np.sin(ring)]
+            circle = np.c_[
+                center[0] + r * np.cos(ring), np.full(len(ring), floor_y + 0.003), center[2] + r * np.sin(ring)
+            ]
             v = np.empty((2 * (len(ring) - 1), 7))
             v[0::2, :3], v[1::2, :3] = circle[:-1], circle[1:]
             v[:, 3:] = (*a.color, 1.0)

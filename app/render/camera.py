@@ -1,5 +1,6 @@
 """Orbit camera: a target on the ground, yaw and pitch around it, a distance and a field
 of view. Plain data and numpy matrices (column vectors, OpenGL clip space)."""
+
 from __future__ import annotations
 
 import math
@@ -11,10 +12,10 @@ import numpy as np
 @dataclass
 class Camera:
     target: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.9, 0.0]))
-    yaw: float = 0.0      # radians, 0 = looking along -Z (from +Z towards the origin)
-    pitch: float = 0.25   # radians above the horizon
+    yaw: float = 0.0  # radians, 0 = looking along -Z (from +Z towards the origin)
+    pitch: float = 0.25  # radians above the horizon
     distance: float = 5.0
-    fov: float = 45.0     # degrees, vertical
+    fov: float = 45.0  # degrees, vertical
     near: float = 0.05
     far: float = 500.0
 
@@ -82,7 +83,7 @@ class Camera:
 
     def zoom(self, steps: float) -> None:
         """Change the field of view (the wheel): positive steps zoom in."""
-        self.fov = float(np.clip(self.fov * (0.9 ** steps), 8.0, 90.0))
+        self.fov = float(np.clip(self.fov * (0.9**steps), 8.0, 90.0))
 
     def frame_box(self, lo: np.ndarray, hi: np.ndarray, aspect: float = 16 / 9) -> None:
         """Look at the box from a little above and to the side, as close as lets all of it in."""

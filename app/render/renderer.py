@@ -1,5 +1,6 @@
 """moderngl renderer: draws the scene into an offscreen framebuffer (colour + depth) that
 the viewport panel shows as an imgui image. GL objects live here and nowhere else."""
+
 from __future__ import annotations
 
 import time
@@ -18,8 +19,9 @@ BACKGROUND = (0.115, 0.125, 0.145, 1.0)
 @dataclass
 class Figure:
     """What to draw of one actor this frame (world metres)."""
-    positions: np.ndarray          # (J, 3)
-    bones: np.ndarray              # (K, 2) joint index pairs
+
+    positions: np.ndarray  # (J, 3)
+    bones: np.ndarray  # (K, 2) joint index pairs
     color: tuple
     joint_radius: float
     bone_radius: float
@@ -34,27 +36,31 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context | None = None):
         self.ctx = ctx or moderngl.create_context()
         self.gl_seconds = 0.0  # time spent in GL calls, for the frame-time bench
-        self.bone_prog = self.ctx.program(vertex_shader=_read_shader("bones.vert"),
-                                          fragment_shader=_read_shader("bones.frag"))
-        self.line_prog = self.ctx.program(vertex_shader=_read_shader("lines.vert"),
-                                          fragment_shader=_read_shader("lines.frag"))
-        self.sprite_prog = self.ctx.program(vertex_shader=_read_shader("sprites.vert"),
-                                            fragment_shader=_read_shader("sprites.frag"))
+        self.bone_prog = self.ctx.program(
+            vertex_shader=_read_shader("bones.vert"), fragment_shader=_read_shader("bones.frag")
+        )
+        self.line_prog = self.ctx.program(
+            vertex_shader=_read_shader("lines.vert"), fragment_shader=_read_shader("lines.frag")
+        )
+        self.sprite_prog = self.ctx.program(
+            vertex_shader=_read_shader("sprites.vert"), fragment_shader=_read_shader("sprites.frag")
+        )
         self._sprites = self.ctx.buffer(reserve=7 * 4 * 256, dynamic=True)
         self._sprites_cap = 256
-        self._sprite_vao = self.ctx.vertex_array(self.sprite_prog, [
-            (self._sprites, "3f 1f 3f", "in_center", "in_radius", "in_color")])
+        self._sprite_vao = self.ctx.vertex_array(
+            self.sprite_prog, [(self._sprites, "3f 1f 3f", "in_center", "in_radius", "in_color")]
+        )
         corners = np.array([(0, -1), (1, -1), (0, 1), (1, 1)], "f4")
         self._corners = self.ctx.buffer(corners.tobytes())
         self._bones = self.ctx.buffer(reserve=10 * 4 * 256, dynamic=True)
         self._bones_cap = 256
-        self._bone_vao = self.ctx.vertex_array(self.bone_prog, [
-            (self._corners, "2f", "in_corner"),
-            (self._bones, "3f 3f 1f 3f/i", "i_a", "i_b", "i_radius", "i_color")])
+        self._bone_vao = self.ctx.vertex_array(
+            self.bone_prog,
+            [(self._corners, "2f", "in_corner"), (self._bones, "3f 3f 1f 3f/i", "i_a", "i_b", "i_radius", "i_color")],
+        )
         self._overlay = self.ctx.buffer(reserve=7 * 4 * 1024, dynamic=True)
         self._overlay_cap = 1024
-        self._overlay_vao = self.ctx.vertex_array(self.line_prog, [
-            (self._overlay, "3f 4f", "in_position", "in_color")])
+        self._overlay_vao = self.ctx.vertex_array(self.line_prog, [(self._overlay, "3f 4f", "in_position", "in_color")])
         self._grid = None
         self._grid_key = None
         self.fbo = None
@@ -140,8 +146,9 @@ class Renderer:
         for fig in figures:
             p = fig.positions
             ok = np.isfinite(p).all(axis=1)
-            col = np.broadcast_to(np.asarray(fig.color, float), p.shape) if fig.joint_colors is None \
-                else fig.joint_colors
+            col = (
+                np.broadcast_to(np.asarray(fig.color, float), p.shape) if fig.joint_colors is None else fig.joint_colors
+            )
             s = np.empty((int(ok.sum()), 10))
             s[:, 0:3] = p[ok]
             s[:, 3:6] = p[ok]
@@ -159,8 +166,9 @@ class Renderer:
         cat = lambda xs: np.concatenate(xs) if xs else np.zeros((0, 10))
         return cat(joints), cat(bones)
 
-    def render(self, camera: Camera, figures: list[Figure], floor_size: float,
-               overlay: np.ndarray | None = None) -> int:
+    def render(
+        self, camera: Camera, figures: list[Figure], floor_size: float, overlay: np.ndarray | None = None
+    ) -> int:
         """Draw into the framebuffer; returns the texture's GL name for imgui.image.
         `overlay`: line segments (2n, 7) of position and colour (contacts, slide trails)."""
         joints, bones = self.instances(figures)

@@ -1,5 +1,6 @@
 """Clip compression: the seed's codec (the baseline), the Seam codec, the .seamz container,
 and the one error metric they are measured by (metrics)."""
+
 from __future__ import annotations
 
 from ..clip import Clip
@@ -8,9 +9,15 @@ from . import container, seam, seed
 CODECS = {seed.NAME: seed, seam.NAME: seam}
 
 
-def compress(clip: Clip, codec: str = "seam", max_error_cm: float = 0.01,
-             shell_cm: float = 3.0, root_shell_cm: float | None = None, progress=None,
-             plants: bool = True) -> bytes:
+def compress(
+    clip: Clip,
+    codec: str = "seam",
+    max_error_cm: float = 0.01,
+    shell_cm: float = 3.0,
+    root_shell_cm: float | None = None,
+    progress=None,
+    plants: bool = True,
+) -> bytes:
     """A .seamz file's bytes for `clip`; with `plants`, where its feet were planted (a few
     bytes a contact, for the foot-locking IK after decoding)."""
     if codec == "seed":
@@ -22,6 +29,7 @@ def compress(clip: Clip, codec: str = "seam", max_error_cm: float = 0.01,
     planted = []
     if plants:
         from .. import contact, ik
+
         planted = ik.plants(clip, contact.detect(clip))
     return container.dumps(clip, codec, params, payload, planted)
 

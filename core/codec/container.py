@@ -16,6 +16,7 @@ parameters), payload, checksum. A damaged file is refused with a clear FormatErr
                   byte, ...): 38% smaller than rows deflated on lafan1's 547 contacts
     26+H+P+C 4    checksum: CRC-32 (little-endian u32) of every byte before it
 """
+
 from __future__ import annotations
 
 import json
@@ -37,9 +38,9 @@ from .deflate import RAW, ZLIB, deflate, inflate
 
 MAGIC = b"SEAMZ\r\n\x1a"
 VERSION = 4  # 2: CRC-32 checksum, the Seam payload's side information may be deflated;
-             # 3: that side information as arrays; 4: the header and the contacts raw-deflated
-             # (the file's CRC-32 guards them: no zlib wrapper, 6 bytes each), the header
-             # against HEADER_DICTIONARY
+# 3: that side information as arrays; 4: the header and the contacts raw-deflated
+# (the file's CRC-32 guards them: no zlib wrapper, 6 bytes each), the header
+# against HEADER_DICTIONARY
 READS = (3, 4)
 _HEAD = struct.Struct("<8sHI")
 _CHECK = 4
@@ -52,31 +53,90 @@ _HEADER_MOST = 64 << 20  # an inflated header no larger: 1,000 joints take about
 # against this, and the file 659 -> 485 bytes. Part of the format: changing a byte of it
 # needs a new version (a test pins it).
 # The most common text goes last, where a match is the cheapest to point at.
-_ROTATIONS = ["Zrotation Xrotation Yrotation", "Zrotation Yrotation Xrotation", "Xrotation Yrotation Zrotation",
-              "Yrotation Xrotation Zrotation", "Xrotation Zrotation Yrotation", "Yrotation Zrotation Xrotation"]
-_JOINTS = ["LHipJoint", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "LeftToe", "LeftToeBase_End", "LeftToe_End",
-           "RHipJoint", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase", "RightToe", "RightToeBase_End",
-           "RightToe_End", "LowerBack", "Spine", "Spine1", "Spine2", "Chest", "Neck", "Neck1", "Head", "Head_End",
-           "LeftCollar", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "LeftHand_End", "LeftFingerBase",
-           "LeftHandIndex1", "LeftHandIndex1_End", "LThumb", "LThumb_End", "RightCollar", "RightShoulder", "RightArm",
-           "RightForeArm", "RightHand", "RightHand_End", "RightFingerBase", "RightHandIndex1", "RightHandIndex1_End",
-           "RThumb", "RThumb_End"]
-HEADER_DICTIONARY = "".join([
-    '"Bip01","Bip01 Pelvis","Bip01 Spine","Bip01 L Thigh","Bip01 R Thigh","Bip01 Head",',
-    ",".join(json.dumps(n) for n in _JOINTS), ",",
-    '"frame_time":0.008333333333333333,"frame_time":0.016666666666666666,"frame_time":0.041666666666666664,',
-    '"frame_time":0.0083333,"frame_time":0.016667,"frame_time":0.033333,',
-    '"unit":"inch","meters_per_unit":0.0254}', '"unit":"m","meters_per_unit":1.0}',
-    '"unit":"CMU","meters_per_unit":0.05644444444444444}',
-    '"rest_rotations":[0.7071067811865476,-0.7071067811865475,0.0,0.0,',
-    '"channels":[', ",".join(json.dumps("Xposition Yposition Zposition " + r) for r in _ROTATIONS), ",",
-    ",".join(json.dumps(r) for r in _ROTATIONS), ',""],',
-    '{"codec":"seed","params":{"frames":,"big_tracks":[0,0,1,1],"int16":false},',
-    '{"codec":"seam","params":{"max_error_cm":0.01,"shell_cm":3.0,"root_shell_cm":null,"block":64,'
-    '"measured_max_error_cm":0.00',
-    '},"skeleton":{"names":["Hips",', '],"parents":[-1,0,1,2,3,4,0,6,7,8,9,0,11,12,13,14,15,',
-    '],"offsets":[0.0,0.0,0.0,', '"frame_time":0.03333333333333333,"frames":',
-    ',"name":"', '","unit":"cm","meters_per_unit":0.01}']).encode()
+_ROTATIONS = [
+    "Zrotation Xrotation Yrotation",
+    "Zrotation Yrotation Xrotation",
+    "Xrotation Yrotation Zrotation",
+    "Yrotation Xrotation Zrotation",
+    "Xrotation Zrotation Yrotation",
+    "Yrotation Zrotation Xrotation",
+]
+_JOINTS = [
+    "LHipJoint",
+    "LeftUpLeg",
+    "LeftLeg",
+    "LeftFoot",
+    "LeftToeBase",
+    "LeftToe",
+    "LeftToeBase_End",
+    "LeftToe_End",
+    "RHipJoint",
+    "RightUpLeg",
+    "RightLeg",
+    "RightFoot",
+    "RightToeBase",
+    "RightToe",
+    "RightToeBase_End",
+    "RightToe_End",
+    "LowerBack",
+    "Spine",
+    "Spine1",
+    "Spine2",
+    "Chest",
+    "Neck",
+    "Neck1",
+    "Head",
+    "Head_End",
+    "LeftCollar",
+    "LeftShoulder",
+    "LeftArm",
+    "LeftForeArm",
+    "LeftHand",
+    "LeftHand_End",
+    "LeftFingerBase",
+    "LeftHandIndex1",
+    "LeftHandIndex1_End",
+    "LThumb",
+    "LThumb_End",
+    "RightCollar",
+    "RightShoulder",
+    "RightArm",
+    "RightForeArm",
+    "RightHand",
+    "RightHand_End",
+    "RightFingerBase",
+    "RightHandIndex1",
+    "RightHandIndex1_End",
+    "RThumb",
+    "RThumb_End",
+]
+HEADER_DICTIONARY = "".join(
+    [
+        '"Bip01","Bip01 Pelvis","Bip01 Spine","Bip01 L Thigh","Bip01 R Thigh","Bip01 Head",',
+        ",".join(json.dumps(n) for n in _JOINTS),
+        ",",
+        '"frame_time":0.008333333333333333,"frame_time":0.016666666666666666,"frame_time":0.041666666666666664,',
+        '"frame_time":0.0083333,"frame_time":0.016667,"frame_time":0.033333,',
+        '"unit":"inch","meters_per_unit":0.0254}',
+        '"unit":"m","meters_per_unit":1.0}',
+        '"unit":"CMU","meters_per_unit":0.05644444444444444}',
+        '"rest_rotations":[0.7071067811865476,-0.7071067811865475,0.0,0.0,',
+        '"channels":[',
+        ",".join(json.dumps("Xposition Yposition Zposition " + r) for r in _ROTATIONS),
+        ",",
+        ",".join(json.dumps(r) for r in _ROTATIONS),
+        ',""],',
+        '{"codec":"seed","params":{"frames":,"big_tracks":[0,0,1,1],"int16":false},',
+        '{"codec":"seam","params":{"max_error_cm":0.01,"shell_cm":3.0,"root_shell_cm":null,"block":64,'
+        '"measured_max_error_cm":0.00',
+        '},"skeleton":{"names":["Hips",',
+        '],"parents":[-1,0,1,2,3,4,0,6,7,8,9,0,11,12,13,14,15,',
+        '],"offsets":[0.0,0.0,0.0,',
+        '"frame_time":0.03333333333333333,"frames":',
+        ',"name":"',
+        '","unit":"cm","meters_per_unit":0.01}',
+    ]
+).encode()
 
 
 def _deflate(data: bytes, zdict: bytes | None = None) -> bytes:
@@ -96,8 +156,12 @@ def _checksum(data) -> bytes:
 
 
 def _skeleton_json(sk: Skeleton) -> dict:
-    d = {"names": sk.names, "parents": sk.parents.tolist(), "offsets": sk.offsets.ravel().tolist(),
-         "channels": [" ".join(c) for c in sk.channels]}
+    d = {
+        "names": sk.names,
+        "parents": sk.parents.tolist(),
+        "offsets": sk.offsets.ravel().tolist(),
+        "channels": [" ".join(c) for c in sk.channels],
+    }
     if not np.allclose(sk.rest_rotations, [1.0, 0.0, 0.0, 0.0], atol=0, rtol=0):
         d["rest_rotations"] = sk.rest_rotations.ravel().tolist()
     return d
@@ -137,38 +201,50 @@ def _skeleton_from(d: dict) -> Skeleton:
         raise ValueError("a joint offset is not finite")
     if rest is not None:
         q = np.asarray(rest, float).reshape(n, 4)
-        if not all(abs(w * w + x * x + y * y + z * z - 1.0) < 1e-6  # (NaN fails it too)
-                   for w, x, y, z in zip(rest[0::4], rest[1::4], rest[2::4], rest[3::4])):
+        if not all(
+            abs(w * w + x * x + y * y + z * z - 1.0) < 1e-6  # (NaN fails it too)
+            for w, x, y, z in zip(rest[0::4], rest[1::4], rest[2::4], rest[3::4])
+        ):
             raise ValueError("a rest rotation is not a unit quaternion")
         rest = q
-    return Skeleton(list(names), np.asarray(d["parents"], np.int64), offsets, [_channels(c) for c in d["channels"]],
-                    rest_rotations=rest)
+    return Skeleton(
+        list(names),
+        np.asarray(d["parents"], np.int64),
+        offsets,
+        [_channels(c) for c in d["channels"]],
+        rest_rotations=np.zeros((0, 4)) if rest is None else rest,
+    )
 
 
 @dataclass
 class Compressed:
     """A compressed clip: what the container holds, and its decoder (made on first use)."""
+
     skeleton: Skeleton
     frame_time: float
     n_frames: int
     codec: str
     params: dict
-    payload: bytes  # (or a memoryview of the file's bytes)
+    payload: bytes | memoryview  # a view of the file's bytes when read from one
     name: str = ""
     unit: str = "cm"
     meters_per_unit: float = 0.01
     source: str | None = None
-    plants: list = field(default_factory=list)  # core.ik.Plant: where the original's feet were planted
+    plants: Sequence = field(default_factory=list)  # core.ik.Plant: where the original's feet were planted
     _decoder: object = field(default=None, repr=False)
 
     @property
     def decoder(self):
         if self._decoder is None:
             from . import CODECS
+
             dec = self._guard(lambda: CODECS[self.codec].Decoder(self.payload, self.params, self.skeleton))
             if getattr(dec, "n", self.n_frames) != self.n_frames:
-                raise FormatError(self.source, None, f"the payload holds {dec.n} frames, the header "
-                                                     f"{self.n_frames}: the file is damaged")
+                raise FormatError(
+                    self.source,
+                    None,
+                    f"the payload holds {dec.n} frames, the header {self.n_frames}: the file is damaged",
+                )
             self._decoder = dec
         return self._decoder
 
@@ -178,21 +254,42 @@ class Compressed:
             return fn()
         except FormatError:
             raise
-        except (ValueError, KeyError, IndexError, TypeError, OverflowError, MemoryError,
-                struct.error, zlib.error, FloatingPointError) as e:
-            raise FormatError(self.source, None, f"the {self.codec} payload is damaged "
-                                                 f"({type(e).__name__}: {e})") from e
+        except (
+            ValueError,
+            KeyError,
+            IndexError,
+            TypeError,
+            OverflowError,
+            MemoryError,
+            struct.error,
+            zlib.error,
+            FloatingPointError,
+        ) as e:
+            raise FormatError(
+                self.source, None, f"the {self.codec} payload is damaged ({type(e).__name__}: {e})"
+            ) from e
 
     def clip(self) -> Clip:
         rot, tr = self._guard(self.decoder.all)
         # a decoder that cannot make a non-finite value says so (`finite`); for the others, a
         # sum is finite when every value is (one pass); only when it is not, look closer
-        if not getattr(self.decoder, "finite", False) and \
-                not (np.isfinite(rot.sum()) and np.isfinite(tr.sum())) and \
-                not (np.isfinite(rot).all() and np.isfinite(tr).all()):
+        if (
+            not getattr(self.decoder, "finite", False)
+            and not (np.isfinite(rot.sum()) and np.isfinite(tr.sum()))
+            and not (np.isfinite(rot).all() and np.isfinite(tr).all())
+        ):
             raise FormatError(self.source, None, f"the {self.codec} payload decodes to non-finite values")
-        return Clip(self.skeleton, rot, tr, self.frame_time, name=self.name, source=self.source,
-                    format="seamz", unit=self.unit, meters_per_unit=self.meters_per_unit)
+        return Clip(
+            self.skeleton,
+            rot,
+            tr,
+            self.frame_time,
+            name=self.name,
+            source=self.source,
+            format="seamz",
+            unit=self.unit,
+            meters_per_unit=self.meters_per_unit,
+        )
 
     def frame(self, f: int):
         """Local rotations (J, 4) and translations (J, 3) of frame f alone."""
@@ -218,9 +315,16 @@ def _pack_plants(plants) -> bytes:
     if not len(plants):
         return b""
     xyz = np.array([np.r_[p.first, p.last] for p in plants], "<f4").T  # (6, n): x y z x y z
-    return _deflate(b"".join([
-        _shuffled(np.array([p.joint for p in plants], "<u2")), _shuffled(np.array([p.start for p in plants], "<u4")),
-        _shuffled(np.array([p.stop for p in plants], "<u4")), _shuffled(xyz.ravel())]))
+    return _deflate(
+        b"".join(
+            [
+                _shuffled(np.array([p.joint for p in plants], "<u2")),
+                _shuffled(np.array([p.start for p in plants], "<u4")),
+                _shuffled(np.array([p.stop for p in plants], "<u4")),
+                _shuffled(xyz.ravel()),
+            ]
+        )
+    )
 
 
 class _Plants(Sequence):
@@ -234,9 +338,12 @@ class _Plants(Sequence):
     def _list(self) -> list:
         if self._items is None:
             from ..ik import Plant
+
             joint, start, stop, xyz = self._rows
-            self._items = [Plant(int(j), int(a), int(b), p[:3], p[3:]) for j, a, b, p in
-                           zip(joint.tolist(), start.tolist(), stop.tolist(), xyz)]
+            self._items = [
+                Plant(int(j), int(a), int(b), p[:3], p[3:])
+                for j, a, b, p in zip(joint.tolist(), start.tolist(), stop.tolist(), xyz)
+            ]
         return self._items
 
     def __getitem__(self, i):
@@ -263,68 +370,103 @@ def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path, version: int
     start = _unshuffled(raw, 2 * n, n, "<u4")
     stop = _unshuffled(raw, 6 * n, n, "<u4")
     xyz = _unshuffled(raw, 10 * n, 6 * n, "<f4").reshape(6, n).T.astype(float)
-    if (int(joint.max()) >= n_joints or (start >= stop).any() or int(stop.max()) > n_frames
-            or not np.isfinite(xyz).all()):
+    if (
+        int(joint.max()) >= n_joints
+        or (start >= stop).any()
+        or int(stop.max()) > n_frames
+        or not np.isfinite(xyz).all()
+    ):
         raise FormatError(path, None, "a planted contact lies outside the clip")
     return _Plants(joint, start, stop, xyz)
 
 
 def dumps(clip: Clip, codec: str, params: dict, payload: bytes, plants=()) -> bytes:
-    header = {"codec": codec, "params": params, "skeleton": _skeleton_json(clip.skeleton),
-              "frame_time": clip.frame_time, "frames": clip.n_frames, "name": clip.name,
-              "unit": clip.unit, "meters_per_unit": clip.meters_per_unit}
+    header = {
+        "codec": codec,
+        "params": params,
+        "skeleton": _skeleton_json(clip.skeleton),
+        "frame_time": clip.frame_time,
+        "frames": clip.n_frames,
+        "name": clip.name,
+        "unit": clip.unit,
+        "meters_per_unit": clip.meters_per_unit,
+    }
     h = _deflate(json.dumps(header, separators=(",", ":")).encode(), HEADER_DICTIONARY)
     extra = _pack_plants(plants)
-    body = (_HEAD.pack(MAGIC, VERSION, len(h)) + h + struct.pack("<Q", len(payload)) + payload
-            + struct.pack("<I", len(extra)) + extra)
+    body = (
+        _HEAD.pack(MAGIC, VERSION, len(h))
+        + h
+        + struct.pack("<Q", len(payload))
+        + payload
+        + struct.pack("<I", len(extra))
+        + extra
+    )
     return body + _checksum(body)
 
 
 def loads(data: bytes, path="<bytes>") -> Compressed:
     path = os.fspath(path)
-    if len(data) < len(MAGIC) or data[:len(MAGIC)] != MAGIC:
-        raise FormatError(path, None, f"not a .seamz file: it starts with {bytes(data[:8])!r}, "
-                                      f"expected {MAGIC!r}")
+    if len(data) < len(MAGIC) or data[: len(MAGIC)] != MAGIC:
+        raise FormatError(path, None, f"not a .seamz file: it starts with {bytes(data[:8])!r}, expected {MAGIC!r}")
     if len(data) < _HEAD.size:
         raise FormatError(path, None, f"truncated: {len(data)} bytes, the fixed header alone is {_HEAD.size}")
     _, version, hlen = _HEAD.unpack_from(data)
     if version not in READS:
-        raise FormatError(path, None, f"format version {version}; this Seam reads versions "
-                                      f"{', '.join(map(str, READS))}")
+        raise FormatError(
+            path, None, f"format version {version}; this Seam reads versions {', '.join(map(str, READS))}"
+        )
     end_h = _HEAD.size + hlen
     if len(data) < end_h + 8:
-        raise FormatError(path, None, f"truncated in the header: {len(data)} bytes, the header "
-                                      f"ends at byte {end_h + 8}")
+        raise FormatError(
+            path, None, f"truncated in the header: {len(data)} bytes, the header ends at byte {end_h + 8}"
+        )
     (plen,) = struct.unpack_from("<Q", data, end_h)
     end_p = end_h + 8 + plen
     if len(data) < end_p + 4 + _CHECK:
-        raise FormatError(path, None, f"truncated payload: {len(data)} bytes, expected at least "
-                                      f"{end_p + 4 + _CHECK} (payload {plen} bytes)")
+        raise FormatError(
+            path,
+            None,
+            f"truncated payload: {len(data)} bytes, expected at least {end_p + 4 + _CHECK} (payload {plen} bytes)",
+        )
     (clen,) = struct.unpack_from("<I", data, end_p)
     end_c = end_p + 4 + clen
     if len(data) < end_c + _CHECK:
         raise FormatError(path, None, f"truncated: {len(data)} bytes, expected {end_c + _CHECK}")
     if len(data) > end_c + _CHECK:
         raise FormatError(path, None, f"{len(data) - end_c - _CHECK} unexpected bytes after the checksum")
-    if _checksum(memoryview(data)[:end_c]) != data[end_c:end_c + _CHECK]:
+    if _checksum(memoryview(data)[:end_c]) != data[end_c : end_c + _CHECK]:
         raise FormatError(path, None, "checksum mismatch: the file is damaged")
     try:
-        header = json.loads(_inflate(data[_HEAD.size:end_h], _HEADER_MOST, version, HEADER_DICTIONARY))
+        header = json.loads(_inflate(data[_HEAD.size : end_h], _HEADER_MOST, version, HEADER_DICTIONARY))
         from . import CODECS
+
         if header["codec"] not in CODECS:
             raise FormatError(path, None, f"unknown codec {header['codec']!r}")
         frame_time, frames = float(header["frame_time"]), int(header["frames"])
         if not (frame_time > 0 and np.isfinite(frame_time)) or frames < 1:
             raise FormatError(path, None, f"bad timing in the header: {frames} frames of {frame_time} s")
         name, unit, mpu = header.get("name", ""), header.get("unit", "cm"), float(header.get("meters_per_unit", 0.01))
-        if type(name) is not str or type(unit) is not str or not (0 < mpu < float("inf")) or \
-                type(header["params"]) is not dict:
+        if (
+            type(name) is not str
+            or type(unit) is not str
+            or not (0 < mpu < float("inf"))
+            or type(header["params"]) is not dict
+        ):
             raise FormatError(path, None, "bad name, unit, scale or codec parameters in the header")
         skeleton = _skeleton_from(header["skeleton"])
-        return Compressed(skeleton, frame_time, frames, header["codec"], header["params"],
-                          memoryview(data)[end_h + 8:end_p], name=name, unit=unit, meters_per_unit=mpu,  # no copy
-                          source=path, plants=_unpack_plants(bytes(data[end_p + 4:end_c]), skeleton.n_joints,
-                                                             frames, path, version))
+        return Compressed(
+            skeleton,
+            frame_time,
+            frames,
+            header["codec"],
+            header["params"],
+            memoryview(data)[end_h + 8 : end_p],
+            name=name,
+            unit=unit,
+            meters_per_unit=mpu,  # no copy
+            source=path,
+            plants=_unpack_plants(bytes(data[end_p + 4 : end_c]), skeleton.n_joints, frames, path, version),
+        )
     except FormatError:
         raise
     except (ValueError, KeyError, TypeError, OverflowError, zlib.error) as e:

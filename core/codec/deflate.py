@@ -1,5 +1,6 @@
 """Deflate, and inflate bounded: the compressed sections of a .seamz file and of the Seam
 payload. A damaged or hostile section raises zlib.error; it never inflates past its bound."""
+
 from __future__ import annotations
 
 import zlib

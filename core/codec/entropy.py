@@ -15,12 +15,13 @@ sample 1, the rest). A quotient of ESCAPE or more is written
 as ESCAPE zeros and a one, its value then raw in RAW_BITS low bits. Measured on
 fairmotion_01_01 against an ANS coder with Laplace models: 2% larger, 5x faster to decode.
 """
+
 from __future__ import annotations
 
 import numpy as np
 
 ESCAPE = 24
-RAW_BITS = 25          # an escaped residual: |r| < 2**24
+RAW_BITS = 25  # an escaped residual: |r| < 2**24
 MAX_K = 20
 
 
@@ -30,8 +31,8 @@ def residuals(n: np.ndarray, base: np.ndarray, orders: np.ndarray, block: int) -
     F, C = n.shape
     r = np.empty_like(n)
     for b0 in range(0, F, block):
-        x = n[b0:b0 + block]
-        out = r[b0:b0 + block]
+        x = n[b0 : b0 + block]
+        out = r[b0 : b0 + block]
         out[0] = x[0] - base
         if len(x) > 1:
             d1 = x[1:] - x[:-1]
@@ -70,7 +71,7 @@ def integrate(r: np.ndarray, base: np.ndarray, order_starts) -> np.ndarray:
     if C > a1 and B > 1 and nb * (C - a1) >= ROW_LOOP_MIN:
         t = np.ascontiguousarray(r[:, :, a1:].transpose(1, 0, 2))  # (B, nb, columns of order 1, 2)
         if C > a2:  # order 2: first differences from sample 1 on
-            t2 = t[:, :, a2 - a1:]
+            t2 = t[:, :, a2 - a1 :]
             for i in range(2, B):
                 np.add(t2[i], t2[i - 1], out=t2[i])
         for i in range(1, B):  # orders 1 and 2: the values (sample 0 holds x0 - base)
@@ -156,8 +157,7 @@ def encode(r: np.ndarray, k3: np.ndarray, block: int):
     rows_e = np.concatenate([[0], np.cumsum(esc.sum(axis=1))])
     blk = np.minimum(np.arange(0, (F + block - 1) // block + 1) * block, F)
     starts = np.stack([rows_u[blk], rows_e[blk]], axis=1).astype(np.int64)
-    return (np.packbits(ubits).tobytes(), np.packbits(lbits, bitorder="little").tobytes(), escaped.tobytes(),
-            starts)
+    return (np.packbits(ubits).tobytes(), np.packbits(lbits, bitorder="little").tobytes(), escaped.tobytes(), starts)
 
 
 def _windows(data: np.ndarray) -> np.ndarray:
@@ -179,8 +179,20 @@ def block_tables(k3: np.ndarray, block: int):
     return k_t, ((1 << k_t) - 1).astype(np.uint32), row_w, off_t, int(row_w.sum())
 
 
-def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: int,
-           k3: np.ndarray, C: int, block: int, tables=None, whole_blocks: bool = False) -> np.ndarray:
+def decode(
+    ubytes,
+    lbytes,
+    escaped,
+    ubit0: int,
+    lbit0: int,
+    first: int,
+    n_rows: int,
+    k3: np.ndarray,
+    C: int,
+    block: int,
+    tables=None,
+    whole_blocks: bool = False,
+) -> np.ndarray:
     """Residuals (n_rows, C) of the consecutive frames from `first`, a block start.
     Their unary codes start at bit ubit0 of `ubytes`, their low bits at bit lbit0 of
     `lbytes`; `escaped` holds their escaped values in order. With `whole_blocks`, the rows
@@ -195,7 +207,7 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: 
         return np.zeros((nb * block if whole_blocks else n_rows, C), np.int32)
     if first % block:
         raise ValueError("decoding starts inside a block")
-    if 8 * len(lbytes) + 64 >= 2 ** 31:
+    if 8 * len(lbytes) + 64 >= 2**31:
         raise ValueError("the low-bit stream is too long")
     bits = np.unpackbits(ubytes).view(bool)  # nonzero on bools is 8x faster than on bytes
     ones = np.flatnonzero(bits[ubit0:] if ubit0 else bits)
@@ -209,7 +221,7 @@ def decode(ubytes, lbytes, escaped, ubit0: int, lbit0: int, first: int, n_rows: 
     qp = np.empty((nb, block, C), np.int32)  # the quotients: the zeros before each one
     q = qp.reshape(-1)
     q[0] = ones[0]
-    np.subtract(ones[1:n], ones[:n - 1], out=q[1:n], casting="unsafe")
+    np.subtract(ones[1:n], ones[: n - 1], out=q[1:n], casting="unsafe")
     q[1:n] -= 1
     q[n:] = 0
     q_max = int(q.max())

@@ -11,6 +11,7 @@ Size: raw = the animated tracks as float32, 4 floats per frame for each rotated 
 / (frames x joints with channels); the ACL-equivalent ratio counts 10 float32 per
 joint-sample, as ACL does.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -24,8 +25,7 @@ DEFAULT_SHELL_CM = 3.0
 _AXES = np.eye(3)
 
 
-def shell_distances(clip: Clip, shell_cm: float = DEFAULT_SHELL_CM,
-                    root_shell_cm: float | None = None) -> np.ndarray:
+def shell_distances(clip: Clip, shell_cm: float = DEFAULT_SHELL_CM, root_shell_cm: float | None = None) -> np.ndarray:
     """Shell distance of every joint in file units (the roots may have a larger one)."""
     d = np.full(clip.n_joints, shell_cm / clip.cm_per_unit)
     if root_shell_cm is not None:
@@ -43,8 +43,9 @@ def vertices(skeleton, rotations, translations, shell: np.ndarray) -> np.ndarray
 @dataclass
 class Error:
     """Errors of a decoded clip against its original, centimetres and degrees."""
+
     per_joint_frame: np.ndarray  # (F, J) cm: the largest vertex error of each joint at each frame
-    rotation_deg: np.ndarray     # (F, J) angle between original and decoded local rotations
+    rotation_deg: np.ndarray  # (F, J) angle between original and decoded local rotations
     root_position_cm: np.ndarray  # (F,) distance between original and decoded root positions
 
     @property
@@ -68,9 +69,13 @@ class Error:
         return self.per_joint_frame.max(axis=1)
 
     def summary(self) -> dict:
-        return {"max_cm": self.max, "p99_cm": self.p99, "mean_cm": self.mean,
-                "max_rotation_deg": float(self.rotation_deg.max()) if self.rotation_deg.size else 0.0,
-                "max_root_cm": float(self.root_position_cm.max()) if self.root_position_cm.size else 0.0}
+        return {
+            "max_cm": self.max,
+            "p99_cm": self.p99,
+            "mean_cm": self.mean,
+            "max_rotation_deg": float(self.rotation_deg.max()) if self.rotation_deg.size else 0.0,
+            "max_root_cm": float(self.root_position_cm.max()) if self.root_position_cm.size else 0.0,
+        }
 
 
 class Reference:
@@ -91,22 +96,28 @@ class Reference:
         c = self.clip
         # the same skeleton by structure (a BVH round trip renames End Sites)
         if decoded.n_frames != c.n_frames or list(decoded.skeleton.parents) != list(c.skeleton.parents):
-            raise ValueError(f"decoded clip has {decoded.n_frames} frames of {decoded.n_joints} joints; "
-                             f"the original {c.n_frames} of {c.n_joints}")
+            raise ValueError(
+                f"decoded clip has {decoded.n_frames} frames of {decoded.n_joints} joints; "
+                f"the original {c.n_frames} of {c.n_joints}"
+            )
         per = self.joint_errors(decoded.rotations, decoded.translations)
         rot = np.degrees(quat.angle_between(c.rotations, decoded.rotations))
         roots = c.skeleton.parents < 0
-        root = np.linalg.norm(c.translations[:, roots] - decoded.translations[:, roots], axis=-1).max(axis=-1) \
+        root = (
+            np.linalg.norm(c.translations[:, roots] - decoded.translations[:, roots], axis=-1).max(axis=-1)
             * c.cm_per_unit
+        )
         return Error(per, rot, root)
 
 
-def error(original: Clip, decoded: Clip, shell_cm: float = DEFAULT_SHELL_CM,
-          root_shell_cm: float | None = None) -> Error:
+def error(
+    original: Clip, decoded: Clip, shell_cm: float = DEFAULT_SHELL_CM, root_shell_cm: float | None = None
+) -> Error:
     return Reference(original, shell_cm, root_shell_cm).error(decoded)
 
 
 # --- sizes ----------------------------------------------------------------------------------
+
 
 def joints_with_channels(clip: Clip) -> int:
     return sum(1 for c in clip.skeleton.channels if c)
@@ -138,9 +149,13 @@ class Size:
         return 10 * 32 * self.joint_samples / (8.0 * self.compressed_bytes)
 
     def summary(self) -> dict:
-        return {"bytes": self.compressed_bytes, "raw_bytes": self.raw_bytes, "ratio": self.ratio,
-                "bits_per_joint_sample": self.bits_per_joint_sample,
-                "acl_equivalent_ratio": self.acl_equivalent_ratio}
+        return {
+            "bytes": self.compressed_bytes,
+            "raw_bytes": self.raw_bytes,
+            "ratio": self.ratio,
+            "bits_per_joint_sample": self.bits_per_joint_sample,
+            "acl_equivalent_ratio": self.acl_equivalent_ratio,
+        }
 
 
 def size(clip: Clip, compressed_bytes: int) -> Size:

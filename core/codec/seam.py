@@ -15,6 +15,7 @@ Coding. The integer tracks become prediction residuals and Rice codes (core.code
 in blocks of frames that decode on their own. The encoder decodes its own output and
 checks the bound before it answers.
 """
+
 from __future__ import annotations
 
 import bisect
@@ -38,11 +39,11 @@ CHUNK_BLOCKS = 32  # blocks decoded together: bounds the temporaries of long cli
 FIXED_TRACKS_PAY = 32768
 XYZ, ROTVEC, QUAT, TRANS = 1, 2, 3, 4
 WIDTH = {XYZ: 3, ROTVEC: 3, QUAT: 4, TRANS: 3}
-XYZ_MIN_W = 0.5      # the relative quaternion's w stays above this: store x, y, z (against
-                     # 0.8: rotation-vector tracks mostly gone, decode 2-6% faster, size
-                     # within -0.9..+1.7% on the corpus clips, measured)
-ROTVEC_LIMIT = 2.5   # radians from the mean: beyond it, quaternion components
-SAFETY = 0.999       # the measured error stays below this share of the bound
+XYZ_MIN_W = 0.5  # the relative quaternion's w stays above this: store x, y, z (against
+# 0.8: rotation-vector tracks mostly gone, decode 2-6% faster, size
+# within -0.9..+1.7% on the corpus clips, measured)
+ROTVEC_LIMIT = 2.5  # radians from the mean: beyond it, quaternion components
+SAFETY = 0.999  # the measured error stays below this share of the bound
 # the widest step a quaternion component may have: with it an x, y, z track (|v| <= 0.87)
 # still rounds inside the unit ball and a whole quaternion (largest component >= 0.5) never
 # rounds to zero, however loose the bound
@@ -91,9 +92,9 @@ def _levers(skeleton, world_pos, shell) -> np.ndarray:
     """Per joint, the longest reach (file units) from it to a virtual vertex at or below it:
     a rotation error theta there moves those vertices by at most theta * lever."""
     lever = np.zeros(skeleton.n_joints)
-    for j, k in enumerate(_below(skeleton)):
-        k = np.asarray(k)
-        d = np.linalg.norm(world_pos[:, k] - world_pos[:, j:j + 1], axis=-1).max(axis=0)
+    for j, below in enumerate(_below(skeleton)):
+        k = np.asarray(below)
+        d = np.linalg.norm(world_pos[:, k] - world_pos[:, j : j + 1], axis=-1).max(axis=0)
         lever[j] = float((d + shell[k]).max())
     return lever
 
@@ -210,11 +211,11 @@ class _Layout:
         default the skeleton's rest pose)."""
         rot[...] = self.skeleton.rest_rotations if pose is None else pose[0]
         tr[...] = self.skeleton.offsets if pose is None else pose[1]
-        for kind, runs, col, W, R, left in self.groups:
-            m = self.group_rows(kind, [v[col + c * R:col + (c + 1) * R] for c in range(W)], left)
+        for kind, spans, col, W, R, left in self.groups:
+            m = self.group_rows(kind, [v[col + c * R : col + (c + 1) * R] for c in range(W)], left)
             out = tr if kind == TRANS else rot
-            for a, b, i in runs:
-                out[:, a:b, :] = m[i:i + b - a].transpose(2, 0, 1)
+            for a, b, i in spans:
+                out[:, a:b, :] = m[i : i + b - a].transpose(2, 0, 1)
 
 
 _LEFT_PERM = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
@@ -251,8 +252,15 @@ class _Search:
             k = self.below[t.joint]
             pos = {j: a for a, j in enumerate(k)}
             parents = [-1] + [pos[int(self.sk.parents[j])] for j in k[1:]]
-            self.sub[i] = (np.asarray(k), Skeleton([self.sk.names[j] for j in k], parents,
-                                                   self.sk.offsets[k], [self.sk.channels[j] for j in k]))
+            self.sub[i] = (
+                np.asarray(k),
+                Skeleton(
+                    [self.sk.names[j] for j in k],
+                    np.asarray(parents),
+                    self.sk.offsets[k],
+                    [self.sk.channels[j] for j in k],
+                ),
+            )
 
     def _local(self, t: _Track, step):
         """The track's local rotations (F, 4) or translations (F, 3) at this step, as the
@@ -314,8 +322,13 @@ class _Search:
         self.joint_err[joints] = err
 
 
-def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEFAULT_SHELL_CM,
-           root_shell_cm: float | None = None, progress=None) -> tuple[bytes, dict]:
+def encode(
+    clip: Clip,
+    max_error_cm: float = 0.01,
+    shell_cm: float = metrics.DEFAULT_SHELL_CM,
+    root_shell_cm: float | None = None,
+    progress=None,
+) -> tuple[bytes, dict]:
     if not max_error_cm > 0:
         raise ValueError("max_error_cm must be positive")
     tracks = _tracks(clip)
@@ -338,17 +351,17 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
         lo, hi = 0.0, 6.0  # log2 of the factor
         for _ in range(8):
             mid = (lo + hi) / 2
-            if search.full(np.minimum(steps * 2 ** mid, cap)) <= target:
+            if search.full(np.minimum(steps * 2**mid, cap)) <= target:
                 lo = mid
             else:
                 hi = mid
-        steps = np.minimum(steps * 2 ** lo, cap)
+        steps = np.minimum(steps * 2**lo, cap)
         search.full(steps)
         if progress:
             progress(0.3)
         # 2. then each track alone, the widest signal first (they cost the most bits)
         order = np.argsort([-np.log2(np.ptp(t.signal) / s + 1) for t, s in zip(tracks, steps)])
-        for k, factor in enumerate((2 ** 0.5, 2 ** 0.25, 2 ** 0.125)):
+        for k, factor in enumerate((2**0.5, 2**0.25, 2**0.125)):
             for i in order:
                 wider = min(steps[i] * factor, cap[i])
                 if wider <= steps[i]:
@@ -367,8 +380,13 @@ def encode(clip: Clip, max_error_cm: float = 0.01, shell_cm: float = metrics.DEF
         raise AssertionError(f"Seam codec: decoded error {err} cm exceeds the bound {max_error_cm} cm")
     if progress:
         progress(1.0)
-    return payload, {"max_error_cm": max_error_cm, "shell_cm": shell_cm, "root_shell_cm": root_shell_cm,
-                     "block": BLOCK, "measured_max_error_cm": rounded_up(err)}
+    return payload, {
+        "max_error_cm": max_error_cm,
+        "shell_cm": shell_cm,
+        "root_shell_cm": root_shell_cm,
+        "block": BLOCK,
+        "measured_max_error_cm": rounded_up(err),
+    }
 
 
 def rounded_up(x: float, digits: int = 3) -> float:
@@ -397,9 +415,12 @@ _SIDE = struct.Struct("<BI")  # side information: 0 as is, 1 deflated; its store
 
 def _pack(clip: Clip, tracks, steps) -> bytes:
     F = clip.n_frames
-    n = _Layout.columns_of(tracks, [np.round(t.signal / np.float64(s)) for t, s in zip(tracks, steps)]).astype(np.int64) \
-        if tracks else np.zeros((F, 0), np.int64)
-    if np.abs(n).max(initial=0) >= 2 ** 30:  # the decoder integrates in 32-bit integers
+    n = (
+        _Layout.columns_of(tracks, [np.round(t.signal / np.float64(s)) for t, s in zip(tracks, steps)]).astype(np.int64)
+        if tracks
+        else np.zeros((F, 0), np.int64)
+    )
+    if np.abs(n).max(initial=0) >= 2**30:  # the decoder integrates in 32-bit integers
         raise ValueError("a track's values do not fit 31 bits at this step")
     constant = (n == n[:1]).all(axis=0) if F else np.ones(n.shape[1], bool)
     coded = ~constant
@@ -414,17 +435,24 @@ def _pack(clip: Clip, tracks, steps) -> bytes:
     code = np.full(n.shape[1], CONSTANT, np.uint8)
     code[coded] = orders
     refs = [t.ref for t in tracks if t.kind in (XYZ, ROTVEC)]
-    out = [np.array([t.kind for t in tracks], np.uint8).tobytes(),  # the side information
-           np.array([t.joint for t in tracks], "<u2").tobytes(), np.asarray(steps, "<f4").tobytes(),
-           np.asarray(refs, "<f4").tobytes(), code.tobytes(), base.astype("<i4").tobytes(),
-           k3.astype(np.uint8).tobytes(), starts.astype("<u4").tobytes(),
-           struct.pack("<III", len(ubytes), len(lbytes), len(escaped))]
+    out = [
+        np.array([t.kind for t in tracks], np.uint8).tobytes(),  # the side information
+        np.array([t.joint for t in tracks], "<u2").tobytes(),
+        np.asarray(steps, "<f4").tobytes(),
+        np.asarray(refs, "<f4").tobytes(),
+        code.tobytes(),
+        base.astype("<i4").tobytes(),
+        k3.astype(np.uint8).tobytes(),
+        starts.astype("<u4").tobytes(),
+        struct.pack("<III", len(ubytes), len(lbytes), len(escaped)),
+    ]
     side = b"".join(out)
     # deflated where it pays: on short clips the side information is most of the payload
     packed = deflate(side)
     flag, side = (1, packed) if len(packed) < len(side) else (0, side)
-    return b"".join([_HEAD.pack(b"SEAM", BLOCK, len(tracks), F), _SIDE.pack(flag, len(side)), side,
-                     ubytes, lbytes, escaped])
+    return b"".join(
+        [_HEAD.pack(b"SEAM", BLOCK, len(tracks), F), _SIDE.pack(flag, len(side)), side, ubytes, lbytes, escaped]
+    )
 
 
 class Decoder:
@@ -446,7 +474,7 @@ class Decoder:
         s0 = _HEAD.size + _SIDE.size
         if flag not in (0, 1) or s0 + stored > len(payload):
             raise ValueError("the side information is damaged")
-        mv = pv[s0:s0 + stored]
+        mv = pv[s0 : s0 + stored]
         if flag:  # inflated no further than the most that nt tracks and n frames can need
             most = 23 * nt + 8 * 4 * nt + 8 * (self.n // self.block + 2) + 12  # columns <= 4 nt
             mv = memoryview(inflate(mv, most))
@@ -524,8 +552,9 @@ class Decoder:
             self.var_source, self.var_steps = self.source, steps_c
             return
         keep = np.flatnonzero(moving)
-        self.varying = _Layout(skeleton, [kinds[t] for t in keep], [joints[t] for t in keep], steps[keep],
-                               refs[keep[keep < len(refs)]])
+        self.varying = _Layout(
+            skeleton, [kinds[t] for t in keep], [joints[t] for t in keep], steps[keep], refs[keep[keep < len(refs)]]
+        )
         # each varying column's place in the full layout, by its key (4 track + component)
         var_keys = keep[self.varying.column_keys >> 2] * 4 + (self.varying.column_keys & 3)
         where = np.empty(4 * len(kinds), np.int64)
@@ -557,10 +586,22 @@ class Decoder:
         u0, e0 = self.starts[b0]
         u1, e1 = self.starts[b1]
         l0, l1 = self._low_start(f0), self._low_start(f1)
-        ub = self.ubytes[u0 >> 3:(u1 + 7) >> 3]
-        lb = self.lbytes[l0 >> 3:(l1 + 7) >> 3]
-        return entropy.decode(ub, lb, self.escaped[e0:e1], int(u0 & 7), l0 & 7, f0, f1 - f0, self.k3,
-                              len(self.coded), self.block, self.tables, whole_blocks)
+        ub = self.ubytes[u0 >> 3 : (u1 + 7) >> 3]
+        lb = self.lbytes[l0 >> 3 : (l1 + 7) >> 3]
+        return entropy.decode(
+            ub,
+            lb,
+            self.escaped[e0:e1],
+            int(u0 & 7),
+            l0 & 7,
+            f0,
+            f1 - f0,
+            self.k3,
+            len(self.coded),
+            self.block,
+            self.tables,
+            whole_blocks,
+        )
 
     def _rows(self, f0: int, f1: int) -> np.ndarray:
         """Values (columns, f1 - f0) of the varying tracks in their layout's order, integers
@@ -570,7 +611,7 @@ class Decoder:
         if len(self.coded):
             r = self._residuals(f0, f1, whole_blocks=True)  # one (blocks, B, coded) array
             entropy.integrate(r.reshape(-1, self.block, r.shape[1]), self.coded_base, self.order_starts)
-            v[self.coded_rows] = (r[:f1 - f0] * self.coded_steps).T
+            v[self.coded_rows] = (r[: f1 - f0] * self.coded_steps).T
         if len(self.const_rows):
             v[self.const_rows] = self.const_values
         return v

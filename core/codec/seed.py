@@ -6,6 +6,7 @@ frames from those; translations by cubic spline from the kept frames. The kept f
 quantised to 16 bits by Algorithm 3.1, the integer part kept apart where |x| >= 1.
 No error bound: the error it makes is measured (core.codec.metrics).
 """
+
 from __future__ import annotations
 
 import io
@@ -44,9 +45,9 @@ def encode(clip: Clip) -> tuple[bytes, dict]:
     rj, tj = _tracks(clip)
     keep = kept_frames(clip.n_frames)
     rot = quat.unroll(clip.rotations[keep][:, rj], axis=0)  # (K, R, 4): neighbours on one hemisphere
-    tr = clip.translations[keep][:, tj]                    # (K, T, 3)
+    tr = clip.translations[keep][:, tj]  # (K, T, 3)
     ints = np.trunc(tr)
-    big = (np.abs(tr) >= 1.0).any(axis=0)                  # (T, 3): tracks whose integer part is kept apart
+    big = (np.abs(tr) >= 1.0).any(axis=0)  # (T, 3): tracks whose integer part is kept apart
     frac = np.where(big[None], tr - ints, tr)
     buf = io.BytesIO()
     buf.write(quantize(rot).tobytes())
@@ -84,8 +85,9 @@ def _unpack(payload: bytes, params: dict, R: int, T: int):
     return keep, quat.normalize(rot), tr
 
 
-def _squad_fill(q: np.ndarray, known: np.ndarray, targets: np.ndarray, h: int,
-                lo: int = 0, n: int | None = None) -> None:
+def _squad_fill(
+    q: np.ndarray, known: np.ndarray, targets: np.ndarray, h: int, lo: int = 0, n: int | None = None
+) -> None:
     """Fill q[targets - lo] (halfway between frames target -+ h, both known) by Squad, the
     controls from the known frames another 2h out, clamped at the clip's ends (frames 0
     and n - 1). q and known hold frames lo .. lo + len(q) - 1."""
@@ -108,8 +110,8 @@ def _squad_fill(q: np.ndarray, known: np.ndarray, targets: np.ndarray, h: int,
     qb = np.where((quat.dot(qa, qb) < 0)[..., None], -qb, qb)
     qpa = np.where((quat.dot(qa, qpa) < 0)[..., None], -qpa, qpa)
     qnb = np.where((quat.dot(qb, qnb) < 0)[..., None], -qnb, qnb)
-    s0 = quat.squad_control(qpa, qa, qb)   # eq. 3.1
-    s1 = quat.squad_control(qa, qb, qnb)   # eq. 3.2
+    s0 = quat.squad_control(qpa, qa, qb)  # eq. 3.1
+    s1 = quat.squad_control(qa, qb, qnb)  # eq. 3.2
     q[targets - lo] = quat.squad(qa, qb, s0, s1, 0.5)
     known[targets - lo] = True
 
@@ -137,8 +139,8 @@ class Decoder:
         known = self.kept[lo:hi].copy()
         q[known] = self.rot_k[self.slot[lo:hi][known]]
         f = np.arange(lo, hi)
-        _squad_fill(q, known, f[(f % 2 == 0) & ~known], 2, lo, self.n)   # level 1: from the kept frames
-        _squad_fill(q, known, f[(f % 2 == 1) & ~known], 1, lo, self.n)   # level 2: from those
+        _squad_fill(q, known, f[(f % 2 == 0) & ~known], 2, lo, self.n)  # level 1: from the kept frames
+        _squad_fill(q, known, f[(f % 2 == 1) & ~known], 1, lo, self.n)  # level 2: from those
         return quat.normalize(q)
 
     def _translations(self, frames: np.ndarray) -> np.ndarray:

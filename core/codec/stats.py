@@ -1,5 +1,6 @@
 """The codec table: size, error and speed of one codec on one clip, as `seam codec-stats`
 and bench/codec.py print it. Errors are measured on the BVH that `seam decompress` writes."""
+
 from __future__ import annotations
 
 import statistics
@@ -11,8 +12,20 @@ from ..clip import Clip
 from ..io import bvh
 from . import compress, container, metrics
 
-STAT_COLUMNS = ["clip", "codec", "bound_cm", "bytes", "ratio", "bits_per_js", "acl_eq_ratio",
-                "max_cm", "p99_cm", "encode_s", "decode_Mjs_per_s", "frame_ms"]
+STAT_COLUMNS = [
+    "clip",
+    "codec",
+    "bound_cm",
+    "bytes",
+    "ratio",
+    "bits_per_js",
+    "acl_eq_ratio",
+    "max_cm",
+    "p99_cm",
+    "encode_s",
+    "decode_Mjs_per_s",
+    "frame_ms",
+]
 
 
 def _median_time(fn, runs):
@@ -24,8 +37,14 @@ def _median_time(fn, runs):
     return statistics.median(ts)
 
 
-def measure(clip: Clip, codec: str = "seam", max_error_cm: float = 0.01, shell_cm: float = 3.0,
-            runs: int = 3, frame_samples: int = 200) -> dict:
+def measure(
+    clip: Clip,
+    codec: str = "seam",
+    max_error_cm: float = 0.01,
+    shell_cm: float = 3.0,
+    runs: int = 3,
+    frame_samples: int = 200,
+) -> dict:
     t = time.perf_counter()
     data = compress(clip, codec, max_error_cm, shell_cm)
     encode_s = time.perf_counter() - t
@@ -47,12 +66,23 @@ def measure(clip: Clip, codec: str = "seam", max_error_cm: float = 0.01, shell_c
         t = time.perf_counter()
         dec.frame(int(f))
         ts.append(time.perf_counter() - t)
-    return {"clip": clip.name, "codec": codec, "bound_cm": max_error_cm if codec == "seam" else None,
-            "bytes": len(data), "ratio": size.ratio, "bits_per_js": size.bits_per_joint_sample,
-            "acl_eq_ratio": size.acl_equivalent_ratio, "max_cm": err.max, "p99_cm": err.p99,
-            "mean_cm": err.mean, "encode_s": encode_s, "decode_Mjs_per_s": js / decode_s / 1e6,
-            "frame_ms": statistics.median(ts) * 1000, "frames": clip.n_frames,
-            "joints_with_channels": metrics.joints_with_channels(clip)}
+    return {
+        "clip": clip.name,
+        "codec": codec,
+        "bound_cm": max_error_cm if codec == "seam" else None,
+        "bytes": len(data),
+        "ratio": size.ratio,
+        "bits_per_js": size.bits_per_joint_sample,
+        "acl_eq_ratio": size.acl_equivalent_ratio,
+        "max_cm": err.max,
+        "p99_cm": err.p99,
+        "mean_cm": err.mean,
+        "encode_s": encode_s,
+        "decode_Mjs_per_s": js / decode_s / 1e6,
+        "frame_ms": statistics.median(ts) * 1000,
+        "frames": clip.n_frames,
+        "joints_with_channels": metrics.joints_with_channels(clip),
+    }
 
 
 def _fmt(v) -> str:

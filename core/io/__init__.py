@@ -1,7 +1,9 @@
 """File formats: load() picks the reader from the content; save() writes by extension."""
+
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 
 from ..clip import Clip, Markers
 from . import ase, bvh, trc
@@ -9,7 +11,7 @@ from .errors import FormatError
 
 __all__ = ["FormatError", "load", "loads", "save", "sniff"]
 
-READERS = {"bvh": bvh.parse, "ase": ase.parse, "trc": trc.parse}
+READERS: dict[str, Callable[..., Clip | Markers]] = {"bvh": bvh.parse, "ase": ase.parse, "trc": trc.parse}
 EXTENSIONS = {".bvh": "bvh", ".ase": "ase", ".trc": "trc"}
 
 
@@ -37,20 +39,31 @@ def loads(data: bytes, path="<bytes>") -> Clip | Markers:
             raise FormatError(path, 1, "file is empty")
         if len(data) >= 512 and data[1:2] == b"\x50":
             raise FormatError(path, 1, "this is a C3D file; Seam reads BVH, ASE and TRC")
-        raise FormatError(path, 1, "not a BVH, ASE or TRC file: expected HIERARCHY, "
-                                   "*3DSMAX_ASCIIEXPORT or PathFileType at the start")
+        raise FormatError(
+            path, 1, "not a BVH, ASE or TRC file: expected HIERARCHY, *3DSMAX_ASCIIEXPORT or PathFileType at the start"
+        )
     try:
         return READERS[kind](data, path)
     except FormatError:
         raise
-    except (ValueError, IndexError, KeyError, TypeError, ArithmeticError, UnicodeError,
-            MemoryError, RecursionError, np_linalg_error()) as e:
+    except (
+        ValueError,
+        IndexError,
+        KeyError,
+        TypeError,
+        ArithmeticError,
+        UnicodeError,
+        MemoryError,
+        RecursionError,
+        np_linalg_error(),
+    ) as e:
         # a reader bug must still reach the person as a clear refusal, never a traceback
         raise FormatError(path, None, f"could not read this {kind.upper()} file ({type(e).__name__}: {e})") from e
 
 
 def np_linalg_error():
     import numpy as np
+
     return np.linalg.LinAlgError
 
 

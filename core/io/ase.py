@@ -6,6 +6,7 @@ parent-local, *CONTROL_POS_SAMPLE is absolute, *CONTROL_ROT_SAMPLE (version > 11
 delta on the previous written sample, R_k = Rod(axis_k, -angle_k) R_(k-1), time is in
 ticks, and a sample equal to the previous one is not written. Z-up becomes Y-up.
 """
+
 from __future__ import annotations
 
 import math
@@ -22,14 +23,29 @@ from .errors import FormatError
 
 OBJECT_KEYS = {"*GEOMOBJECT", "*HELPEROBJECT", "*SHAPEOBJECT", "*CAMERAOBJECT", "*LIGHTOBJECT"}
 # blocks whose content we never read: skipped by counting braces only
-SKIP_KEYS = {"*MESH", "*MATERIAL_LIST", "*MESH_ANIMATION", "*SHAPE_LINE", "*CAMERA_SETTINGS",
-             "*LIGHT_SETTINGS", "*MAP_DIFFUSE", "*MATERIAL"}
-POS_KEYS = {"*CONTROL_POS_SAMPLE": False, "*CONTROL_POS_KEY": True,
-            "*CONTROL_TCB_POS_KEY": True, "*CONTROL_BEZIER_POS_KEY": True}
-ROT_KEYS = {"*CONTROL_ROT_SAMPLE": False, "*CONTROL_ROT_KEY": True,
-            "*CONTROL_TCB_ROT_KEY": True, "*CONTROL_BEZIER_ROT_KEY": True}
-SCALE_KEYS = {"*CONTROL_SCALE_SAMPLE", "*CONTROL_SCALE_KEY", "*CONTROL_TCB_SCALE_KEY",
-              "*CONTROL_BEZIER_SCALE_KEY"}
+SKIP_KEYS = {
+    "*MESH",
+    "*MATERIAL_LIST",
+    "*MESH_ANIMATION",
+    "*SHAPE_LINE",
+    "*CAMERA_SETTINGS",
+    "*LIGHT_SETTINGS",
+    "*MAP_DIFFUSE",
+    "*MATERIAL",
+}
+POS_KEYS = {
+    "*CONTROL_POS_SAMPLE": False,
+    "*CONTROL_POS_KEY": True,
+    "*CONTROL_TCB_POS_KEY": True,
+    "*CONTROL_BEZIER_POS_KEY": True,
+}
+ROT_KEYS = {
+    "*CONTROL_ROT_SAMPLE": False,
+    "*CONTROL_ROT_KEY": True,
+    "*CONTROL_TCB_ROT_KEY": True,
+    "*CONTROL_BEZIER_ROT_KEY": True,
+}
+SCALE_KEYS = {"*CONTROL_SCALE_SAMPLE", "*CONTROL_SCALE_KEY", "*CONTROL_TCB_SCALE_KEY", "*CONTROL_BEZIER_SCALE_KEY"}
 _ANCHOR_RAD = np.radians(0.05)  # print precision of 4 decimals, with margin
 MAX_SAMPLES = 50_000_000  # frames x nodes beyond this is not a scene, it is an attack
 
@@ -143,8 +159,8 @@ def _scene_int(scene: _Block | None, key: str, default: int, path) -> int:
 class _Node:
     def __init__(self, name, parent_name, tm_block, line):
         self.name, self.parent_name, self.tm, self.line = name, parent_name, tm_block, line
-        self.pos = None   # (ticks, values (n, 3), lines, keyed)
-        self.rot = None   # (ticks, quats (n, 4), lines, keyed)
+        self.pos = None  # (ticks, values (n, 3), lines, keyed)
+        self.rot = None  # (ticks, quats (n, 4), lines, keyed)
         self.scaled = False
 
 
@@ -197,7 +213,7 @@ def parse(data: bytes, path="<bytes>") -> Clip:
     if not first.upper().startswith("*3DSMAX_ASCIIEXPORT"):
         raise FormatError(path, 1, f"expected *3DSMAX_ASCIIEXPORT, got {first[:30]!r}")
     if "\x00" in text:
-        raise FormatError(path, text[:text.index("\x00")].count("\n") + 1, "binary data in ASE text")
+        raise FormatError(path, text[: text.index("\x00")].count("\n") + 1, "binary data in ASE text")
     tree = _parse_tree(text, path)
     head = tree.children[0]
     version = _floats(head, 1, path, " (the exporter version)")[0] if head.args else 200.0
@@ -228,7 +244,7 @@ def parse(data: bytes, path="<bytes>") -> Clip:
         tms = obj.all("*NODE_TM")
         if not tms:
             raise FormatError(path, obj.line, f"{obj.key} {_unquote(name_b.args[0])!r} has no *NODE_TM")
-        obj_nodes = []
+        obj_nodes: list[_Node] = []
         for k, tm in enumerate(tms):
             nb = tm.first("*NODE_NAME")
             name = _unquote(" ".join(nb.args)) if nb and nb.args else _unquote(" ".join(name_b.args))
@@ -271,8 +287,7 @@ def _parents_first(nodes, by_name, path, notes):
         elif n.parent_name in by_name:
             parent.append(index[id(by_name[n.parent_name])])
         else:
-            notes.append(f"{n.name!r} names a parent {n.parent_name!r} that is not in the file; "
-                         f"it is read as a root")
+            notes.append(f"{n.name!r} names a parent {n.parent_name!r} that is not in the file; it is read as a root")
             parent.append(-1)
     # depth first from each root, children in file order: the order a BVH of the scene has,
     # so that writing and reading it back keeps every joint's index
@@ -310,13 +325,17 @@ def _check_ticks(ticks, lines, lo, hi, path, what):
     bad = np.flatnonzero(np.diff(ticks) <= 0)
     if bad.size:
         k = bad[0] + 1
-        raise FormatError(path, lines[k], f"{what} sample at tick {ticks[k]:g} does not come after "
-                                          f"the one before (tick {ticks[k - 1]:g})")
+        raise FormatError(
+            path,
+            lines[k],
+            f"{what} sample at tick {ticks[k]:g} does not come after the one before (tick {ticks[k - 1]:g})",
+        )
     out = np.flatnonzero((ticks < lo) | (ticks > hi))
     if out.size:
         k = out[0]
-        raise FormatError(path, lines[k], f"{what} sample at tick {ticks[k]:g} is outside the scene "
-                                          f"range, ticks {lo:g} to {hi:g}")
+        raise FormatError(
+            path, lines[k], f"{what} sample at tick {ticks[k]:g} is outside the scene range, ticks {lo:g} to {hi:g}"
+        )
 
 
 def _resample(ticks, values, frame_ticks, step, hold: bool, rotation: bool):
@@ -350,8 +369,10 @@ def _build(nodes, order, parent, version, first_frame, n_frames, fps, tpf, notes
         r, s = _polar(a)
         if np.abs(s - np.eye(3)).max() > 1e-3:
             det = np.linalg.det(a)
-            notes.append(f"{nodes[old].name!r} has a {'mirrored' if det < 0 else 'scaled'} *NODE_TM; "
-                         f"it is read as a rotation, its scale applied to its children's offsets")
+            notes.append(
+                f"{nodes[old].name!r} has a {'mirrored' if det < 0 else 'scaled'} *NODE_TM; "
+                f"it is read as a rotation, its scale applied to its children's offsets"
+            )
         world_r.append(r)
         world_s.append(s)
         world_p.append(p)
@@ -370,8 +391,8 @@ def _build(nodes, order, parent, version, first_frame, n_frames, fps, tpf, notes
             rest_off[j] = np.asarray(world_r[p]).T @ (world_p[j] - world_p[p])
 
     # the key step: every gap between written samples is a multiple of it
-    diffs = [np.diff(t[0]) for n in nodes for t in (n.pos, n.rot) if t is not None and len(t[0]) > 1]
-    diffs = np.concatenate(diffs) if diffs else np.array([])
+    gaps = [np.diff(t[0]) for n in nodes for t in (n.pos, n.rot) if t is not None and len(t[0]) > 1]
+    diffs = np.concatenate(gaps) if gaps else np.array([])
     diffs = diffs[diffs > 0]
     step = float(np.gcd.reduce(np.round(diffs).astype(np.int64))) if diffs.size else float(tpf)
     step = step or float(tpf)
@@ -432,7 +453,7 @@ def _build(nodes, order, parent, version, first_frame, n_frames, fps, tpf, notes
 
     has_child = np.zeros(J, bool)
     has_child[parents[parents >= 0]] = True
-    channels = []
+    channels: list[tuple[str, ...]] = []
     for j, old in enumerate(order):
         node = nodes[old]
         if parents[j] < 0 or node.pos is not None:
@@ -444,7 +465,8 @@ def _build(nodes, order, parent, version, first_frame, n_frames, fps, tpf, notes
     names = [nodes[old].name for old in order]
     skeleton = Skeleton(names, parents, rest_off, channels, rest_rotations=rest_rot)
     name = os.path.splitext(os.path.basename(os.fspath(path)))[0]
-    clip = Clip(skeleton, rotations, translations, 1.0 / fps, name=name, source=os.fspath(path),
-                format="ase", notes=notes)
+    clip = Clip(
+        skeleton, rotations, translations, 1.0 / fps, name=name, source=os.fspath(path), format="ase", notes=notes
+    )
     clip.unit, clip.meters_per_unit = guess_unit(clip_height(clip))
     return clip

@@ -1,4 +1,5 @@
 """Saving without ever leaving a half-written file where a person's file was."""
+
 from __future__ import annotations
 
 import os

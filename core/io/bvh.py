@@ -4,6 +4,7 @@ The hierarchy is parsed token by token with line numbers; the motion rows, which
 nearly all of the file, go to numpy's C text reader in one call. Only when that fails
 (or the row count is off) does a line-by-line pass run, to name the offending line.
 """
+
 from __future__ import annotations
 
 import io
@@ -90,9 +91,10 @@ class _Tokens:
 def _parse_hierarchy(text: str, path, then: str | None):
     """Joints: names, parents, offsets, channels."""
     toks = _Tokens(text, path, then=then)
-    tok, line = toks.next("HIERARCHY")
-    if tok.upper() != "HIERARCHY":
-        raise FormatError(path, line, f"expected HIERARCHY, got {tok[:40]!r}")
+    head, line = toks.next("HIERARCHY")
+    if head.upper() != "HIERARCHY":
+        raise FormatError(path, line, f"expected HIERARCHY, got {head[:40]!r}")
+    tok: str | None
     names: list[str] = []
     parents: list[int] = []
     offsets: list[list[float]] = []
@@ -110,6 +112,7 @@ def _parse_hierarchy(text: str, path, then: str | None):
             raise FormatError(path, line, f"expected ROOT or MOTION, got {tok[:40]!r}")
         # one ROOT block, parsed with an explicit stack (no recursion limit to hit)
         stack: list[tuple[int, int, dict]] = []  # (joint index, line opened, seen keys)
+        kind: str | None
         kind, line = toks.next("ROOT")
         parent = -1
         while True:
@@ -133,8 +136,9 @@ def _parse_hierarchy(text: str, path, then: str | None):
                         raise FormatError(path, line, f"expected a name after {kind}")
                     name = " ".join(parts)
                     if name in first_seen:
-                        raise FormatError(path, line, f"duplicate joint name {name!r} "
-                                                      f"(first defined at line {first_seen[name]})")
+                        raise FormatError(
+                            path, line, f"duplicate joint name {name!r} (first defined at line {first_seen[name]})"
+                        )
                     end = False
                 brace, bline = toks.next("'{'")
                 if brace != "{":
@@ -151,8 +155,9 @@ def _parse_hierarchy(text: str, path, then: str | None):
             j, opened, seen = stack[-1]
             tok, line = toks.peek()
             if tok is None:
-                raise FormatError(path, line, f"{toks.ends()} inside {names[j]!r} "
-                                              f"(opened at line {opened}): expected '}}'")
+                raise FormatError(
+                    path, line, f"{toks.ends()} inside {names[j]!r} (opened at line {opened}): expected '}}'"
+                )
             toks.i += 1
             key = tok.upper()
             if key == "OFFSET":
@@ -174,8 +179,9 @@ def _parse_hierarchy(text: str, path, then: str | None):
                 try:
                     n = int(vals[0])
                 except ValueError:
-                    raise FormatError(path, line, f"expected the channel count after CHANNELS, "
-                                                  f"got {vals[0]!r}") from None
+                    raise FormatError(
+                        path, line, f"expected the channel count after CHANNELS, got {vals[0]!r}"
+                    ) from None
                 listed = vals[1:]
                 if n != len(listed):
                     raise FormatError(path, line, f"CHANNELS says {n} but lists {len(listed)} channels")
@@ -199,8 +205,9 @@ def _parse_hierarchy(text: str, path, then: str | None):
             elif tok == "{":
                 raise FormatError(path, line, "unexpected '{'")
             else:
-                raise FormatError(path, line, f"expected OFFSET, CHANNELS, JOINT, End Site or '}}' "
-                                              f"in {names[j]!r}, got {tok[:40]!r}")
+                raise FormatError(
+                    path, line, f"expected OFFSET, CHANNELS, JOINT, End Site or '}}' in {names[j]!r}, got {tok[:40]!r}"
+                )
     if not names:
         tok, line = toks.peek()
         raise FormatError(path, line, "expected ROOT: the hierarchy has no joints")
@@ -226,8 +233,9 @@ def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
         if rows > n_frames:
             raise FormatError(path, n, f"more motion rows than 'Frames: {n_frames}'")
         if len(toks) != n_channels:
-            raise FormatError(path, n, f"row has {len(toks)} values, expected {n_channels} "
-                                       f"(the channels of the hierarchy)")
+            raise FormatError(
+                path, n, f"row has {len(toks)} values, expected {n_channels} (the channels of the hierarchy)"
+            )
         for col, t in enumerate(toks, start=1):
             try:
                 v = float(t)
@@ -236,8 +244,9 @@ def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
             if not np.isfinite(v):
                 raise FormatError(path, n, f"value {col} is {t}, expected a finite number")
     if rows < n_frames:
-        raise FormatError(path, max(n, first_line), f"'Frames: {n_frames}' but the file has only "
-                                                    f"{rows} motion rows (truncated?)")
+        raise FormatError(
+            path, max(n, first_line), f"'Frames: {n_frames}' but the file has only {rows} motion rows (truncated?)"
+        )
     return None
 
 
@@ -245,10 +254,11 @@ def parse(data: bytes, path="<bytes>") -> Clip:
     if not data[:4096].strip() and not data.strip():
         raise FormatError(path, 1, "file is empty: expected HIERARCHY")
     m = _MOTION_RE.search(data)
-    head = data[:m.start()] if m else data
+    head = data[: m.start()] if m else data
     if b"\x00" in head:
-        raise FormatError(path, head[:head.index(b"\x00")].count(b"\n") + 1,
-                          "binary data where BVH text (HIERARCHY) was expected")
+        raise FormatError(
+            path, head[: head.index(b"\x00")].count(b"\n") + 1, "binary data where BVH text (HIERARCHY) was expected"
+        )
     text = _decode(head)
     names, parents, offsets, channels = _parse_hierarchy(text, path, "MOTION" if m else None)
     if m is None:
@@ -256,9 +266,9 @@ def parse(data: bytes, path="<bytes>") -> Clip:
     motion_line = head.count(b"\n") + 1
 
     # Frames: and Frame Time: lines (blank lines allowed between)
-    pos = data.index(b"\n", m.start()) + 1 if b"\n" in data[m.start():] else len(data)
+    pos = data.index(b"\n", m.start()) + 1 if b"\n" in data[m.start() :] else len(data)
     line_no = motion_line + 1
-    header = []
+    header: list[tuple[str, int]] = []
     while len(header) < 2:
         if pos >= len(data):
             raise FormatError(path, line_no - 1, "file ends where 'Frames:' / 'Frame Time:' was expected")
@@ -287,8 +297,7 @@ def parse(data: bytes, path="<bytes>") -> Clip:
     skeleton = Skeleton(names, np.asarray(parents), offsets, channels)
     rotations, translations = _read_motion(data, pos, line_no, n_frames, skeleton, path)
     name = os.path.splitext(os.path.basename(os.fspath(path)))[0]
-    clip = Clip(skeleton, rotations, translations, frame_time, name=name,
-                source=os.fspath(path), format="bvh")
+    clip = Clip(skeleton, rotations, translations, frame_time, name=name, source=os.fspath(path), format="bvh")
     clip.unit, clip.meters_per_unit = guess_unit(clip_height(clip))
     return clip
 
@@ -317,7 +326,7 @@ class _MotionLayout:
                     rot_cols.append(col)
                 col += 1
             if rot_cols:
-                joints, cols = groups.setdefault(skeleton.rotation_order(j), ([], []))
+                joints, cols = groups.setdefault(skeleton.rotation_order(j) or "", ([], []))
                 joints.append(j)
                 cols.append(rot_cols)
             else:
@@ -337,17 +346,17 @@ class _MotionLayout:
             rotations[:, a:b] = (1.0, 0.0, 0.0, 0.0)
         n = self.block_rows
         for f0 in range(0, values.shape[0], n):
-            block = values[f0:f0 + n]
-            out = rotations[f0:f0 + n]
-            for order, runs, cols in self.groups:
+            block = values[f0 : f0 + n]
+            out = rotations[f0 : f0 + n]
+            for order, spans, cols in self.groups:
                 trig = [_half_angle_trig(np.take(block, cols[:, k], axis=1)) for k in range(3)]
                 q = quat.from_half_angle_trig([t[0] for t in trig], [t[1] for t in trig], order)
-                if len(runs) == 1:
-                    a, b, _ = runs[0]
+                if len(spans) == 1:
+                    a, b, _ = spans[0]
                     out[:, a:b] = q
                     continue
-                for a, b, i in runs:
-                    out[:, a:b] = q[:, i:i + b - a]
+                for a, b, i in spans:
+                    out[:, a:b] = q[:, i : i + b - a]
 
 
 def _read_motion(data: bytes, pos: int, first_line: int, n_frames: int, skeleton: Skeleton, path):
@@ -371,17 +380,19 @@ def _read_motion(data: bytes, pos: int, first_line: int, n_frames: int, skeleton
                 nl = data.find(b"\n", pos + stop)
                 stop = len(body) if nl < 0 else nl - pos + 1
             try:
-                values = np.loadtxt(io.BytesIO(body[start:stop]), dtype=np.float64,
-                                    comments=None, ndmin=2)
+                values = np.loadtxt(io.BytesIO(body[start:stop]), dtype=np.float64, comments=None, ndmin=2)
             except (ValueError, IndexError):
                 ok = False
                 break
             n = values.shape[0]
-            if n and (values.shape[1] != C or done + n > n_frames or
-                      (not np.isfinite(values.sum()) and not np.isfinite(values).all())):
+            if n and (
+                values.shape[1] != C
+                or done + n > n_frames
+                or (not np.isfinite(values.sum()) and not np.isfinite(values).all())
+            ):
                 ok = False
                 break
-            layout.convert(values, rotations[done:done + n], translations[done:done + n])
+            layout.convert(values, rotations[done : done + n], translations[done : done + n])
             done += n
             start = stop
     if not ok or done != n_frames:
@@ -426,7 +437,7 @@ def channel_values(clip: Clip) -> np.ndarray:
         if not chans:
             continue
         order = sk.rotation_order(j)
-        euler = None
+        euler = np.zeros((F, 3))
         if order:
             euler = np.unwrap(quat.to_euler(clip.rotations[:, j], order, degrees=True), period=360.0, axis=0)
         r = 0
@@ -442,7 +453,7 @@ def channel_values(clip: Clip) -> np.ndarray:
 def dumps(clip: Clip) -> str:
     sk = clip.skeleton
     out = ["HIERARCHY"]
-    children = [[] for _ in range(sk.n_joints)]
+    children: list[list[int]] = [[] for _ in range(sk.n_joints)]
     for j, p in enumerate(sk.parents):
         if p >= 0:
             children[p].append(j)

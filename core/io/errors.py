@@ -1,4 +1,5 @@
 """The one error every reader raises for input it cannot read."""
+
 from __future__ import annotations
 
 import os

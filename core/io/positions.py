@@ -1,4 +1,5 @@
 """World joint positions for other tools: .npy (frames x joints x 3) and .csv."""
+
 from __future__ import annotations
 
 import csv

@@ -1,4 +1,5 @@
 """TRC (Motion Analysis / OpenSim marker trajectories): points without a skeleton."""
+
 from __future__ import annotations
 
 import math
@@ -36,15 +37,14 @@ def _row_values(line: str, expected: int, n: int, path) -> list[str]:
     if len(toks) == expected:
         return toks
     got = max(len(toks), len(fields))
-    raise FormatError(path, n, f"row has {got} values, expected {expected} "
-                               f"(frame, time and x, y, z of each marker)")
+    raise FormatError(path, n, f"row has {got} values, expected {expected} (frame, time and x, y, z of each marker)")
 
 
 def parse(data: bytes, path="<bytes>") -> Markers:
     if not data.strip():
         raise FormatError(path, 1, "file is empty: expected PathFileType")
     if b"\x00" in data:
-        raise FormatError(path, data[:data.index(b"\x00")].count(b"\n") + 1, "binary data in TRC text")
+        raise FormatError(path, data[: data.index(b"\x00")].count(b"\n") + 1, "binary data in TRC text")
     lines = _decode(data).splitlines()
     if not lines[0].startswith("PathFileType"):
         raise FormatError(path, 1, f"expected PathFileType, got {lines[0][:30]!r}")
@@ -64,8 +64,7 @@ def parse(data: bytes, path="<bytes>") -> Markers:
     except ValueError:
         raise FormatError(path, 3, "DataRate, NumFrames and NumMarkers must be numbers") from None
     if not (rate > 0 and math.isfinite(rate)) or n_frames < 0 or n_markers < 1:
-        raise FormatError(path, 3, f"bad header values: DataRate {rate}, NumFrames {n_frames}, "
-                                   f"NumMarkers {n_markers}")
+        raise FormatError(path, 3, f"bad header values: DataRate {rate}, NumFrames {n_frames}, NumMarkers {n_markers}")
     unit = header.get("Units", "mm") or "mm"
     try:
         mpu = unit_from_name(unit)
@@ -82,7 +81,9 @@ def parse(data: bytes, path="<bytes>") -> Markers:
         dup = next(n for n in names if names.count(n) > 1)
         raise FormatError(path, 4, f"marker name {dup!r} is listed twice")
     expected = 2 + 3 * n_markers
-    rows, frame_no, times = [], [], []
+    rows: list[list[float]] = []
+    frame_no: list[float] = []
+    times: list[float] = []
     last = 5
     for n, line in enumerate(lines[5:], start=6):
         if not line.strip():
@@ -104,8 +105,17 @@ def parse(data: bytes, path="<bytes>") -> Markers:
         raise FormatError(path, last, f"NumFrames says {n_frames} but the file has only {len(rows)} rows")
     positions = np.asarray(rows, dtype=float).reshape(n_frames, n_markers, 3)
     name = os.path.splitext(os.path.basename(os.fspath(path)))[0]
-    return Markers(names, positions, 1.0 / rate, name=name, source=os.fspath(path), unit=unit,
-                   meters_per_unit=mpu, frame_numbers=np.asarray(frame_no), times=np.asarray(times))
+    return Markers(
+        names,
+        positions,
+        1.0 / rate,
+        name=name,
+        source=os.fspath(path),
+        unit=unit,
+        meters_per_unit=mpu,
+        frame_numbers=np.asarray(frame_no),
+        times=np.asarray(times),
+    )
 
 
 def _is_number(s: str) -> bool:

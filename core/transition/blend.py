@@ -14,6 +14,7 @@ foot alternation (thesis 5.1 (2)): a leg whose foot must step moves while the ot
          stays planted, then the other way round; afterwards CCD IK (core.ik) holds every
          planted foot where it is planted, so nothing slides.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -26,29 +27,30 @@ from ..resample import sample
 from .distance import Alignment, distance
 
 SHAPES = ("linear", "smooth", "crossfade", "inertialize")
-WINDOW = 5                  # frames of the distance window at a seam
-SEAM_MIN_S, SEAM_S_PER_CM = 0.1, 0.03   # crossfade seam length: this, plus this per cm of D
-FALLBACK_CM = 30.0          # a best piece this far from A or B is no better than direct
-STEP_CM = 5.0               # a foot that must move more than this between A and B steps
-STEP_S = 0.25               # the shortest step of foot alternation
-STAGGER = ((0.0, 0.55), (0.45, 1.0))     # the legs' windows, first and second, in u
-VELOCITY_STEPS = 1           # frames a seam's velocity is measured over
-LOW_CM, SLOW_CM = 2.0, 1.0    # a foot this low (above its ground) and slower (per frame) is down
-CLEAR_CM = 3.0              # a foot in the air is kept this far above its ground
-MIN_PLANT_S = 0.1           # a foot low and still for less than this is not planted
-VELOCITY_MATCH_S = 0.25     # A's and B's velocities carried into a piece's ends over this long
-EASE_S = 0.1                # a linear spread eases in and out over this long
-A_MAX_CM_S2 = 4000.0        # how hard a foot accelerates when the lock moves it (cm/s^2)
-REACH = 0.97                # a foot is held only where the leg reaches, this nearly straight
-HOLD_CM = 10.0              # a planted foot is not held further than this from where it was
-RAMP_S, LIFT_S = 0.1, 0.1   # how long a lock, and a lift, fades in and out
-DECAY_S = 1.0               # how long A's and B's own velocities carry on into a direct transition
+WINDOW = 5  # frames of the distance window at a seam
+SEAM_MIN_S, SEAM_S_PER_CM = 0.1, 0.03  # crossfade seam length: this, plus this per cm of D
+FALLBACK_CM = 30.0  # a best piece this far from A or B is no better than direct
+STEP_CM = 5.0  # a foot that must move more than this between A and B steps
+STEP_S = 0.25  # the shortest step of foot alternation
+STAGGER = ((0.0, 0.55), (0.45, 1.0))  # the legs' windows, first and second, in u
+VELOCITY_STEPS = 1  # frames a seam's velocity is measured over
+LOW_CM, SLOW_CM = 2.0, 1.0  # a foot this low (above its ground) and slower (per frame) is down
+CLEAR_CM = 3.0  # a foot in the air is kept this far above its ground
+MIN_PLANT_S = 0.1  # a foot low and still for less than this is not planted
+VELOCITY_MATCH_S = 0.25  # A's and B's velocities carried into a piece's ends over this long
+EASE_S = 0.1  # a linear spread eases in and out over this long
+A_MAX_CM_S2 = 4000.0  # how hard a foot accelerates when the lock moves it (cm/s^2)
+REACH = 0.97  # a foot is held only where the leg reaches, this nearly straight
+HOLD_CM = 10.0  # a planted foot is not held further than this from where it was
+RAMP_S, LIFT_S = 0.1, 0.1  # how long a lock, and a lift, fades in and out
+DECAY_S = 1.0  # how long A's and B's own velocities carry on into a direct transition
 
 
 @dataclass(frozen=True)
 class Seams:
     """How the transition is blended. `frames`: seam lengths at the A and B side for the
     crossfade (None: from the seam distance)."""
+
     shape: str = "linear"
     frames: tuple[int | None, int | None] = (None, None)
     foot_alternating: bool = True
@@ -62,6 +64,7 @@ class Seams:
 @dataclass
 class Join:
     """A[:first] + transition (length frames) + B moved by b_move (cm)."""
+
     clip: Clip
     first: int
     length: int
@@ -69,7 +72,7 @@ class Join:
     mode: str
     pieces: list = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
-    planted: dict = field(default_factory=dict)   # foot joint -> (F,) bool used by the lock
+    planted: dict = field(default_factory=dict)  # foot joint -> (F,) bool used by the lock
 
     @property
     def transition(self) -> slice:
@@ -77,6 +80,7 @@ class Join:
 
 
 # --- small tools ------------------------------------------------------------------------------------
+
 
 def _hermite(u):
     u = np.asarray(u, float)
@@ -109,12 +113,13 @@ def descendants(skeleton, j: int) -> list[int]:
 @dataclass
 class Legs:
     """Per side ('L', 'R'): the leg's joints (thigh down), its foot and toe."""
+
     joints: dict
     foot: dict
     toe: dict
 
     @classmethod
-    def of(cls, skeleton) -> "Legs":
+    def of(cls, skeleton) -> Legs:
         limbs = contact.find_limbs(skeleton)
         joints, foot, toe = {}, {}, {}
         for side in ("L", "R"):
@@ -186,6 +191,7 @@ def _velocity(clip: Clip, frame: int, forward: bool, steps: int | None = None):
 
 # --- who stands on what ---------------------------------------------------------------------------
 
+
 def ground_levels(clip: Clip, legs: Legs) -> dict:
     """Each foot and toe joint's height when down (file units), from the whole clip."""
     c = contact.detect(clip, ("foot", "toe"))
@@ -208,8 +214,18 @@ def _planted_at(clip: Clip, frame: int, legs: Legs, ground: dict, side: str) -> 
 
 # --- direct ---------------------------------------------------------------------------------------------
 
-def _leg_schedule(a: Clip, a_out: int, b: Clip, b_in: int, legs: Legs, ground_a: dict, ground_b: dict,
-                  alternate: bool, length_s: float):
+
+def _leg_schedule(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    legs: Legs,
+    ground_a: dict,
+    ground_b: dict,
+    alternate: bool,
+    length_s: float,
+):
     """Per side: the window (u0, u1) of the transition in which the leg moves, and whether
     its foot is planted before (at A's end) and after (at B's start) that window."""
     sched = {}
@@ -232,8 +248,16 @@ def _leg_schedule(a: Clip, a_out: int, b: Clip, b_in: int, legs: Legs, ground_a:
     return sched
 
 
-def direct_frames(a: Clip, a_out: int, b: Clip, b_in: int, length: int, schedule: dict | None = None,
-                  legs: Legs | None = None, decay_s: float | None = None):
+def direct_frames(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    length: int,
+    schedule: dict | None = None,
+    legs: Legs | None = None,
+    decay_s: float | None = None,
+):
     """Local rotations (L, J, 4) and translations (L, J, 3) between A's frame a_out and B's
     frame b_in (B already where it should be): slerp of the local rotations on the shortest
     arc plus, at each end, an offset that starts at the difference between the clip's own
@@ -254,7 +278,7 @@ def direct_frames(a: Clip, a_out: int, b: Clip, b_in: int, length: int, schedule
     u = t / T
     J = a.n_joints
     s = np.broadcast_to(u[:, None], (L, J)).copy()
-    free = np.ones(J, bool)   # joints that move over the whole transition
+    free = np.ones(J, bool)  # joints that move over the whole transition
     if schedule and legs:
         for side, ((u0, u1), _, _) in schedule.items():
             if (u0, u1) != (0.0, 1.0):
@@ -277,8 +301,7 @@ def direct_frames(a: Clip, a_out: int, b: Clip, b_in: int, length: int, schedule
     v0 = va[1] if va is not None else pc
     v1 = vb[1] if vb is not None else pc
     h00, h10, h01, h11 = _hermite(u)
-    p = (h00[:, None, None] * p0 + h10[:, None, None] * T * v0 + h01[:, None, None] * p1 +
-         h11[:, None, None] * T * v1)
+    p = h00[:, None, None] * p0 + h10[:, None, None] * T * v0 + h01[:, None, None] * p1 + h11[:, None, None] * T * v1
     tr[:, roots] = p
     return rot, tr
 
@@ -290,6 +313,7 @@ def direct_move(a: Clip, a_out: int, b: Clip, b_in: int, length: int) -> Alignme
     wa = window(a, a_out, WINDOW, True)
     wb = window(b, b_in, WINDOW, False, a.fps)
     from .distance import joint_weights
+
     _, al = distance(wa, wb, joint_weights(a.skeleton))
     turn = Alignment(al.theta, np.zeros(()), np.zeros(()))
     root = a.skeleton.roots[0]
@@ -308,6 +332,7 @@ def direct_move(a: Clip, a_out: int, b: Clip, b_in: int, length: int) -> Alignme
 
 
 # --- pieces: placed, time-warped, offset-corrected, averaged -------------------------------------------
+
 
 def piece_motion(piece, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray]:
     """A database piece as n frames of A's skeleton (its start and end included), time-
@@ -334,13 +359,14 @@ def eased_ramp(n: int, ease: int) -> np.ndarray:
     e = float(min(max(ease, 0), last // 2))
     if e < 1:
         return i / last
-    v = np.minimum(1.0, np.minimum(i / e, (last - i) / e))     # speed at each frame
+    v = np.minimum(1.0, np.minimum(i / e, (last - i) / e))  # speed at each frame
     w = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]))])
     return w / w[-1]
 
 
-def _seam_weights(n: int, J: int, shape: str, lengths: tuple[int, int], legs: Legs | None,
-                  order: dict | None, ease: int = 0):
+def _seam_weights(
+    n: int, J: int, shape: str, lengths: tuple[int, int], legs: Legs | None, order: dict | None, ease: int = 0
+):
     """Share (n, J) of the start offset and of the end offset left at each frame, and the
     same for the roots' positions (n,)."""
     i = np.arange(n, dtype=float)
@@ -377,21 +403,35 @@ def _quintic_decay(x0, v0, n_frames: int, length: int):
     t1 = np.where(toward, np.minimum(full, np.abs(-5.0 * x0 / np.where(toward, v0, 1.0))), full)
     t1 = np.maximum(t1, 1.0)
     a0 = (-8.0 * v0 * t1 - 20.0 * x0) / (t1 * t1)
-    A = -(a0 * t1 * t1 + 6.0 * v0 * t1 + 12.0 * x0) / (2.0 * t1 ** 5)
-    B = (3.0 * a0 * t1 * t1 + 16.0 * v0 * t1 + 30.0 * x0) / (2.0 * t1 ** 4)
-    C = -(3.0 * a0 * t1 * t1 + 12.0 * v0 * t1 + 20.0 * x0) / (2.0 * t1 ** 3)
+    A = -(a0 * t1 * t1 + 6.0 * v0 * t1 + 12.0 * x0) / (2.0 * t1**5)
+    B = (3.0 * a0 * t1 * t1 + 16.0 * v0 * t1 + 30.0 * x0) / (2.0 * t1**4)
+    C = -(3.0 * a0 * t1 * t1 + 12.0 * v0 * t1 + 20.0 * x0) / (2.0 * t1**3)
     t = np.arange(n_frames, dtype=float).reshape((-1,) + (1,) * x0.ndim)
-    x = A * t ** 5 + B * t ** 4 + C * t ** 3 + 0.5 * a0 * t * t + v0 * t + x0
+    x = A * t**5 + B * t**4 + C * t**3 + 0.5 * a0 * t * t + v0 * t + x0
     return np.where(t < t1, x, 0.0)
 
 
-def correct(rot: np.ndarray, tr: np.ndarray, start_rot, start_root, end_rot, end_root, roots,
-            shape: str, lengths: tuple[int, int], legs: Legs | None = None, order: dict | None = None,
-            start_vel=None, end_vel=None, ease: int = 0, fps: float = 30.0):
+def correct(
+    rot: np.ndarray,
+    tr: np.ndarray,
+    start_rot,
+    start_root,
+    end_rot,
+    end_root,
+    roots,
+    shape: str,
+    lengths: tuple[int, int],
+    legs: Legs | None = None,
+    order: dict | None = None,
+    start_vel=None,
+    end_vel=None,
+    ease: int = 0,
+    fps: float = 30.0,
+):
     """A piece (n frames, start and end included) bent so that it begins at A's pose and
     ends at B's: the offsets at both seams spread over it by `shape`."""
     n, J = rot.shape[:2]
-    d0 = rotvec(rot[0], start_rot)           # start offset, in each joint's frame
+    d0 = rotvec(rot[0], start_rot)  # start offset, in each joint's frame
     d1 = rotvec(rot[-1], end_rot)
     p0 = start_root - tr[0, roots]
     p1 = end_root - tr[-1, roots]
@@ -407,8 +447,9 @@ def correct(rot: np.ndarray, tr: np.ndarray, start_rot, start_root, end_rot, end
         out_r = from_rotvec(rot, D0 + D1)
         tv0 = start_vel[1] - (tr[1, roots] - tr[0, roots]) if start_vel is not None else np.zeros_like(p0)
         tv1 = -(end_vel[1] - (tr[-1, roots] - tr[-2, roots])) if end_vel is not None else np.zeros_like(p1)
-        out_t[:, roots] = tr[:, roots] + _quintic_decay(p0, tv0, n, lengths[0]) + \
-            _quintic_decay(p1, tv1, n, lengths[1])[::-1]
+        out_t[:, roots] = (
+            tr[:, roots] + _quintic_decay(p0, tv0, n, lengths[0]) + _quintic_decay(p1, tv1, n, lengths[1])[::-1]
+        )
         out_r[0], out_r[-1] = start_rot, end_rot
         out_t[0, roots], out_t[-1, roots] = start_root, end_root
         return out_r, out_t
@@ -454,8 +495,8 @@ def average(rots: np.ndarray, trs: np.ndarray, weights: np.ndarray):
     w = np.asarray(weights, float)
     q = quat.unroll(np.asarray(rots, float), axis=1)
     q = q * np.where(np.sum(q[:, :1] * q[:1, :1], axis=-1, keepdims=True) < 0, -1.0, 1.0)
-    same = np.sum(q[:, -1] * q[:1, -1], axis=-1) >= 0          # (K, J)
-    wj = w[:, None] * same                                      # (K, J)
+    same = np.sum(q[:, -1] * q[:1, -1], axis=-1) >= 0  # (K, J)
+    wj = w[:, None] * same  # (K, J)
     wj = wj / wj.sum(axis=0, keepdims=True)
     mean_q = quat.normalize(np.einsum("kj,knjc->njc", wj, q))
     wt = w / w.sum()
@@ -463,6 +504,7 @@ def average(rots: np.ndarray, trs: np.ndarray, weights: np.ndarray):
 
 
 # --- the foot lock -----------------------------------------------------------------------------------
+
 
 def _runs_at_least(m: np.ndarray, k: int) -> np.ndarray:
     """m with its runs of True shorter than k frames cleared."""
@@ -506,7 +548,7 @@ def _time_to_move(off: np.ndarray, cm_per_unit: float, fps: float) -> None:
     offset to happen at no more than A_MAX_CM_S2: a smoothstep over g frames peaks at 6 d / g^2.
     Held frames next to a gap too short are let go (never the stretch's two ends)."""
     n = len(off)
-    a_max = A_MAX_CM_S2 / fps ** 2
+    a_max = A_MAX_CM_S2 / fps**2
     known = ~np.isnan(off[:, 0])
     d = np.diff(np.r_[0, known.astype(np.int8), 0])
     runs = [[int(s), int(e)] for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1))]
@@ -528,9 +570,18 @@ def _time_to_move(off: np.ndarray, cm_per_unit: float, fps: float) -> None:
                 break
 
 
-def foot_offsets(ankle: np.ndarray, toe: np.ndarray | None, plants_: list, planted_toe: np.ndarray | None,
-                 cm_per_unit: float, ground_ankle=None, ground_toe=None, fps: float = 30.0,
-                 hip: np.ndarray | None = None, reach: float = 0.0):
+def foot_offsets(
+    ankle: np.ndarray,
+    toe: np.ndarray | None,
+    plants_: list,
+    planted_toe: np.ndarray | None,
+    cm_per_unit: float,
+    ground_ankle=None,
+    ground_toe=None,
+    fps: float = 30.0,
+    hip: np.ndarray | None = None,
+    reach: float = 0.0,
+):
     """How far (n, 3) the ankle must move at each frame of a stretch (its first and last
     frames fixed: A's last and B's first) so that the foot stays put while planted, moves
     smoothly between its plants, and clears the floor while it moves. While planted, the
@@ -546,8 +597,7 @@ def foot_offsets(ankle: np.ndarray, toe: np.ndarray | None, plants_: list, plant
     # ground does not roll, one on its toe does
     facing = np.full(n, -1, np.int64)
     for s, e, anchor in plants_:
-        by_toe = toe is not None and planted_toe is not None and planted_toe[s:e].all() and \
-            anchor != "ab"
+        by_toe = toe is not None and planted_toe is not None and planted_toe[s:e].all() and anchor != "ab"
         pts = toe if by_toe and toe is not None else ankle
         if anchor == "a":
             goal = np.repeat(pts[0][None], e - s, 0)
@@ -567,21 +617,21 @@ def foot_offsets(ankle: np.ndarray, toe: np.ndarray | None, plants_: list, plant
             keep = np.ones(e - s, bool)
             bad = np.flatnonzero(far[::-1])
             if len(bad):
-                keep[:e - s - int(bad[0])] = False
+                keep[: e - s - int(bad[0])] = False
         else:
             keep = np.ones(e - s, bool)
             bad = np.flatnonzero(far)
             if len(bad) and anchor != "ab":
-                keep[int(bad[0]):] = False
+                keep[int(bad[0]) :] = False
         idx = np.arange(s, e)[keep]
         off[idx] = o[keep]
         if not by_toe and anchor != "ab":
             facing[idx] = {"a": 0, "b": n - 1}.get(anchor, s)
     _time_to_move(off, cm_per_unit, fps)
-    free = np.isnan(off[:, 0])       # not held: between plants, or a plant let go of
+    free = np.isnan(off[:, 0])  # not held: between plants, or a plant let go of
     held = ~free
     held[0] = held[-1] = False
-    for s, e, _ in plants_:          # the stretch's ends count as held where a plant is
+    for s, e, _ in plants_:  # the stretch's ends count as held where a plant is
         held[s:e] |= ~free[s:e]
     facing[free] = -1
     free[0] = free[-1] = False
@@ -591,7 +641,7 @@ def foot_offsets(ankle: np.ndarray, toe: np.ndarray | None, plants_: list, plant
         if k1 - k0 > 1:
             u = (np.arange(k0 + 1, k1) - k0) / (k1 - k0)
             u = (u * u * (3 - 2 * u))[:, None]
-            off[k0 + 1:k1] = off[k0] + (off[k1] - off[k0]) * u
+            off[k0 + 1 : k1] = off[k0] + (off[k1] - off[k0]) * u
     if ground_ankle is not None and CLEAR_CM > 0 and free.any():
         # a foot that moves clears the floor; the lift comes and goes with the swing
         clear = CLEAR_CM / cm_per_unit
@@ -600,7 +650,7 @@ def foot_offsets(ankle: np.ndarray, toe: np.ndarray | None, plants_: list, plant
             need = np.maximum(need, ground_toe + clear - (toe[:, 1] + off[:, 1]))
         need = np.where(free, need, 0.0)
         d = np.diff(np.r_[0, free.astype(np.int8), 0])
-        a = A_MAX_CM_S2 / fps ** 2 / cm_per_unit     # the lift's largest acceleration, per frame^2
+        a = A_MAX_CM_S2 / fps**2 / cm_per_unit  # the lift's largest acceleration, per frame^2
         for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
             if not need[s:e].any():
                 continue
@@ -633,12 +683,13 @@ def foot_turns(world: np.ndarray, facing: np.ndarray) -> np.ndarray:
         if k1 - k0 > 1:
             u = (np.arange(k0 + 1, k1) - k0) / (k1 - k0)
             u = u * u * (3 - 2 * u)
-            off[k0 + 1:k1] = quat.slerp(off[k0], off[k1], u)
+            off[k0 + 1 : k1] = quat.slerp(off[k0], off[k1], u)
     return quat.mul(off, world)
 
 
-def lock_feet(clip: Clip, lo: int, hi: int, planted_: dict, legs: Legs,
-              ground: dict | None = None) -> tuple[Clip, dict]:
+def lock_feet(
+    clip: Clip, lo: int, hi: int, planted_: dict, legs: Legs, ground: dict | None = None
+) -> tuple[Clip, dict]:
     """Hold planted feet still over frames [lo, hi) of `clip` (the transition), the frames
     around them untouched (foot_offsets says where each ankle goes). A foot that is low and
     all but still is planted too, whatever `planted_` says. The leg (thigh, knee) takes the
@@ -666,11 +717,18 @@ def lock_feet(clip: Clip, lo: int, hi: int, planted_: dict, legs: Legs,
         down = masks[foot] | (masks[toe] if toe is not None else False)
         far = np.hypot(*(pos[-1, foot] - pos[0, foot])[[0, 2]]) * cm_ > STEP_CM
         pl = _plants(down, a0 < lo, a1 > hi, far, clip.fps)
-        off, facing, held_ = foot_offsets(pos[:, foot], pos[:, toe] if toe is not None else None, pl,
-                                   masks[toe] & ~masks[foot] if toe is not None else None, cm_,
-                                   ground.get(foot) if ground else None,
-                                   ground.get(toe) if ground and toe is not None else None, clip.fps,
-                                   pos[:, legs.joints[side][0]], legs.reach(clip.skeleton, side))
+        off, facing, held_ = foot_offsets(
+            pos[:, foot],
+            pos[:, toe] if toe is not None else None,
+            pl,
+            masks[toe] & ~masks[foot] if toe is not None else None,
+            cm_,
+            ground.get(foot) if ground else None,
+            ground.get(toe) if ground and toe is not None else None,
+            clip.fps,
+            pos[:, legs.joints[side][0]],
+            legs.reach(clip.skeleton, side),
+        )
         turned[foot] = foot_turns(wrot[:, foot], facing)
         for j in [x for x in (foot, toe) if x is not None]:
             m = np.zeros(clip.n_frames, bool)
@@ -704,6 +762,6 @@ def assemble(a: Clip, a_out: int, b: Clip, b_in: int, rot: np.ndarray, tr: np.nd
     btr = np.broadcast_to(a.translations[a_out], (b.n_frames - b_in,) + a.translations.shape[1:]).copy()
     tj = [j for j in range(a.n_joints) if b.skeleton.has_translation(j)]
     btr[:, tj] = b.translations[b_in:, tj] * (b.cm_per_unit / a.cm_per_unit)
-    R = np.concatenate([a.rotations[:a_out + 1], rot, brot])
-    T = np.concatenate([a.translations[:a_out + 1], tr, btr])
+    R = np.concatenate([a.rotations[: a_out + 1], rot, brot])
+    T = np.concatenate([a.translations[: a_out + 1], tr, btr])
     return a.with_motion(R, T, name=f"{a.name}+{b.name}")

@@ -9,6 +9,7 @@ file (never pickled), in the user's cache folder: $XDG_CACHE_HOME/seam/db (else
 and the settings it was made with, so a changed file is read again, and one that does not
 hold exactly what it should is rebuilt, never trusted.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -16,9 +17,10 @@ import json
 import os
 import zipfile
 from collections import Counter
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -44,14 +46,25 @@ CONTACT_PARTS = contact.PARTS
 @dataclass(frozen=True)
 class Settings:
     """What a database is made with. `file_key` names what the per-file cache depends on."""
+
     mirror: bool = True
     contact_parts: tuple[str, ...] = CONTACT_PARTS
 
     @property
     def file_key(self) -> str:
-        text = json.dumps({"version": FILE_VERSION, "parts": list(self.contact_parts),
-                           "thresholds": [contact.HEIGHT_ON, contact.HEIGHT_OFF, contact.SPEED_ON,
-                                          contact.SPEED_OFF, contact.HAND_CLEARANCE]})
+        text = json.dumps(
+            {
+                "version": FILE_VERSION,
+                "parts": list(self.contact_parts),
+                "thresholds": [
+                    contact.HEIGHT_ON,
+                    contact.HEIGHT_OFF,
+                    contact.SPEED_ON,
+                    contact.SPEED_OFF,
+                    contact.HAND_CLEARANCE,
+                ],
+            }
+        )
         return hashlib.sha256(text.encode()).hexdigest()[:10]
 
 
@@ -67,25 +80,27 @@ def skeleton_key(skeleton: Skeleton) -> tuple:
 
 # --- one file: what is cached ------------------------------------------------------------------
 
+
 @dataclass
 class Record:
     """One clip as the database keeps it: local motion and world positions in float32."""
+
     name: str
     source: str
     digest: str
     skeleton: Skeleton
     frame_time: float
     cm_per_unit: float
-    rotations: np.ndarray      # (F, J, 4)
-    translations: np.ndarray   # (F, T, 3) of skeleton.translated_joints, file units
-    positions: np.ndarray      # (F, J, 3) world, cm
+    rotations: np.ndarray  # (F, J, 4)
+    translations: np.ndarray  # (F, T, 3) of skeleton.translated_joints, file units
+    positions: np.ndarray  # (F, J, 3) world, cm
     contacts: contact.Contacts
     # the clip's headings and unscaled "out" features, and its mirror's (None: not symmetric)
     heading: np.ndarray | None = None
     features: np.ndarray | None = None
     heading_m: np.ndarray | None = None
     features_m: np.ndarray | None = None
-    feature_joints: np.ndarray | None = None   # the joints the features were read from
+    feature_joints: np.ndarray | None = None  # the joints the features were read from
 
     @property
     def n_frames(self) -> int:
@@ -99,8 +114,15 @@ class Record:
         sk = self.skeleton
         tr = np.tile(sk.offsets, (self.n_frames, 1, 1))
         tr[:, sk.translated_joints] = self.translations
-        return Clip(sk, self.rotations.astype(float), tr, self.frame_time, name=self.name,
-                    source=self.source, meters_per_unit=self.cm_per_unit / 100.0)
+        return Clip(
+            sk,
+            self.rotations.astype(float),
+            tr,
+            self.frame_time,
+            name=self.name,
+            source=self.source,
+            meters_per_unit=self.cm_per_unit / 100.0,
+        )
 
 
 def _content_digest(data: bytes) -> str:
@@ -111,8 +133,14 @@ def _clip_digest(clip: Clip) -> str:
     h = hashlib.sha256()
     sk = clip.skeleton
     h.update(json.dumps([sk.names, [list(c) for c in sk.channels]]).encode())
-    for a in (sk.parents, sk.offsets, sk.rest_rotations, clip.rotations, clip.translations,
-              np.array([clip.frame_time, clip.meters_per_unit])):
+    for a in (
+        sk.parents,
+        sk.offsets,
+        sk.rest_rotations,
+        clip.rotations,
+        clip.translations,
+        np.array([clip.frame_time, clip.meters_per_unit]),
+    ):
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()[:32]
 
@@ -121,10 +149,18 @@ def _record_of(clip: Clip, name: str, source: str, digest: str, settings: Settin
     pos = fk.positions(clip)
     c = contact.detect(clip, settings.contact_parts, positions=pos)
     sk = clip.skeleton
-    r = Record(name, source, digest, sk, clip.frame_time, clip.cm_per_unit,
-               clip.rotations.astype(np.float32),
-               clip.translations[:, sk.translated_joints].astype(np.float32),
-               (pos * clip.cm_per_unit).astype(np.float32), c)
+    r = Record(
+        name,
+        source,
+        digest,
+        sk,
+        clip.frame_time,
+        clip.cm_per_unit,
+        clip.rotations.astype(np.float32),
+        clip.translations[:, sk.translated_joints].astype(np.float32),
+        (pos * clip.cm_per_unit).astype(np.float32),
+        c,
+    )
     _add_features(r)
     return r
 
@@ -153,16 +189,24 @@ def _add_features_for(r: Record, body: features.Body) -> None:
 def _save_record(path: Path, r: Record) -> None:
     sk = r.skeleton
     arrays: dict[str, np.ndarray] = {
-        "version": np.array(FILE_VERSION), "digest": np.array(r.digest), "name": np.array(r.name),
-        "frame_time": np.array(r.frame_time), "cm_per_unit": np.array(r.cm_per_unit),
-        "names": np.array(sk.names, dtype=str), "parents": sk.parents, "offsets": sk.offsets,
+        "version": np.array(FILE_VERSION),
+        "digest": np.array(r.digest),
+        "name": np.array(r.name),
+        "frame_time": np.array(r.frame_time),
+        "cm_per_unit": np.array(r.cm_per_unit),
+        "names": np.array(sk.names, dtype=str),
+        "parents": sk.parents,
+        "offsets": sk.offsets,
         "channels": np.array([" ".join(ch) for ch in sk.channels], dtype=str),
         "rest_rotations": np.asarray(sk.rest_rotations),
-        "rotations": r.rotations, "translations": r.translations, "positions": r.positions,
+        "rotations": r.rotations,
+        "translations": r.translations,
+        "positions": r.positions,
         "contact_joints": r.contacts.joints.astype(np.int64),
         "contact_parts": np.array(r.contacts.parts, dtype=str),
         "contact_sides": np.array(r.contacts.sides, dtype=str),
-        "contact_mask": r.contacts.mask, "contact_ground": r.contacts.ground,
+        "contact_mask": r.contacts.mask,
+        "contact_ground": r.contacts.ground,
         "contact_floor": np.array(r.contacts.floor),
     }
     for key in ("heading", "features", "feature_joints", "heading_m", "features_m"):
@@ -198,8 +242,13 @@ def _load_record(path: Path, digest: str) -> Record | None:
         J = sk.n_joints
         rot, tr, pos = a["rotations"], a["translations"], a["positions"]
         F = rot.shape[0] if rot.ndim == 3 else 0
-        if F < 2 or rot.shape != (F, J, 4) or tr.shape != (F, len(sk.translated_joints), 3) or \
-                pos.shape != (F, J, 3) or {rot.dtype, tr.dtype, pos.dtype} != {np.dtype(np.float32)}:
+        if (
+            F < 2
+            or rot.shape != (F, J, 4)
+            or tr.shape != (F, len(sk.translated_joints), 3)
+            or pos.shape != (F, J, 3)
+            or {rot.dtype, tr.dtype, pos.dtype} != {np.dtype(np.float32)}
+        ):
             return None
         frame_time, cm = float(a["frame_time"]), float(a["cm_per_unit"])
         if not (frame_time > 0 and cm > 0 and np.isfinite([frame_time, cm]).all()):
@@ -208,13 +257,23 @@ def _load_record(path: Path, digest: str) -> Record | None:
             return None
         mask, cj = a["contact_mask"], a["contact_joints"]
         K = len(cj)
-        if mask.shape != (F, K) or mask.dtype != bool or len(a["contact_parts"]) != K or \
-                len(a["contact_sides"]) != K or a["contact_ground"].shape != (K,) or \
-                (K and (cj.min() < 0 or cj.max() >= J)):
+        if (
+            mask.shape != (F, K)
+            or mask.dtype != bool
+            or len(a["contact_parts"]) != K
+            or len(a["contact_sides"]) != K
+            or a["contact_ground"].shape != (K,)
+            or (K and (cj.min() < 0 or cj.max() >= J))
+        ):
             return None
-        c = contact.Contacts(cj.astype(int), [str(p) for p in a["contact_parts"]],
-                             [str(s) for s in a["contact_sides"]], mask, a["contact_ground"].astype(float),
-                             float(a["contact_floor"]))
+        c = contact.Contacts(
+            cj.astype(int),
+            [str(p) for p in a["contact_parts"]],
+            [str(s) for s in a["contact_sides"]],
+            mask,
+            a["contact_ground"].astype(float),
+            float(a["contact_floor"]),
+        )
         if any(p not in contact.PARTS for p in c.parts):
             return None
         rec = Record(str(a["name"]), "", digest, sk, frame_time, cm, rot, tr, pos, c)
@@ -240,9 +299,11 @@ def _load_record(path: Path, digest: str) -> Record | None:
 
 # --- a group: clips of one skeleton, frames in flat arrays -------------------------------------
 
+
 @dataclass
 class Entry:
     """One clip of a group: frames [start, start + n) of the group's arrays."""
+
     name: str
     source: str
     start: int
@@ -264,14 +325,17 @@ class Group:
             rates[round(r.fps, 3)] += r.n_frames
         self.fps = float(rates.most_common(1)[0][0])
         self.notes: list[str] = []
-        self.trans_joints = np.array(sorted(set().union(*(r.skeleton.translated_joints.tolist()
-                                                             for r in records))), np.int64)
+        self.trans_joints = np.array(
+            sorted(set().union(*(r.skeleton.translated_joints.tolist() for r in records))), np.int64
+        )
         self.contact_parts = list(first.contacts.parts)
         self.contact_sides = list(first.contacts.sides)
         self.contact_joints = first.contacts.joints
         # each contact joint's height when down, cm: the median over the clips
-        self.ground_cm = np.median([r.contacts.ground * r.cm_per_unit for r in records
-                                    if len(r.contacts.ground) == len(self.contact_joints)], axis=0)
+        self.ground_cm = np.median(
+            [r.contacts.ground * r.cm_per_unit for r in records if len(r.contacts.ground) == len(self.contact_joints)],
+            axis=0,
+        )
         self.body = features.Body.of(self.skeleton)
         want = _body_joints(self.body)
         rot, trn, pos, masks, entries = [], [], [], [], []
@@ -293,8 +357,11 @@ class Group:
                 t[:, i] = r.translations[:, own.index(j)] if j in own else r.skeleton.offsets[j]
             trn.append(t * np.float32(scale) if scale != 1.0 else t)
             m = r.contacts.mask
-            if r.contacts.parts != self.contact_parts or r.contacts.sides != self.contact_sides \
-                    or not np.array_equal(r.contacts.joints, self.contact_joints):
+            if (
+                r.contacts.parts != self.contact_parts
+                or r.contacts.sides != self.contact_sides
+                or not np.array_equal(r.contacts.joints, self.contact_joints)
+            ):
                 m = np.zeros((r.n_frames, len(self.contact_parts)), bool)
                 self.notes.append(f"{r.name}: its contacts are on other joints; not used")
             rot.append(r.rotations)
@@ -304,13 +371,19 @@ class Group:
             n += r.n_frames
         self.symmetry = mirror.symmetry(self.skeleton) if settings.mirror else None
         if settings.mirror and self.symmetry is None:
-            self.notes.append(f"{len(records)} clip(s) on the skeleton of {first.name}: not left/right "
-                              f"symmetric, not mirrored")
+            self.notes.append(
+                f"{len(records)} clip(s) on the skeleton of {first.name}: not left/right symmetric, not mirrored"
+            )
         if self.symmetry is not None:
             sym = self.symmetry
             twin_contact = self._contact_twins(sym)
-            trans_twin = np.array([list(self.trans_joints).index(sym.twin[j]) if sym.twin[j] in
-                                   self.trans_joints else i for i, j in enumerate(self.trans_joints)], int)
+            trans_twin = np.array(
+                [
+                    list(self.trans_joints).index(sym.twin[j]) if sym.twin[j] in self.trans_joints else i
+                    for i, j in enumerate(self.trans_joints)
+                ],
+                int,
+            )
             for e, r_, t_, p_, m_, (hm, fm) in list(zip(entries, rot, trn, pos, masks, mirrored_hf)):
                 rot.append(mirror.rotations(r_, sym))
                 trn.append(np.take(t_, trans_twin, axis=1) * sym.sign.astype(np.float32))
@@ -341,8 +414,8 @@ class Group:
         self.features = {"out": self.scaling(out)}
         self._trees: dict[str, cKDTree] = {}
         self._frames = None
-        self.searcher: Searcher | None = None   # made on the first query
-        self.graph: Graph | None = None         # made when a path is first asked for
+        self.searcher: Searcher | None = None  # made on the first query
+        self.graph: Graph | None = None  # made when a path is first asked for
 
     def _at_rate(self, r: Record) -> Record:
         if abs(r.fps - self.fps) <= 1e-3 * self.fps:
@@ -354,14 +427,22 @@ class Group:
         c = r.contacts
         contacts = contact.Contacts(c.joints, c.parts, c.sides, c.mask[idx], c.ground, c.floor)
         sk = clip.skeleton
-        return Record(r.name, r.source, r.digest, sk, clip.frame_time, r.cm_per_unit,
-                      clip.rotations.astype(np.float32),
-                      clip.translations[:, sk.translated_joints].astype(np.float32), pos, contacts)
+        return Record(
+            r.name,
+            r.source,
+            r.digest,
+            sk,
+            clip.frame_time,
+            r.cm_per_unit,
+            clip.rotations.astype(np.float32),
+            clip.translations[:, sk.translated_joints].astype(np.float32),
+            pos,
+            contacts,
+        )
 
     def _contact_twins(self, sym) -> np.ndarray:
         joints = list(self.contact_joints)
-        return np.array([joints.index(sym.twin[j]) if sym.twin[j] in joints else k
-                         for k, j in enumerate(joints)], int)
+        return np.array([joints.index(sym.twin[j]) if sym.twin[j] in joints else k for k, j in enumerate(joints)], int)
 
     @property
     def n_clips(self) -> int:
@@ -372,7 +453,7 @@ class Group:
         after) or 'pose' (no velocities: for a single target frame)."""
         if side not in self.features:
             if side == "pose":
-                self.features[side] = np.ascontiguousarray(self.feature("out")[:, :self.body.n_pose])
+                self.features[side] = np.ascontiguousarray(self.feature("out")[:, : self.body.n_pose])
             else:
                 raw = features.raw(self.positions, self.heading, self.body, self.fps, side, self._starts)
                 self.features[side] = self.scaling(raw)
@@ -382,6 +463,7 @@ class Group:
         """Every frame prepared for window distances with the group's weights (distance.Frames)."""
         if self._frames is None:
             from .distance import Frames
+
             self._frames = Frames(self.positions, self.weights)
         return self._frames
 
@@ -395,7 +477,7 @@ class Group:
         as `side` says."""
         psi = features.heading(positions_cm, self.body)
         f = self.scaling(features.raw(positions_cm, psi, self.body, fps, "out" if side == "pose" else side))
-        return f[:, :self.body.n_pose] if side == "pose" else f
+        return f[:, : self.body.n_pose] if side == "pose" else f
 
     def motion(self, frames) -> tuple[np.ndarray, np.ndarray]:
         """Local rotations (n, J, 4) and translations (n, J, 3) of group frames, float64, in
@@ -408,8 +490,9 @@ class Group:
     def clip(self, i: int) -> Clip:
         e = self.entries[i]
         r, t = self.motion(np.arange(e.start, e.start + e.n))
-        return Clip(self.skeleton, r, t, 1.0 / self.fps, name=e.name, source=e.source,
-                    meters_per_unit=self.cm_per_unit / 100.0)
+        return Clip(
+            self.skeleton, r, t, 1.0 / self.fps, name=e.name, source=e.source, meters_per_unit=self.cm_per_unit / 100.0
+        )
 
     def where(self, frame: int) -> tuple[Entry, int]:
         i = int(self.clip_of[frame])
@@ -417,6 +500,7 @@ class Group:
 
 
 # --- the database -------------------------------------------------------------------------------
+
 
 @dataclass
 class Database:
@@ -439,8 +523,10 @@ class Database:
         if not other:
             return None
         n = sum(sum(not e.mirrored for e in g.entries) for g in other)
-        return (f"{n} clip(s) of {len(other)} other skeleton(s) were not searched "
-                f"(a transition takes pieces of clips with the same joints and parents)")
+        return (
+            f"{n} clip(s) of {len(other)} other skeleton(s) were not searched "
+            f"(a transition takes pieces of clips with the same joints and parents)"
+        )
 
 
 def scan(folder) -> list[Path]:
@@ -449,8 +535,13 @@ def scan(folder) -> list[Path]:
     return sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in EXTENSIONS)
 
 
-def build(sources: Iterable, settings: Settings = Settings(), cache_dir=None,
-          progress: Callable[[int, int, str], None] | None = None, use_cache: bool = True) -> Database:
+def build(
+    sources: Iterable,
+    settings: Settings = Settings(),
+    cache_dir=None,
+    progress: Callable[[int, int, str], None] | None = None,
+    use_cache: bool = True,
+) -> Database:
     """A database over `sources`: files, folders (their capture files) or Clip objects.
     `progress(done, total, name)` is called as each one is read. Files that cannot be read
     are skipped with a note; nothing here raises for a bad file."""
@@ -498,8 +589,10 @@ def build(sources: Iterable, settings: Settings = Settings(), cache_dir=None,
                         _save_record(path, rec)
                     except OSError as e:
                         can_write = False
-                        notes.append(f"cache folder {cache} cannot be written ({e.strerror or e}): "
-                                     f"the database is kept in memory only")
+                        notes.append(
+                            f"cache folder {cache} cannot be written ({e.strerror or e}): "
+                            f"the database is kept in memory only"
+                        )
         except FormatError as e:
             notes.append(str(e))
             continue

@@ -13,6 +13,7 @@ Costs here are D divided by the window's total weight (sum over frames and joint
 w_j): a weighted mean square in cm^2, comparable across window lengths and skeletons.
 `cm` of a cost is its square root: the typical distance of a point after alignment.
 """
+
 from __future__ import annotations
 
 import re
@@ -24,8 +25,17 @@ from .. import quat
 
 # Default weight of a joint by what it is (documented: feet and hips carry the pose, fingers
 # barely change it). End Sites take their parent's weight times END_SITE_SHARE.
-WEIGHTS = {"root": 4.0, "foot": 4.0, "toe": 2.0, "leg": 2.0, "spine": 1.5, "head": 1.0,
-           "arm": 1.0, "hand": 0.5, "finger": 0.05}
+WEIGHTS = {
+    "root": 4.0,
+    "foot": 4.0,
+    "toe": 2.0,
+    "leg": 2.0,
+    "spine": 1.5,
+    "head": 1.0,
+    "arm": 1.0,
+    "hand": 0.5,
+    "finger": 0.05,
+}
 END_SITE_SHARE = 0.5
 
 _KIND = [
@@ -71,15 +81,16 @@ def joint_weights(skeleton, overrides: dict | None = None) -> np.ndarray:
 class Alignment:
     """T(p) = R_y(theta) p + (x, 0, z): a yaw about the world's vertical axis, then a ground
     translation (cm). Arrays broadcast: one alignment per window."""
+
     theta: np.ndarray
     x: np.ndarray
     z: np.ndarray
 
     @classmethod
-    def identity(cls) -> "Alignment":
+    def identity(cls) -> Alignment:
         return cls(np.zeros(()), np.zeros(()), np.zeros(()))
 
-    def __getitem__(self, i) -> "Alignment":
+    def __getitem__(self, i) -> Alignment:
         return Alignment(np.asarray(self.theta)[i], np.asarray(self.x)[i], np.asarray(self.z)[i])
 
     @property
@@ -106,13 +117,14 @@ class Alignment:
         r = np.asarray(rotations, float)
         return quat.mul(_expand(self.rotation, r.ndim - 1, vector=True), r)
 
-    def then(self, other: "Alignment") -> "Alignment":
+    def then(self, other: Alignment) -> Alignment:
         """other after self: p -> other(self(p))."""
         c, s = np.cos(other.theta), np.sin(other.theta)
-        return Alignment(self.theta + other.theta, c * self.x + s * self.z + other.x,
-                         -s * self.x + c * self.z + other.z)
+        return Alignment(
+            self.theta + other.theta, c * self.x + s * self.z + other.x, -s * self.x + c * self.z + other.z
+        )
 
-    def inverse(self) -> "Alignment":
+    def inverse(self) -> Alignment:
         c, s = np.cos(self.theta), np.sin(self.theta)
         return Alignment(-self.theta, -(c * self.x - s * self.z), -(s * self.x + c * self.z))
 
@@ -143,8 +155,11 @@ def distance(a: np.ndarray, b: np.ndarray, weights: np.ndarray):
     da = ca - ma[..., None, None]
     db = cb - mb[..., None, None]
     cross = (w * da * np.conj(db)).sum(axis=(-2, -1))
-    horiz = (w * (da.real ** 2 + da.imag ** 2)).sum(axis=(-2, -1)) + \
-        (w * (db.real ** 2 + db.imag ** 2)).sum(axis=(-2, -1)) - 2.0 * np.abs(cross)
+    horiz = (
+        (w * (da.real**2 + da.imag**2)).sum(axis=(-2, -1))
+        + (w * (db.real**2 + db.imag**2)).sum(axis=(-2, -1))
+        - 2.0 * np.abs(cross)
+    )
     vert = (w * (a[..., 1] - b[..., 1]) ** 2).sum(axis=(-2, -1))
     cost = np.maximum(horiz + vert, 0.0) / W
     theta = np.angle(cross)
@@ -173,20 +188,20 @@ def sliding(query: np.ndarray, frames: np.ndarray, weights: np.ndarray, valid: n
     cb = _plane(P.astype(float, copy=False))
     yb = P[..., 1].astype(float, copy=False)
     sum_b = np.concatenate([[0], np.cumsum(cb @ w)])
-    sum_bb = np.concatenate([[0], np.cumsum((cb.real ** 2 + cb.imag ** 2) @ w)])
-    sum_yy = np.concatenate([[0], np.cumsum((yb ** 2) @ w)])
-    Sb = sum_b[k:k + n] - sum_b[:n]
-    Sbb = sum_bb[k:k + n] - sum_bb[:n]
-    Syy = sum_yy[k:k + n] - sum_yy[:n]
+    sum_bb = np.concatenate([[0], np.cumsum((cb.real**2 + cb.imag**2) @ w)])
+    sum_yy = np.concatenate([[0], np.cumsum((yb**2) @ w)])
+    Sb = sum_b[k : k + n] - sum_b[:n]
+    Sbb = sum_bb[k : k + n] - sum_bb[:n]
+    Syy = sum_yy[k : k + n] - sum_yy[:n]
     cross = np.zeros(n, complex)
     ycross = np.zeros(n)
     for t in range(k):
-        cross += cb[t:t + n] @ (w * np.conj(dq[t]))
-        ycross += yb[t:t + n] @ (w * q[t, :, 1])
+        cross += cb[t : t + n] @ (w * np.conj(dq[t]))
+        ycross += yb[t : t + n] @ (w * q[t, :, 1])
     # sum w dq conj(b) = sum w dq conj(b - mb) since sum w dq = 0
     cross = np.conj(cross)
-    var_b = Sbb - (Sb.real ** 2 + Sb.imag ** 2) / W
-    var_q = (w * (dq.real ** 2 + dq.imag ** 2)).sum()
+    var_b = Sbb - (Sb.real**2 + Sb.imag**2) / W
+    var_q = (w * (dq.real**2 + dq.imag**2)).sum()
     vert = (w * q[..., 1] ** 2).sum() + Syy - 2.0 * ycross
     cost = np.full(N, np.inf)
     cost[:n] = np.maximum(var_q + var_b - 2.0 * np.abs(cross) + vert, 0.0) / W
@@ -213,8 +228,8 @@ class Frames:
         self.y = p[..., 1].astype(float)
         zero = np.zeros(1)
         self.s = np.concatenate([zero.astype(complex), np.cumsum(self.c @ self.w)])
-        self.ss = np.concatenate([zero, np.cumsum((self.c.real ** 2 + self.c.imag ** 2) @ self.w)])
-        self.sy = np.concatenate([zero, np.cumsum((self.y ** 2) @ self.w)])
+        self.ss = np.concatenate([zero, np.cumsum((self.c.real**2 + self.c.imag**2) @ self.w)])
+        self.sy = np.concatenate([zero, np.cumsum((self.y**2) @ self.w)])
 
     def between(self, a_first: np.ndarray, b_first: np.ndarray, k: int):
         """Cost and Alignment taking the windows of k frames from b_first onto those from
@@ -229,8 +244,8 @@ class Frames:
         tz = np.empty(n)
         wc = self.w.astype(complex)
         for c0 in range(0, n, self.CHUNK):
-            ia = a_first[c0:c0 + self.CHUNK]
-            ib = b_first[c0:c0 + self.CHUNK]
+            ia = a_first[c0 : c0 + self.CHUNK]
+            ib = b_first[c0 : c0 + self.CHUNK]
             Sa = self.s[ia + k] - self.s[ia]
             Sb = self.s[ib + k] - self.s[ib]
             cross = np.zeros(len(ia), complex)
@@ -239,8 +254,8 @@ class Frames:
                 cross += (self.c[ia + t] * np.conj(self.c[ib + t])) @ wc
                 ycross += (self.y[ia + t] * self.y[ib + t]) @ self.w
             X = cross - Sa * np.conj(Sb) / W
-            va = self.ss[ia + k] - self.ss[ia] - (Sa.real ** 2 + Sa.imag ** 2) / W
-            vb = self.ss[ib + k] - self.ss[ib] - (Sb.real ** 2 + Sb.imag ** 2) / W
+            va = self.ss[ia + k] - self.ss[ia] - (Sa.real**2 + Sa.imag**2) / W
+            vb = self.ss[ib + k] - self.ss[ib] - (Sb.real**2 + Sb.imag**2) / W
             vert = self.sy[ia + k] - self.sy[ia] + self.sy[ib + k] - self.sy[ib] - 2.0 * ycross
             sl = slice(c0, c0 + len(ia))
             cost[sl] = np.maximum(va + vb - 2.0 * np.abs(X) + vert, 0.0) / W

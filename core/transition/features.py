@@ -7,6 +7,7 @@ distance, it does not change when a clip is turned about the vertical or slid on
 ground. "out" features take velocities from the frame before (the end of a clip A that
 a transition leaves), "in" features from the frame after (the start of a clip B).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,17 +18,18 @@ from ..contact import find_limbs
 from ..skeleton import Skeleton
 
 UP = np.array([0.0, 1.0, 0.0])
-POSITION_SHARE = 1.0   # weight of the pose part of a feature vector
-VELOCITY_SHARE = 0.6   # weight of its velocity part, each in units of the group's spread
+POSITION_SHARE = 1.0  # weight of the pose part of a feature vector
+VELOCITY_SHARE = 0.6  # weight of its velocity part, each in units of the group's spread
 
 
 @dataclass
 class Body:
     """The joints the heading and the features are read from."""
+
     root: int
-    hips: tuple[int, int] | None      # the two thigh joints (left, right), for the heading
+    hips: tuple[int, int] | None  # the two thigh joints (left, right), for the heading
     feet: list[int]
-    points: list[int]                  # joints whose position is a feature
+    points: list[int]  # joints whose position is a feature
 
     @property
     def n_pose(self) -> int:
@@ -35,7 +37,7 @@ class Body:
         return 1 + 3 * len(self.points)
 
     @classmethod
-    def of(cls, skeleton: Skeleton) -> "Body":
+    def of(cls, skeleton: Skeleton) -> Body:
         limbs = find_limbs(skeleton)
         root = skeleton.roots[0] if skeleton.roots else 0
         feet = [limbs.foot[s] for s in ("L", "R") if s in limbs.foot]
@@ -49,8 +51,11 @@ class Body:
                 hips = (thighs[0], thighs[1])
         hands = [limbs.hand[s] for s in ("L", "R") if s in limbs.hand]
         depth = skeleton.depth
-        head = [j for j, n in enumerate(skeleton.names) if "head" in n.lower()
-                and j not in set(int(e) for e in skeleton.end_sites)]
+        head = [
+            j
+            for j, n in enumerate(skeleton.names)
+            if "head" in n.lower() and j not in set(int(e) for e in skeleton.end_sites)
+        ]
         points = feet + hands + head[:1]
         if len(points) < 3:  # no names to go by: the deepest joints stand for the limbs
             order = np.argsort(-depth, kind="stable")
@@ -67,6 +72,7 @@ def heading(positions: np.ndarray, body: Body, root_rotations: np.ndarray | None
         fwd = np.cross(across, UP)
     elif root_rotations is not None:
         from .. import quat
+
         fwd = quat.mul_vec(root_rotations, np.array([0.0, 0.0, 1.0]))
     else:
         fwd = np.broadcast_to(np.array([0.0, 0.0, 1.0]), positions.shape[:-2] + (3,))
@@ -83,8 +89,9 @@ def to_heading_frame(v: np.ndarray, psi: np.ndarray) -> np.ndarray:
     return out
 
 
-def raw(positions: np.ndarray, psi: np.ndarray, body: Body, fps: float, side: str,
-        starts: np.ndarray | None = None) -> np.ndarray:
+def raw(
+    positions: np.ndarray, psi: np.ndarray, body: Body, fps: float, side: str, starts: np.ndarray | None = None
+) -> np.ndarray:
     """Unscaled feature vectors (N, d) of frames (N, J, 3) in cm. `side` 'out' takes each
     velocity from the frame before, 'in' from the frame after; `starts` (N,) marks the
     first frame of each clip (a velocity never crosses from one clip into another)."""
@@ -118,10 +125,11 @@ def raw(positions: np.ndarray, psi: np.ndarray, body: Body, fps: float, side: st
 @dataclass
 class Scaling:
     """Per-dimension divisors making the pose part and the velocity part comparable."""
+
     divisor: np.ndarray
 
     @classmethod
-    def fit(cls, features: np.ndarray, body: Body) -> "Scaling":
+    def fit(cls, features: np.ndarray, body: Body) -> Scaling:
         n_pos = body.n_pose
         pos_sd = max(float(features[:, :n_pos].std(axis=0).mean()), 1e-6)
         vel_sd = max(float(features[:, n_pos:].std(axis=0).mean()), 1e-6)

@@ -12,6 +12,7 @@ whose cost is the distance at A, the jumps' distances, the distance at B and the
 length and landing terms as the search (search.py). The path's frames are one motion: each
 part after a jump aligned onto the part before it, the jump's leftover offset faded out.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -28,21 +29,21 @@ from .database import Database, Group
 from .distance import Alignment, distance
 from .search import Span
 
-MIN_SEGMENT = 3        # frames: a shorter support state is part of the segment before it
-EDGE_CM = 8.0          # a transition edge joins windows at most this far apart
-EDGES_PER_NODE = 4     # transition edges kept from each segment, best first
-NEIGHBOURS = 24        # segment ends looked at for each segment end (k-d tree)
-REFINE = 1             # frames either side of the two ends searched for the local minimum
-JUMP_COST = 4.0        # cm^2 added per jump, so that a path jumps only when it gains
-MAX_POPS = 10000       # search states looked at, at most, per query
-SEAM_S = 0.25          # a jump's leftover offset fades out over this long
+MIN_SEGMENT = 3  # frames: a shorter support state is part of the segment before it
+EDGE_CM = 8.0  # a transition edge joins windows at most this far apart
+EDGES_PER_NODE = 4  # transition edges kept from each segment, best first
+NEIGHBOURS = 24  # segment ends looked at for each segment end (k-d tree)
+REFINE = 1  # frames either side of the two ends searched for the local minimum
+JUMP_COST = 4.0  # cm^2 added per jump, so that a path jumps only when it gains
+MAX_POPS = 10000  # search states looked at, at most, per query
+SEAM_S = 0.25  # a jump's leftover offset fades out over this long
 WINDOW = 5
 
 
 @dataclass
 class Segment:
-    clip: int        # the group's entry
-    start: int       # group frames [start, stop)
+    clip: int  # the group's entry
+    start: int  # group frames [start, stop)
     stop: int
     state: str
 
@@ -51,10 +52,10 @@ class Segment:
 class Edge:
     src: int
     dst: int
-    leave: int             # the last frame played in src (group frame)
-    enter: int             # the first frame played in dst
-    cost: float            # the distance (cm^2) of the windows ending at leave and at enter - 1
-    align: Alignment       # takes dst's clip onto src's
+    leave: int  # the last frame played in src (group frame)
+    enter: int  # the first frame played in dst
+    cost: float  # the distance (cm^2) of the windows ending at leave and at enter - 1
+    align: Alignment  # takes dst's clip onto src's
 
 
 class Graph:
@@ -66,7 +67,7 @@ class Graph:
         n = len(self.nodes)
         self.node_of = np.empty(group.n_frames, np.int64)
         for i, s in enumerate(self.nodes):
-            self.node_of[s.start:s.stop] = i
+            self.node_of[s.start : s.stop] = i
         self.succ = np.full(n, -1, np.int64)
         for i in range(n - 1):
             if self.nodes[i + 1].clip == self.nodes[i].clip:
@@ -78,12 +79,18 @@ class Graph:
 
     def _segments(self) -> list[Segment]:
         g = self.g
-        c = contact.Contacts(np.asarray(g.contact_joints), list(g.contact_parts), list(g.contact_sides),
-                             g.contacts, np.zeros(len(g.contact_joints)), 0.0)
+        c = contact.Contacts(
+            np.asarray(g.contact_joints),
+            list(g.contact_parts),
+            list(g.contact_sides),
+            g.contacts,
+            np.zeros(len(g.contact_joints)),
+            0.0,
+        )
         labels = contact.support_states(c) if len(g.contact_joints) else ["none"] * g.n_frames
         out: list[Segment] = []
         for ci, e in enumerate(g.entries):
-            segs = contact.segments(labels[e.start:e.start + e.n])
+            segs = contact.segments(labels[e.start : e.start + e.n])
             merged: list[list] = []
             for state, s, t in segs:
                 if merged and (t - s < MIN_SEGMENT or merged[-1][0] == state):
@@ -105,9 +112,16 @@ class Graph:
         and whose next segment is in the state its own successor is in."""
         g = self.g
         nodes = self.nodes
-        src = np.array([i for i in range(len(nodes)) if self.succ[i] >= 0
-                        and g.frame_of[nodes[i].stop - 1] >= WINDOW - 1 + REFINE
-                        and nodes[i].stop - 1 + REFINE < g.n_frames], np.int64)
+        src = np.array(
+            [
+                i
+                for i in range(len(nodes))
+                if self.succ[i] >= 0
+                and g.frame_of[nodes[i].stop - 1] >= WINDOW - 1 + REFINE
+                and nodes[i].stop - 1 + REFINE < g.n_frames
+            ],
+            np.int64,
+        )
         if len(src) < 2:
             return
         end = np.array([nodes[i].stop - 1 for i in src])
@@ -127,9 +141,9 @@ class Graph:
             sq = (f * f).sum(axis=1)
             k = min(NEIGHBOURS + 1, len(idx))
             for c0 in range(0, len(idx), 2048):
-                d = sq[c0:c0 + 2048, None] + sq[None, :] - 2.0 * (f[c0:c0 + 2048] @ f.T)
+                d = sq[c0 : c0 + 2048, None] + sq[None, :] - 2.0 * (f[c0 : c0 + 2048] @ f.T)
                 near = np.argpartition(d, k - 1, axis=1)[:, :k]
-                pa_l.append(np.repeat(idx[c0:c0 + 2048], k))
+                pa_l.append(np.repeat(idx[c0 : c0 + 2048], k))
                 pb_l.append(idx[near.reshape(-1)])
         if not pa_l:
             return
@@ -160,9 +174,13 @@ class Graph:
         for da in range(-REFINE, REFINE + 1):
             for db in range(-REFINE, REFINE + 1):
                 ia, ib = end[pa] + da, end[pb] + db
-                valid = (g.clip_of[ia] == g.clip_of[end[pa]]) & (g.clip_of[ib] == g.clip_of[end[pb]]) & \
-                    (g.frame_of[ia] >= WINDOW - 1) & (g.frame_of[ib] >= WINDOW - 1) & \
-                    (ib + 1 < g.n_frames)
+                valid = (
+                    (g.clip_of[ia] == g.clip_of[end[pa]])
+                    & (g.clip_of[ib] == g.clip_of[end[pb]])
+                    & (g.frame_of[ia] >= WINDOW - 1)
+                    & (g.frame_of[ib] >= WINDOW - 1)
+                    & (ib + 1 < g.n_frames)
+                )
                 valid &= g.clip_of[np.minimum(ib + 1, g.n_frames - 1)] == g.clip_of[ib]
                 c, _ = fr.between(np.where(valid, ia, end[pa]) - k0, np.where(valid, ib, end[pb]) - k0, WINDOW)
                 c = np.where(valid, c, np.inf)
@@ -170,7 +188,7 @@ class Graph:
                 best_cost[better] = c[better]
                 best_i[better] = ia[better]
                 best_j[better] = ib[better]
-        keep = best_cost <= EDGE_CM ** 2
+        keep = best_cost <= EDGE_CM**2
         pa, pb, best_cost, best_i, best_j = pa[keep], pb[keep], best_cost[keep], best_i[keep], best_j[keep]
         if not len(pa):
             return
@@ -184,8 +202,9 @@ class Graph:
             enter = int(best_j[k_]) + 1
             d_node = int(self.node_of[enter])
             count[s_node] = count.get(s_node, 0) + 1
-            self.edges[s_node].append(Edge(s_node, d_node, int(best_i[k_]), enter, float(best_cost[k_]),
-                                           align[int(k_)]))
+            self.edges[s_node].append(
+                Edge(s_node, d_node, int(best_i[k_]), enter, float(best_cost[k_]), align[int(k_)])
+            )
 
     def _largest_scc(self) -> np.ndarray:
         n = len(self.nodes)
@@ -210,8 +229,7 @@ class Graph:
         return alive
 
     def summary(self) -> dict:
-        return {"segments": len(self.nodes), "in_largest_part": int(self.alive.sum()),
-                "transition_edges": self.n_edges}
+        return {"segments": len(self.nodes), "in_largest_part": int(self.alive.sum()), "transition_edges": self.n_edges}
 
 
 def of(group: Group) -> Graph:
@@ -223,11 +241,13 @@ def of(group: Group) -> Graph:
 
 # --- paths --------------------------------------------------------------------------------------------
 
+
 @dataclass
 class Path(Span):
     """A walk through the graph, with the fields of a search.Piece."""
+
     group: Group
-    parts: list[tuple[int, int]]       # (first, last) group frames of each stretch, in order
+    parts: list[tuple[int, int]]  # (first, last) group frames of each stretch, in order
     jumps: list[Edge]
     cost: float
     cost_a: float
@@ -236,8 +256,8 @@ class Path(Span):
     align_b: Alignment = field(default_factory=Alignment.identity)
     miss_cm: float = float("nan")
     turn: float = float("nan")
-    start: int = field(init=False)     # the first part's first frame
-    end: int = field(init=False)       # the last part's last frame
+    start: int = field(init=False)  # the first part's first frame
+    end: int = field(init=False)  # the last part's last frame
 
     def __post_init__(self):
         self.start, self.end = self.parts[0][0], self.parts[-1][1]
@@ -283,21 +303,38 @@ class Path(Span):
         return np.concatenate(R), np.concatenate(T)
 
     def contacts(self) -> np.ndarray:
-        return np.concatenate([self.group.contacts[a:b + 1] for a, b in self.parts])
+        return np.concatenate([self.group.contacts[a : b + 1] for a, b in self.parts])
 
     def describe(self) -> dict:
         from .distance import cm
+
         g = self.group
         parts = []
         for a, b in self.parts:
             e = g.entries[int(g.clip_of[a])]
-            parts.append({"clip": e.name, "file": e.source, "mirrored": e.mirrored,
-                          "start": int(g.frame_of[a]), "end": int(g.frame_of[b])})
-        return {"clip": parts[0]["clip"], "file": parts[0]["file"], "mirrored": parts[0]["mirrored"],
-                "start": self.first, "end": self.last, "frames": self.length + 1,
-                "distance_a_cm": float(cm(self.cost_a)), "distance_b_cm": float(cm(self.cost_b)),
-                "score": float(self.cost), "jumps": len(self.jumps), "parts": parts,
-                "jump_cm": [float(cm(e.cost)) for e in self.jumps]}
+            parts.append(
+                {
+                    "clip": e.name,
+                    "file": e.source,
+                    "mirrored": e.mirrored,
+                    "start": int(g.frame_of[a]),
+                    "end": int(g.frame_of[b]),
+                }
+            )
+        return {
+            "clip": parts[0]["clip"],
+            "file": parts[0]["file"],
+            "mirrored": parts[0]["mirrored"],
+            "start": self.first,
+            "end": self.last,
+            "frames": self.length + 1,
+            "distance_a_cm": float(cm(self.cost_a)),
+            "distance_b_cm": float(cm(self.cost_b)),
+            "score": float(self.cost),
+            "jumps": len(self.jumps),
+            "parts": parts,
+            "jump_cm": [float(cm(e.cost)) for e in self.jumps],
+        }
 
 
 def find_paths(g: Group, q, top_k: int) -> list[Path]:
@@ -305,6 +342,7 @@ def find_paths(g: Group, q, top_k: int) -> list[Path]:
     without jumps, so they are among the candidates too."""
     from .join import searcher
     from .search import CANDIDATES, EXPAND
+
     gr = of(g)
     sr = searcher(g)
     ka, kb = len(q.a_window), len(q.b_window)
@@ -324,8 +362,9 @@ def find_paths(g: Group, q, top_k: int) -> list[Path]:
             seg = gr.nodes[node]
             fr = np.arange(seg.start, seg.stop)
             fr = fr[sr._fits(fr, kb, False)]
-            cache[node] = (fr,) + (distance(q.b_window, sr._windows(fr, kb, False), w) if len(fr) else
-                                   (np.zeros(0), None))
+            cache[node] = (fr,) + (
+                distance(q.b_window, sr._windows(fr, kb, False), w) if len(fr) else (np.zeros(0), None)
+            )
         return cache[node]
 
     heap: list = []
@@ -333,7 +372,7 @@ def find_paths(g: Group, q, top_k: int) -> list[Path]:
     for k, s in enumerate(starts):
         heapq.heappush(heap, (float(ca[k]), tick, int(gr.node_of[s]), int(s), 0, k, ()))
         tick += 1
-    done: list = []        # a bounded max-heap (negated) of the best completions so far
+    done: list = []  # a bounded max-heap (negated) of the best completions so far
     keep_n = 16 * top_k
     seen: set = set()
     pops = 0
@@ -368,39 +407,52 @@ def find_paths(g: Group, q, top_k: int) -> list[Path]:
                 t = elapsed + (ed.leave - enter) + 1
                 if ed.leave < enter or t > hi:
                     continue
-                heapq.heappush(heap, (cost + ed.cost + JUMP_COST, tick, ed.dst, ed.enter, t, sk,
-                                      jumps + (ed,)))
+                heapq.heappush(heap, (cost + ed.cost + JUMP_COST, tick, ed.dst, ed.enter, t, sk, jumps + (ed,)))
                 tick += 1
-    paths = [_path(g, q, sr, [int(starts[sk])] + [0] * 0, jumps, e, float(ca[sk]), cb_, aa[sk], ab_)
-             for _, _, sk, jumps, e, cb_, ab_ in done]
+    paths = [
+        _path(g, q, sr, [int(starts[sk])] + [0] * 0, jumps, e, float(ca[sk]), cb_, aa[sk], ab_)
+        for _, _, sk, jumps, e, cb_, ab_ in done
+    ]
     # the search's own pieces: paths without a jump
     for pc in sr.search(q, top_k):
-        paths.append(Path(g, [(pc.start, pc.end)], [], pc.cost, pc.cost_a, pc.cost_b, pc.align_a, pc.align_b,
-                          pc.miss_cm, pc.turn))
+        paths.append(
+            Path(
+                g, [(pc.start, pc.end)], [], pc.cost, pc.cost_a, pc.cost_b, pc.align_a, pc.align_b, pc.miss_cm, pc.turn
+            )
+        )
     paths.sort(key=lambda p: p.cost)
     out: list[Path] = []
     for p in paths:
         if len(out) >= top_k:
             break
-        if any(abs(p.start - o.start) <= 2 and abs(p.end - o.end) <= 2 and len(p.jumps) == len(o.jumps)
-               for o in out):
+        if any(abs(p.start - o.start) <= 2 and abs(p.end - o.end) <= 2 and len(p.jumps) == len(o.jumps) for o in out):
             continue
         out.append(p)
     return out
 
 
-def _path(g: Group, q, sr, start: list, jumps: tuple, e: int, cost_a: float, cost_b: float,
-          align_a: Alignment, align_b: Alignment) -> Path:
+def _path(
+    g: Group,
+    q,
+    sr,
+    start: list,
+    jumps: tuple,
+    e: int,
+    cost_a: float,
+    cost_b: float,
+    align_a: Alignment,
+    align_b: Alignment,
+) -> Path:
     """A completed walk, scored as the search scores a piece."""
     from .search import DISPLACEMENT_WEIGHT, LENGTH_WEIGHT, TURN_RADIUS_CM, _wrap
+
     parts = []
     cur = start[0]
     for ed in jumps:
         parts.append((cur, ed.leave))
         cur = ed.enter
     parts.append((cur, e))
-    p = Path(g, parts, list(jumps), cost_a + cost_b + sum(ed.cost + JUMP_COST for ed in jumps),
-             cost_a, cost_b, align_a)
+    p = Path(g, parts, list(jumps), cost_a + cost_b + sum(ed.cost + JUMP_COST for ed in jumps), cost_a, cost_b, align_a)
     place = p.placements()[-1]
     p.align_b = place.inverse().then(align_b) if jumps else align_b
     if q.target is not None:
@@ -412,15 +464,25 @@ def _path(g: Group, q, sr, start: list, jumps: tuple, e: int, cost_a: float, cos
         p.miss_cm = float(np.hypot(landed[0] - b_root[0], landed[2] - b_root[2]))
         turning = sum(sr.turning[b] - sr.turning[a] for a, b in parts) + sum(float(ed.align.theta) for ed in jumps)
         p.turn = float(abs(turning - _wrap(q.b_heading - q.a_heading)))
-        p.cost += DISPLACEMENT_WEIGHT * (p.miss_cm ** 2 + (TURN_RADIUS_CM * p.turn) ** 2)
+        p.cost += DISPLACEMENT_WEIGHT * (p.miss_cm**2 + (TURN_RADIUS_CM * p.turn) ** 2)
     return p
 
 
-def joined(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
-           seams: Seams = Seams(), b_fixed: bool = False, top_k: int | None = None,
-           average_k: int | None = None) -> Join:
+def joined(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    db: Database | Group,
+    length: int | None = None,
+    seams: Seams = Seams(),
+    b_fixed: bool = False,
+    top_k: int | None = None,
+    average_k: int | None = None,
+) -> Join:
     """Join A and B through paths of the motion graph (falls back to direct)."""
     from . import join as J
+
     J._check(a, a_out, b, b_in)
     top_k = J.TOP_K if top_k is None else top_k
     average_k = J.AVERAGE if average_k is None else average_k

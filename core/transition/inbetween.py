@@ -7,6 +7,7 @@ t = last + 1. The output BVH is the input file with the placeholder rows replace
 other byte as it was. Each window is filled from its context frames, its target frame and
 the database only.
 """
+
 from __future__ import annotations
 
 import json
@@ -95,11 +96,15 @@ def read_spec(folder) -> Spec:
         if not isinstance(tr, list) or len(tr) != 2:
             raise SpecError(f"{where}: transition must be [first, last]")
         first, last = _int(tr[0], where + ".transition"), _int(tr[1], where + ".transition")
-        n, frames, target = _int(w["n"], where + ".n"), _int(w["frames"], where + ".frames"), \
-            _int(w["target"], where + ".target")
+        n, frames, target = (
+            _int(w["n"], where + ".n"),
+            _int(w["frames"], where + ".frames"),
+            _int(w["target"], where + ".target"),
+        )
         if not 1 <= first <= last:
-            raise SpecError(f"{where}: transition [{first}, {last}] needs at least one context frame "
-                            f"before it and first <= last")
+            raise SpecError(
+                f"{where}: transition [{first}, {last}] needs at least one context frame before it and first <= last"
+            )
         if last - first + 1 != n:
             raise SpecError(f"{where}: n is {n} but transition [{first}, {last}] has {last - first + 1} frames")
         if target != last + 1:
@@ -132,14 +137,23 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None):
     local rotations (n, J, 4), translations (n, J, 3), and the Join made."""
     from . import graph, join
     from .blend import Seams
+
     seams = seams or Seams()
     a = clip.slice(0, w.first)
     a.name = f"{w.name} context"
     b = clip.slice(w.target, w.target + 1)
     b.name = f"{w.name} target"
     if mode == "direct":
-        j = join.direct(a, w.first - 1, b, 0, w.n, seams, b_fixed=True,
-                        group=db.group_for(clip.skeleton) if db is not None else None)
+        j = join.direct(
+            a,
+            w.first - 1,
+            b,
+            0,
+            w.n,
+            seams,
+            b_fixed=True,
+            group=db.group_for(clip.skeleton) if db is not None else None,
+        )
     elif mode == "search":
         j = join.searched(a, w.first - 1, b, 0, db, w.n, seams, b_fixed=True)
     elif mode == "graph":
@@ -177,12 +191,12 @@ def rewrite(data: bytes, clip: Clip, first: int, last: int, rot: np.ndarray, tr:
     """The file's bytes with the rows of frames first..last replaced by the motion given;
     every other byte unchanged. Angles are put within 180 degrees of the row before."""
     full = clip.with_motion(clip.rotations.copy(), clip.translations.copy())
-    full.rotations[first:last + 1] = rot
-    full.translations[first:last + 1] = tr
+    full.rotations[first : last + 1] = rot
+    full.translations[first : last + 1] = tr
     part = full.slice(first - 1, last + 1)
     values = channel_values(part)
     spans = _row_spans(data)
-    before = np.array(data[spans[first - 1][0]:spans[first - 1][1]].split(), float)
+    before = np.array(data[spans[first - 1][0] : spans[first - 1][1]].split(), float)
     rot_cols = np.array([c.endswith("rotation") for ch in clip.skeleton.channels for c in ch])
     prev = before
     rows = []
@@ -203,6 +217,7 @@ def rewrite(data: bytes, clip: Clip, first: int, last: int, rot: np.ndarray, tr:
 
 def write(out_dir, name: str, data: bytes) -> Path:
     from ..io.atomic import write_bytes
+
     os.makedirs(out_dir, exist_ok=True)
     path = Path(out_dir) / f"{name}.bvh"
     write_bytes(path, data)

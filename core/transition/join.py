@@ -2,6 +2,7 @@
 and graph. Each returns a blend.Join: the joined clip, where the transition is, how B was
 moved, the mode actually used (search and graph fall back to direct, and say why) and
 the pieces chosen with their alternatives."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,19 +14,21 @@ from .database import Database, Group
 from .distance import Alignment, cm
 from .search import Piece, Query, Searcher
 
-TOP_K = 24              # pieces looked at
-AVERAGE = 20            # of those, how many are averaged
-WARP = (0.7, 1.4)       # a piece may be this much shorter or longer than the transition
-AUTO_S = (0.3, 1.5)     # the transition's length in seconds when it is chosen ("auto")
-DIRECT_AUTO_S = 0.5     # a direct transition's length when none is given
-VOTE = 0.5              # share of the averaged pieces a foot must be planted in
-DIRECT_SHARE = 1.0      # the direct interpolation's weight in the average, per unit of the pieces'
+TOP_K = 24  # pieces looked at
+AVERAGE = 20  # of those, how many are averaged
+WARP = (0.7, 1.4)  # a piece may be this much shorter or longer than the transition
+AUTO_S = (0.3, 1.5)  # the transition's length in seconds when it is chosen ("auto")
+DIRECT_AUTO_S = 0.5  # a direct transition's length when none is given
+VOTE = 0.5  # share of the averaged pieces a foot must be planted in
+DIRECT_SHARE = 1.0  # the direct interpolation's weight in the average, per unit of the pieces'
 
 
 def _check(a: Clip, a_out: int, b: Clip, b_in: int) -> None:
     if a.skeleton.n_joints != b.skeleton.n_joints or not np.array_equal(a.skeleton.parents, b.skeleton.parents):
-        raise ValueError(f"{a.name or 'A'} and {b.name or 'B'} have different skeletons "
-                         f"({a.n_joints} and {b.n_joints} joints): a transition joins clips of one skeleton")
+        raise ValueError(
+            f"{a.name or 'A'} and {b.name or 'B'} have different skeletons "
+            f"({a.n_joints} and {b.n_joints} joints): a transition joins clips of one skeleton"
+        )
     if not 0 <= a_out < a.n_frames:
         raise ValueError(f"A's out-point {a_out} is outside {a.name or 'A'} (frames 0-{a.n_frames - 1})")
     if not 0 <= b_in < b.n_frames:
@@ -35,17 +38,18 @@ def _check(a: Clip, a_out: int, b: Clip, b_in: int) -> None:
 def _grounds(a: Clip, b: Clip, legs: Legs, group: Group | None, short: bool):
     """Ground levels of the feet for A and B: their own where they are long enough to tell,
     else the database's."""
+
     def own(c: Clip):
         if c.n_frames >= max(30, int(c.fps)) and not short:
             return blend.ground_levels(c, legs)
         if group is not None and len(group.contact_joints):
             return {int(j): float(g) / c.cm_per_unit for j, g in zip(group.contact_joints, group.ground_cm)}
         return blend.ground_levels(c, legs)
+
     return own(a), own(b)
 
 
-def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, seams: Seams,
-          ground: dict | None = None):
+def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, seams: Seams, ground: dict | None = None):
     """The joined clip with its planted feet held, and the frames each foot joint is held
     (the masks asked for, where the lock is off)."""
     if not seams.foot_lock or length < 1 or not masks:
@@ -53,8 +57,17 @@ def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, sea
     return blend.lock_feet(join_clip, first, first + length, masks, legs, ground)
 
 
-def direct(a: Clip, a_out: int, b: Clip, b_in: int, length: int | None = None, seams: Seams = Seams(),
-           b_fixed: bool = False, group: Group | None = None, notes: list[str] | None = None) -> Join:
+def direct(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    length: int | None = None,
+    seams: Seams = Seams(),
+    b_fixed: bool = False,
+    group: Group | None = None,
+    notes: list[str] | None = None,
+) -> Join:
     """Direct interpolation from A's frame a_out to B's frame b_in over `length` frames
     (default DIRECT_AUTO_S seconds)."""
     _check(a, a_out, b, b_in)
@@ -63,8 +76,9 @@ def direct(a: Clip, a_out: int, b: Clip, b_in: int, length: int | None = None, s
     bp = blend.place(b, move) if not b_fixed else b
     legs = Legs.of(a.skeleton)
     ga, gb = _grounds(a, bp, legs, group, short=b_fixed)
-    sched = blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, seams.foot_alternating,
-                                 L / a.fps) if legs.foot else {}
+    sched = (
+        blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, seams.foot_alternating, L / a.fps) if legs.foot else {}
+    )
     rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, legs)
     out = blend.assemble(a, a_out, bp, b_in, rot, tr)
     first = a_out + 1
@@ -77,20 +91,28 @@ def direct(a: Clip, a_out: int, b: Clip, b_in: int, length: int | None = None, s
             m[first - 1] = down_a
             m[first + L] = down_b
             if stay:
-                m[first:first + L] = True
+                m[first : first + L] = True
             else:
-                m[first:first + L] = (down_a & (u <= u0)) | (down_b & (u >= u1))
+                m[first : first + L] = (down_a & (u <= u0)) | (down_b & (u >= u1))
             masks[j] = m
     out, masks = _lock(out, first, L, masks, legs, seams, ga)
     return Join(out, first, L, move, "direct", [], list(notes or []), masks)
 
 
-def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool,
-           weights=None) -> Query:
+def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool, weights=None) -> Query:
     wa = blend.window(a, a_out, blend.WINDOW, True, g.fps)
     wb = blend.window(b, b_in, 1 if b_fixed else blend.WINDOW, False, g.fps)
-    return Query(wa, wb, lengths, target, b_fixed, float(features.heading(wa[-1], g.body)),
-                 float(features.heading(wb[0], g.body)), g.body.root, weights)
+    return Query(
+        wa,
+        wb,
+        lengths,
+        target,
+        b_fixed,
+        float(features.heading(wa[-1], g.body)),
+        float(features.heading(wb[0], g.body)),
+        g.body.root,
+        weights,
+    )
 
 
 def searcher(g: Group) -> Searcher:
@@ -127,8 +149,17 @@ def length_of(a: Clip, g: Group, piece) -> int:
     return max(1, int(round(piece.length * a.fps / g.fps)) - 1)
 
 
-def find(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
-         b_fixed: bool = False, top_k: int = TOP_K, weights=None) -> tuple[list[Piece], Group | None, list[str], int]:
+def find(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    db: Database | Group,
+    length: int | None = None,
+    b_fixed: bool = False,
+    top_k: int = TOP_K,
+    weights=None,
+) -> tuple[list[Piece], Group | None, list[str], int]:
     """The pieces for a transition, the group searched, notes, and the transition length."""
     notes: list[str] = []
     g = group_of(a, db, notes)
@@ -148,8 +179,9 @@ def usable(pieces: list, notes: list[str]) -> bool:
     best = pieces[0]
     worst_seam = max(cm(best.cost_a), cm(best.cost_b))
     if worst_seam > blend.FALLBACK_CM:
-        notes.append(f"the best piece is {worst_seam:.1f} cm from A or B (more than "
-                     f"{blend.FALLBACK_CM:g}): joined directly")
+        notes.append(
+            f"the best piece is {worst_seam:.1f} cm from A or B (more than {blend.FALLBACK_CM:g}): joined directly"
+        )
         return False
     return True
 
@@ -165,16 +197,27 @@ def _b_move(use: list, b: Clip, b_in: int) -> Alignment:
     return Alignment(np.asarray(th), np.asarray(land[0] - at[0]), np.asarray(land[2] - at[2]))
 
 
-def from_pieces(a: Clip, a_out: int, b: Clip, b_in: int, pieces: list, length: int, g: Group,
-                seams: Seams, b_fixed: bool, average_k: int = AVERAGE, mode: str = "search",
-                notes: list[str] | None = None) -> Join:
+def from_pieces(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    pieces: list,
+    length: int,
+    g: Group,
+    seams: Seams,
+    b_fixed: bool,
+    average_k: int = AVERAGE,
+    mode: str = "search",
+    notes: list[str] | None = None,
+) -> Join:
     """Join A and B through pieces (each a search.Piece, or a graph path with the same
     fields): every piece time-warped to `length` frames, aligned onto A's end, bent onto
     A's and B's poses, and the first `average_k` averaged, with the direct interpolation
     as one more candidate of weight DIRECT_SHARE."""
     L = length
     n = L + 2
-    use = pieces[:max(1, average_k)]
+    use = pieces[: max(1, average_k)]
     roots = a.skeleton.roots
     move = Alignment.identity() if b_fixed else _b_move(use, b, b_in)
     bp = blend.place(b, move) if not b_fixed else b
@@ -185,14 +228,19 @@ def from_pieces(a: Clip, a_out: int, b: Clip, b_in: int, pieces: list, length: i
         sched = blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, True, L / a.fps)
         if any(w != (0.0, 1.0) for w, _, _ in sched.values()):
             order = {s: w for s, (w, _, _) in sched.items()}
-    ends = (a.rotations[a_out], a.translations[a_out, roots], bp.rotations[b_in],
-            bp.translations[b_in, roots] * (bp.cm_per_unit / a.cm_per_unit))
+    ends = (
+        a.rotations[a_out],
+        a.translations[a_out, roots],
+        bp.rotations[b_in],
+        bp.translations[b_in, roots] * (bp.cm_per_unit / a.cm_per_unit),
+    )
     seam_frames = []
     for i, side_cost in enumerate(("cost_a", "cost_b")):
         fixed = seams.frames[i]
         d = float(cm(getattr(use[0], side_cost)))
-        seam_frames.append(int(fixed) if fixed is not None else
-                           int(round((blend.SEAM_MIN_S + blend.SEAM_S_PER_CM * d) * a.fps)))
+        seam_frames.append(
+            int(fixed) if fixed is not None else int(round((blend.SEAM_MIN_S + blend.SEAM_S_PER_CM * d) * a.fps))
+        )
     lengths = (max(1, min(seam_frames[0], n - 1)), max(1, min(seam_frames[1], n - 1)))
     vel = (blend._velocity(a, a_out, forward=False), blend._velocity(bp, b_in, forward=True))
     direct = blend.direct_frames(a, a_out, bp, b_in, L) if DIRECT_SHARE > 0 else None
@@ -213,8 +261,23 @@ def _bent_average(a: Clip, use: list, n: int, ends, shape: str, lengths, legs: L
     rots, trs = [], []
     for p in use:
         rot, tr = blend.piece_motion(p, a, n)
-        r2, t2 = blend.correct(rot, tr, start_rot, start_root, end_rot, end_root, roots, shape,
-                               lengths, legs, order, vel[0], vel[1], ease, a.fps)
+        r2, t2 = blend.correct(
+            rot,
+            tr,
+            start_rot,
+            start_root,
+            end_rot,
+            end_root,
+            roots,
+            shape,
+            lengths,
+            legs,
+            order,
+            vel[0],
+            vel[1],
+            ease,
+            a.fps,
+        )
         rots.append(r2)
         trs.append(t2)
     w = np.ones(len(use))
@@ -247,14 +310,23 @@ def _piece_contacts(a, a_out, b, b_in, pieces, g: Group, L: int, legs: Legs, ga,
                     c = p.contacts()
                     t = np.linspace(0, len(c) - 1, L + 2)[1:-1]
                     votes += c[np.round(t).astype(int), cols[j]]
-                m[first:first + L] = votes >= VOTE * len(pieces)
+                m[first : first + L] = votes >= VOTE * len(pieces)
             masks[j] = m
     return masks
 
 
-def searched(a: Clip, a_out: int, b: Clip, b_in: int, db: Database | Group, length: int | None = None,
-             seams: Seams = Seams(), b_fixed: bool = False, top_k: int = TOP_K,
-             average_k: int = AVERAGE) -> Join:
+def searched(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    db: Database | Group,
+    length: int | None = None,
+    seams: Seams = Seams(),
+    b_fixed: bool = False,
+    top_k: int = TOP_K,
+    average_k: int = AVERAGE,
+) -> Join:
     """Join A and B through the best pieces of the database (falls back to direct)."""
     _check(a, a_out, b, b_in)
     pieces, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)

@@ -15,6 +15,7 @@ All take batches: windows (B, T, J, .) of the generated frames only.
   skate mean over the feet and frames of the horizontal step (cm/frame) times
         clamp(2 - 2^(h / 2.5 cm), 0, 1), h the joint's height above its ground level.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -52,8 +53,9 @@ def skate_weight(height_cm: np.ndarray) -> np.ndarray:
     return np.clip(2.0 - 2.0 ** (height_cm / SKATE_HEIGHT_CM), 0.0, 1.0)
 
 
-def skate(positions_cm: np.ndarray, feet: list[int], ground_cm: np.ndarray,
-          previous_cm: np.ndarray | None = None) -> float:
+def skate(
+    positions_cm: np.ndarray, feet: list[int], ground_cm: np.ndarray, previous_cm: np.ndarray | None = None
+) -> float:
     """Foot skate (cm/frame) of frames (B, T, J, 3): each frame's horizontal step from the
     frame before (from `previous_cm` (B, J, 3) for the first), weighted by its height."""
     p = positions_cm[..., feet, :]

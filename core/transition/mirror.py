@@ -7,6 +7,7 @@ every local rotation (a rotation about n by phi becomes one about -M n: the quat
 swapped; world positions are then mirrored by the same M. A database with the mirror of
 every clip offers each step with either foot.
 """
+
 from __future__ import annotations
 
 import re
@@ -19,8 +20,11 @@ from ..skeleton import Skeleton
 
 _SWAPS = [("Left", "Right"), ("left", "right"), ("LEFT", "RIGHT")]
 # a side letter as a prefix or an affix: LHipJoint, lhumerus, CC_Base_L_Thigh, Bip01 L Foot
-_AFFIX = [(re.compile(r"^([LlRr])(?=[A-Z_a-z])"), 1), (re.compile(r"_([LlRr])(?=$|_)"), 1),
-          (re.compile(r" ([LR]) "), 1)]
+_AFFIX = [
+    (re.compile(r"^([LlRr])(?=[A-Z_a-z])"), 1),
+    (re.compile(r"_([LlRr])(?=$|_)"), 1),
+    (re.compile(r" ([LR]) "), 1),
+]
 _OTHER = {"L": "R", "R": "L", "l": "r", "r": "l"}
 
 
@@ -35,13 +39,14 @@ def _twin_names(name: str) -> list[str]:
     for pattern, g in _AFFIX:
         m = pattern.search(name)
         if m:
-            out.append(name[:m.start(g)] + _OTHER[m.group(g)] + name[m.end(g):])
+            out.append(name[: m.start(g)] + _OTHER[m.group(g)] + name[m.end(g) :])
     return out
 
 
 @dataclass
 class Symmetry:
     """How a skeleton mirrors: each joint's twin and the local axis reflected (0, 1, 2)."""
+
     twin: np.ndarray
     axis: int
 
@@ -77,8 +82,9 @@ def symmetry(skeleton: Skeleton, tolerance: float = 0.1) -> Symmetry | None:
     off = skeleton.offsets
     length = np.linalg.norm(off, axis=1)
     scale = max(float(length.max()), 1e-9)
-    if skeleton.rest_rotations is not None and \
-            not np.allclose(skeleton.rest_rotations, [1.0, 0.0, 0.0, 0.0], atol=1e-6):
+    if skeleton.rest_rotations is not None and not np.allclose(
+        skeleton.rest_rotations, [1.0, 0.0, 0.0, 0.0], atol=1e-6
+    ):
         return None
     best: tuple[float, int] = (np.inf, 0)
     for axis in range(3):
@@ -108,5 +114,4 @@ def clip(c: Clip, sym: Symmetry | None = None) -> Clip:
     sym = sym or symmetry(c.skeleton)
     if sym is None:
         raise ValueError(f"{c.name or 'clip'}: its skeleton is not left/right symmetric")
-    return c.with_motion(rotations(c.rotations, sym), vectors(c.translations, sym),
-                         name=f"{c.name} (mirrored)")
+    return c.with_motion(rotations(c.rotations, sym), vectors(c.translations, sym), name=f"{c.name} (mirrored)")

@@ -3,6 +3,7 @@ of 65 frames, one every 40; each window's root X/Z centred on its mean and turne
 so that the root's local Y axis, projected on the ground, points along +X at the last
 context frame (9); frames 0-9 are context, 10 .. 9+n are generated, 10+n is the target.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -21,6 +22,7 @@ LENGTHS = (5, 15, 30, 45)
 class Windows:
     """Normalised windows of one or more clips: local rotations (B, T, J, 4), translations
     (B, T, J, 3), where each came from (clip name, first frame)."""
+
     rotations: np.ndarray
     translations: np.ndarray
     origin: list[tuple[str, int]]
@@ -43,8 +45,8 @@ def windows(clip: Clip, window: int = WINDOW, offset: int = OFFSET, context: int
     starts = list(range(0, clip.n_frames - window, offset))
     R, T = [], []
     for s in starts:
-        r = rot[s:s + window].copy()
-        t = clip.translations[s:s + window].copy()
+        r = rot[s : s + window].copy()
+        t = clip.translations[s : s + window].copy()
         t[:, root, [0, 2]] -= t[:, root, [0, 2]].mean(axis=0)
         yaw = _ground_yaw(quat.mul_vec(r[context - 1, root], np.array([0.0, 1.0, 0.0])))
         inv = quat.inv(yaw)
@@ -53,13 +55,17 @@ def windows(clip: Clip, window: int = WINDOW, offset: int = OFFSET, context: int
         R.append(r)
         T.append(t)
     J = clip.n_joints
-    return Windows(np.array(R).reshape(-1, window, J, 4), np.array(T).reshape(-1, window, J, 3),
-                   [(clip.name, s) for s in starts])
+    return Windows(
+        np.array(R).reshape(-1, window, J, 4), np.array(T).reshape(-1, window, J, 3), [(clip.name, s) for s in starts]
+    )
 
 
 def join(ws: list[Windows]) -> Windows:
-    return Windows(np.concatenate([w.rotations for w in ws]), np.concatenate([w.translations for w in ws]),
-                   [o for w in ws for o in w.origin])
+    return Windows(
+        np.concatenate([w.rotations for w in ws]),
+        np.concatenate([w.translations for w in ws]),
+        [o for w in ws for o in w.origin],
+    )
 
 
 def global_motion(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray, joints):
@@ -75,8 +81,7 @@ def global_motion(skeleton: Skeleton, rotations: np.ndarray, translations: np.nd
 
 def zero_velocity(rot: np.ndarray, tr: np.ndarray, n: int, context: int = CONTEXT):
     """The last context frame held for the n generated frames (B, n, J, .)."""
-    return (np.repeat(rot[:, context - 1:context], n, axis=1),
-            np.repeat(tr[:, context - 1:context], n, axis=1))
+    return (np.repeat(rot[:, context - 1 : context], n, axis=1), np.repeat(tr[:, context - 1 : context], n, axis=1))
 
 
 def interpolation(rot: np.ndarray, tr: np.ndarray, n: int, context: int = CONTEXT):

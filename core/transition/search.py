@@ -9,6 +9,7 @@ than the short way from A's heading to B's (a piece turning the long way round i
 what anyone meant). Candidates come from the k-d tree of pose features on both sides;
 the distance is exact on each of them.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,12 +19,12 @@ import numpy as np
 from .database import Entry, Group
 from .distance import Alignment, distance
 
-CANDIDATES = 192        # nearest frames by features, on each side
-EXPAND = 48             # of those, how many are followed to every allowed length
-LENGTH_WEIGHT = 40.0    # cm^2 for a piece twice (or half) as long as asked: (ln 2)^2 * this
-DISPLACEMENT_WEIGHT = 0.3   # per cm^2 of C's end landing off B (B fixed)
-TURN_RADIUS_CM = 40.0   # a radian of needless turning costs as much as this far off B
-SPREAD = 2              # pieces closer than this (start and end, frames) are one piece
+CANDIDATES = 192  # nearest frames by features, on each side
+EXPAND = 48  # of those, how many are followed to every allowed length
+LENGTH_WEIGHT = 40.0  # cm^2 for a piece twice (or half) as long as asked: (ln 2)^2 * this
+DISPLACEMENT_WEIGHT = 0.3  # per cm^2 of C's end landing off B (B fixed)
+TURN_RADIUS_CM = 40.0  # a radian of needless turning costs as much as this far off B
+SPREAD = 2  # pieces closer than this (start and end, frames) are one piece
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Query:
     frames + 1); target: the preferred count (None: the length term is off);
     b_fixed: B cannot move; a_heading, b_heading: where A's last and B's first frame face
     (radians, features.heading)."""
+
     a_window: np.ndarray
     b_window: np.ndarray
     lengths: tuple[int, int]
@@ -42,12 +44,13 @@ class Query:
     a_heading: float = 0.0
     b_heading: float = 0.0
     root: int = 0
-    weights: np.ndarray | None = None   # per-joint weights of the distance (None: the group's)
+    weights: np.ndarray | None = None  # per-joint weights of the distance (None: the group's)
 
 
 class Span:
     """Where a piece-like thing (a search.Piece, a graph.Path) starts and ends in its clips:
     it has `group`, `start` and `end` (group frames)."""
+
     group: Group
     start: int
     end: int
@@ -71,16 +74,17 @@ class Span:
 @dataclass
 class Piece(Span):
     """C = frames start..end of one database clip (group frame indices), and its scores."""
+
     group: Group
     start: int
     end: int
     cost: float
-    cost_a: float           # D at the A-C seam (cm^2)
-    cost_b: float           # D at the C-B seam
-    miss_cm: float          # B fixed: how far C's end lands from B once aligned onto A
-    turn: float             # B fixed: radians C turns beyond the short way
-    align_a: Alignment      # takes C onto A's end
-    align_b: Alignment      # takes C's end onto B's start
+    cost_a: float  # D at the A-C seam (cm^2)
+    cost_b: float  # D at the C-B seam
+    miss_cm: float  # B fixed: how far C's end lands from B once aligned onto A
+    turn: float  # B fixed: radians C turns beyond the short way
+    align_a: Alignment  # takes C onto A's end
+    align_b: Alignment  # takes C's end onto B's start
 
     @property
     def length(self) -> int:
@@ -93,16 +97,28 @@ class Piece(Span):
 
     def contacts(self) -> np.ndarray:
         """Contact masks (m + 1, K) of the piece's frames (the group's contact columns)."""
-        return self.group.contacts[self.start:self.end + 1]
+        return self.group.contacts[self.start : self.end + 1]
 
     def describe(self) -> dict:
         from .distance import cm
+
         e = self.entry
-        return {"clip": e.name, "file": e.source, "mirrored": e.mirrored, "start": self.first,
-                "end": self.last, "frames": self.length + 1, "distance_a_cm": float(cm(self.cost_a)),
-                "distance_b_cm": float(cm(self.cost_b)), "score": float(self.cost),
-                **({"miss_cm": float(self.miss_cm), "turn_deg": float(np.degrees(self.turn))}
-                   if np.isfinite(self.miss_cm) else {})}
+        return {
+            "clip": e.name,
+            "file": e.source,
+            "mirrored": e.mirrored,
+            "start": self.first,
+            "end": self.last,
+            "frames": self.length + 1,
+            "distance_a_cm": float(cm(self.cost_a)),
+            "distance_b_cm": float(cm(self.cost_b)),
+            "score": float(self.cost),
+            **(
+                {"miss_cm": float(self.miss_cm), "turn_deg": float(np.degrees(self.turn))}
+                if np.isfinite(self.miss_cm)
+                else {}
+            ),
+        }
 
 
 def _wrap(a):
@@ -169,7 +185,7 @@ class Searcher:
             miss = np.hypot(landed[:, 0] - b_root[0], landed[:, 2] - b_root[2])
             need = _wrap(q.b_heading - q.a_heading)
             turn = np.abs(self.turning[e] - self.turning[s] - need)
-            cost = cost + DISPLACEMENT_WEIGHT * (miss ** 2 + (TURN_RADIUS_CM * turn) ** 2)
+            cost = cost + DISPLACEMENT_WEIGHT * (miss**2 + (TURN_RADIUS_CM * turn) ** 2)
         return cost, miss, turn
 
     def _pairs(self, q: Query, found: np.ndarray, at_start: bool):
@@ -189,8 +205,9 @@ class Searcher:
         there = here + np.tile(lens, len(found)) * (1 if at_start else -1)
         idx = np.repeat(np.arange(len(found)), len(lens))
         ok = (there < g.n_frames) & (there >= 0)
-        ok[ok] &= (g.clip_of[there[ok]] == g.clip_of[here[ok]]) & \
-            self._fits(there[ok], kb if at_start else ka, not at_start)
+        ok[ok] &= (g.clip_of[there[ok]] == g.clip_of[here[ok]]) & self._fits(
+            there[ok], kb if at_start else ka, not at_start
+        )
         here, there, idx = here[ok], there[ok], idx[ok]
         if not len(here):
             return None
@@ -202,8 +219,10 @@ class Searcher:
 
     def search(self, q: Query, top_k: int = 10, candidates: int = CANDIDATES) -> list[Piece]:
         """The top_k pieces, best first, none within SPREAD frames of a better one."""
-        found = [self._pairs(q, self._starts_by_features(q, candidates), True),
-                 self._pairs(q, self._ends_by_features(q, candidates), False)]
+        found = [
+            self._pairs(q, self._starts_by_features(q, candidates), True),
+            self._pairs(q, self._ends_by_features(q, candidates), False),
+        ]
         found = [f for f in found if f is not None]
         if not found:
             return []
@@ -226,6 +245,18 @@ class Searcher:
                 continue
             taken_s.append(si)
             taken_e.append(ei)
-            out.append(Piece(self.g, si, ei, float(cost[i]), float(ca[i]), float(cb[i]), float(miss[i]),
-                             float(turn[i]), aa[i], ab[i]))
+            out.append(
+                Piece(
+                    self.g,
+                    si,
+                    ei,
+                    float(cost[i]),
+                    float(ca[i]),
+                    float(cb[i]),
+                    float(miss[i]),
+                    float(turn[i]),
+                    aa[i],
+                    ab[i],
+                )
+            )
         return out

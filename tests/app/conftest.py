@@ -1,5 +1,6 @@
 """Editor tests: the real editor under Xvfb (pytest-xvfb), driven by the ImGui Test Engine.
 Screenshots go to test-output/app (printed at the end of the run): look at them."""
+
 from __future__ import annotations
 
 import os
@@ -32,6 +33,7 @@ def _need_display():
 
 def read_png(path) -> np.ndarray:
     from PIL import Image
+
     return np.asarray(Image.open(path).convert("RGB"))
 
 

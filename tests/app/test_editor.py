@@ -1,5 +1,6 @@
 """The real editor, driven through the ImGui Test Engine as a person would use it, on files
 the project makes itself (the demo phrases as BVH, the fixtures)."""
+
 from __future__ import annotations
 
 import subprocess
@@ -89,7 +90,7 @@ def test_open_assign_and_move(shots, monkeypatch):
         img = read_png(shots / "01_two_clips.png")
         vp = ctx.window_info("//Viewport").window
         y0, x0 = int(vp.pos.y), int(vp.pos.x)
-        crop = img[y0:y0 + int(vp.size.y), x0:x0 + int(vp.size.x)]
+        crop = img[y0 : y0 + int(vp.size.y), x0 : x0 + int(vp.size.x)]
         seen["pixels"] = {k: color_pixels(crop, c) for k, c in ACTOR_COLORS.items()}
 
         # N toggles the display mode and changes the viewport's pixels
@@ -176,7 +177,9 @@ def test_scrub_shows_fk_of_that_frame_and_play_advances(shots):
         ctx.item_input_value("Speed", 2.0)
         t0 = st.playback.time
         elapsed = [0.0]
-        ed.on_frame = lambda e: elapsed.__setitem__(0, elapsed[0] + (imgui.get_io().delta_time if e.state.playback.playing else 0))
+        ed.on_frame = lambda e: elapsed.__setitem__(
+            0, elapsed[0] + (imgui.get_io().delta_time if e.state.playback.playing else 0)
+        )
         ctx.item_click("###play")
         ctx.yield_(40)
         ctx.item_click("###play")
@@ -254,9 +257,25 @@ def test_layout_is_remembered(tmp_path):
 
 def test_screenshot_command(tmp_path):
     out = tmp_path / "shot.png"
-    r = subprocess.run([sys.executable, "-m", "app.cli", "--screenshot", str(out), "--frame", "300",
-                        "--size", "960x540", str(FILE_A), str(FILE_B)],
-                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "app.cli",
+            "--screenshot",
+            str(out),
+            "--frame",
+            "300",
+            "--size",
+            "960x540",
+            str(FILE_A),
+            str(FILE_B),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     img = read_png(out)
     assert img.shape[:2] == (540, 960)
@@ -297,7 +316,7 @@ def test_compression_preview(shots):
         img = read_png(shots / "07_compression_preview.png")
         vp = ctx.window_info("//Viewport").window
         y0, x0 = int(vp.pos.y), int(vp.pos.x)
-        crop = img[y0:y0 + int(vp.size.y), x0:x0 + int(vp.size.x)]
+        crop = img[y0 : y0 + int(vp.size.y), x0 : x0 + int(vp.size.x)]
         seen["pixels"] = {k: color_pixels(crop, c) for k, c in ACTOR_COLORS.items()}
 
     run(ed, test)

@@ -1,4 +1,5 @@
 """ASE: the Biped capture reproduces its own *NODE_TM, keys are read by tick time."""
+
 import re
 
 import numpy as np
@@ -29,8 +30,9 @@ def node_tms(path):
     text = ase.decode(path.read_bytes())
     out = {}
     for m in re.finditer(r'\*NODE_TM \{\s*\*NODE_NAME "([^"]*)"(.*?)\}', text, re.S):
-        rows = [np.array(re.search(rf"\*TM_ROW{k}\s+(\S+)\s+(\S+)\s+(\S+)", m.group(2)).groups(), float)
-                for k in range(4)]
+        rows = [
+            np.array(re.search(rf"\*TM_ROW{k}\s+(\S+)\s+(\S+)\s+(\S+)", m.group(2)).groups(), float) for k in range(4)
+        ]
         out[m.group(1)] = (np.array(rows[:3]), rows[3])
     return out
 
@@ -104,23 +106,29 @@ def test_utf16_fixture_reads_as_its_utf8_twin():
 
 
 def _scene(body: str, version=200, first=0, last=10) -> bytes:
-    return (f"*3DSMAX_ASCIIEXPORT\t{version}\n*SCENE {{\n\t*SCENE_FIRSTFRAME {first}\n"
-            f"\t*SCENE_LASTFRAME {last}\n\t*SCENE_FRAMESPEED 30\n\t*SCENE_TICKSPERFRAME 160\n}}\n"
-            + body).encode()
+    return (
+        f"*3DSMAX_ASCIIEXPORT\t{version}\n*SCENE {{\n\t*SCENE_FIRSTFRAME {first}\n"
+        f"\t*SCENE_LASTFRAME {last}\n\t*SCENE_FRAMESPEED 30\n\t*SCENE_TICKSPERFRAME 160\n}}\n" + body
+    ).encode()
 
 
 def _node(name, anim="", parent=None, pos=(0, 0, 0)):
     par = f'\t*NODE_PARENT "{parent}"\n' if parent else ""
-    return (f'*HELPEROBJECT {{\n\t*NODE_NAME "{name}"\n{par}\t*NODE_TM {{\n\t\t*NODE_NAME "{name}"\n'
-            f"\t\t*TM_ROW0 1 0 0\n\t\t*TM_ROW1 0 1 0\n\t\t*TM_ROW2 0 0 1\n"
-            f"\t\t*TM_ROW3 {pos[0]} {pos[1]} {pos[2]}\n\t}}\n"
-            + (f'\t*TM_ANIMATION {{\n\t\t*NODE_NAME "{name}"\n{anim}\t}}\n' if anim else "") + "}\n")
+    return (
+        f'*HELPEROBJECT {{\n\t*NODE_NAME "{name}"\n{par}\t*NODE_TM {{\n\t\t*NODE_NAME "{name}"\n'
+        f"\t\t*TM_ROW0 1 0 0\n\t\t*TM_ROW1 0 1 0\n\t\t*TM_ROW2 0 0 1\n"
+        f"\t\t*TM_ROW3 {pos[0]} {pos[1]} {pos[2]}\n\t}}\n"
+        + (f'\t*TM_ANIMATION {{\n\t\t*NODE_NAME "{name}"\n{anim}\t}}\n' if anim else "")
+        + "}\n"
+    )
 
 
 def test_skipped_samples_hold_then_move_over_one_step():
     # samples every 5 frames (800 ticks); 800..2400 equal to 0 were not written
-    anim = ("\t\t*CONTROL_POS_TRACK {\n\t\t\t*CONTROL_POS_SAMPLE 0 0 0 0\n"
-            "\t\t\t*CONTROL_POS_SAMPLE 800 0 0 0\n\t\t\t*CONTROL_POS_SAMPLE 3200 5 0 0\n\t\t}\n")
+    anim = (
+        "\t\t*CONTROL_POS_TRACK {\n\t\t\t*CONTROL_POS_SAMPLE 0 0 0 0\n"
+        "\t\t\t*CONTROL_POS_SAMPLE 800 0 0 0\n\t\t\t*CONTROL_POS_SAMPLE 3200 5 0 0\n\t\t}\n"
+    )
     clip = ase.parse(_scene(_node("n", anim), last=20), "gap.ase")
     x = clip.translations[:, 0, 0]
     np.testing.assert_allclose(x[:16], 0.0, atol=1e-12)  # held until tick 2400 = frame 15
@@ -129,8 +137,10 @@ def test_skipped_samples_hold_then_move_over_one_step():
 
 def test_rotation_samples_are_deltas_with_negated_angle():
     a = 0.3
-    anim = ("\t\t*CONTROL_ROT_TRACK {\n\t\t\t*CONTROL_ROT_SAMPLE 0 0 0 1 0\n"
-            f"\t\t\t*CONTROL_ROT_SAMPLE 160 0 0 1 {a}\n\t\t\t*CONTROL_ROT_SAMPLE 320 0 0 1 {a}\n\t\t}}\n")
+    anim = (
+        "\t\t*CONTROL_ROT_TRACK {\n\t\t\t*CONTROL_ROT_SAMPLE 0 0 0 1 0\n"
+        f"\t\t\t*CONTROL_ROT_SAMPLE 160 0 0 1 {a}\n\t\t\t*CONTROL_ROT_SAMPLE 320 0 0 1 {a}\n\t\t}}\n"
+    )
     clip = ase.parse(_scene(_node("n", anim), last=2), "rot.ase")
     # local rotation about Max's z by -a per sample, accumulated: -2a at frame 2
     _, ang = quat.to_axis_angle(quat.mul(quat.inv(clip.rotations[0, 0]), clip.rotations[2, 0]))
@@ -141,15 +151,19 @@ def test_rotation_samples_are_deltas_with_negated_angle():
 
 
 def test_old_files_store_absolute_rotations():
-    anim = ("\t\t*CONTROL_ROT_TRACK {\n\t\t\t*CONTROL_ROT_SAMPLE 0 0 0 1 0.2\n"
-            "\t\t\t*CONTROL_ROT_SAMPLE 160 0 0 1 0.2\n\t\t}\n")
+    anim = (
+        "\t\t*CONTROL_ROT_TRACK {\n\t\t\t*CONTROL_ROT_SAMPLE 0 0 0 1 0.2\n"
+        "\t\t\t*CONTROL_ROT_SAMPLE 160 0 0 1 0.2\n\t\t}\n"
+    )
     clip = ase.parse(_scene(_node("n", anim), version=110, last=1), "old.ase")
     assert quat.angle_between(clip.rotations[0, 0], clip.rotations[1, 0]) < 1e-12
 
 
 def test_keyed_controllers_are_read_by_value():
-    anim = ("\t\t*CONTROL_POS_TCB {\n\t\t\t*CONTROL_TCB_POS_KEY 0 0 0 0 0 0 0 0 0\n"
-            "\t\t\t*CONTROL_TCB_POS_KEY 1600 10 0 0 0 0 0 0 0\n\t\t}\n")
+    anim = (
+        "\t\t*CONTROL_POS_TCB {\n\t\t\t*CONTROL_TCB_POS_KEY 0 0 0 0 0 0 0 0 0\n"
+        "\t\t\t*CONTROL_TCB_POS_KEY 1600 10 0 0 0 0 0 0 0\n\t\t}\n"
+    )
     clip = ase.parse(_scene(_node("n", anim), last=10), "tcb.ase")
     np.testing.assert_allclose(clip.translations[:, 0, 0], np.arange(11), atol=1e-9)
     assert any("tangents are ignored" in n for n in clip.notes)
@@ -161,8 +175,7 @@ def test_z_up_becomes_y_up():
 
 
 def test_sample_outside_scene_range_is_refused():
-    anim = ("\t\t*CONTROL_POS_TRACK {\n\t\t\t*CONTROL_POS_SAMPLE 0 0 0 0\n"
-            "\t\t\t*CONTROL_POS_SAMPLE 99999 5 0 0\n\t\t}\n")
+    anim = "\t\t*CONTROL_POS_TRACK {\n\t\t\t*CONTROL_POS_SAMPLE 0 0 0 0\n\t\t\t*CONTROL_POS_SAMPLE 99999 5 0 0\n\t\t}\n"
     data = _scene(_node("n", anim), last=10)
     with pytest.raises(FormatError) as e:
         ase.parse(data, "range.ase")
@@ -184,12 +197,18 @@ def test_bvh_of_an_ase_scene_keeps_its_joint_order(path, tmp_path):
     clip = load(path)
     again = through_bvh(clip, tmp_path)
     assert list(again.skeleton.parents) == list(clip.skeleton.parents)
-    np.testing.assert_allclose(fk.positions(again), fk.positions(clip), atol=1e-6 * (1 + np.abs(fk.positions(clip)).max()))
+    np.testing.assert_allclose(
+        fk.positions(again), fk.positions(clip), atol=1e-6 * (1 + np.abs(fk.positions(clip)).max())
+    )
     # orientations too, but for a leaf node's static one: a BVH End Site has none of its own
     from core.codec import metrics
+
     sk = clip.skeleton
     err = metrics.error(clip, again).per_joint_frame.max(axis=0)
-    lost = [j for j in range(sk.n_joints) if not sk.channels[j] and
-            abs(abs(sk.rest_rotations[j][0]) - 1) > 1e-9 and not np.any(sk.parents == j)]
+    lost = [
+        j
+        for j in range(sk.n_joints)
+        if not sk.channels[j] and abs(abs(sk.rest_rotations[j][0]) - 1) > 1e-9 and not np.any(sk.parents == j)
+    ]
     kept = [j for j in range(sk.n_joints) if j not in lost]
     assert err[kept].max(initial=0) < 1e-4, [(sk.names[j], err[j]) for j in kept if err[j] >= 1e-4]

@@ -1,5 +1,6 @@
 """Broken, truncated and hostile files: a FormatError naming file, line and what was
 expected; never another exception, never a hang."""
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -60,30 +61,33 @@ def test_binary_garbage():
 
 
 def test_truncated_hierarchy():
-    text = GOOD[:GOOD.index("\t\tEnd Site")]
+    text = GOOD[: GOOD.index("\t\tEnd Site")]
     refuse(text, 9, "file ends inside 'Leg'", "opened at line 6")
-    refuse(GOOD[:GOOD.index("\t\tEnd Site")] + "MOTION\n", 10, "MOTION comes inside 'Leg'")
+    refuse(GOOD[: GOOD.index("\t\tEnd Site")] + "MOTION\n", 10, "MOTION comes inside 'Leg'")
 
 
 def test_truncated_motion():
-    text = GOOD[:GOOD.rindex("30 0 0")]
+    text = GOOD[: GOOD.rindex("30 0 0")]
     refuse(text, 21, "row has 6 values, expected 9")
 
 
 def test_truncated_in_header():
-    refuse(GOOD[:GOOD.index("Frame Time")], 17, "Frame Time")
-    refuse(GOOD[:GOOD.index("MOTION")], 16, "MOTION")
+    refuse(GOOD[: GOOD.index("Frame Time")], 17, "Frame Time")
+    refuse(GOOD[: GOOD.index("MOTION")], 16, "MOTION")
 
 
-@pytest.mark.parametrize("row,words", [
-    ("0 90 0 0 0 0 20 0", ("row has 8 values, expected 9",)),
-    ("0 90 0 0 0 0 20 0 0 7", ("row has 10 values, expected 9",)),
-    ("0 90 0 0 zero 0 20 0 0", ("value 5 is 'zero', expected a number",)),
-    ("0 90 0 0 nan 0 20 0 0", ("value 5 is nan",)),
-    ("0 90 0 0 0 0 inf 0 0", ("value 7 is inf",)),
-    ("0 90 0 0 0 0 -Infinity 0 0", ("value 7 is -Infinity",)),
-    ("0 90 0 0 0 0 1.#QNAN 0 0", ("value 7",)),
-])
+@pytest.mark.parametrize(
+    "row,words",
+    [
+        ("0 90 0 0 0 0 20 0", ("row has 8 values, expected 9",)),
+        ("0 90 0 0 0 0 20 0 0 7", ("row has 10 values, expected 9",)),
+        ("0 90 0 0 zero 0 20 0 0", ("value 5 is 'zero', expected a number",)),
+        ("0 90 0 0 nan 0 20 0 0", ("value 5 is nan",)),
+        ("0 90 0 0 0 0 inf 0 0", ("value 7 is inf",)),
+        ("0 90 0 0 0 0 -Infinity 0 0", ("value 7 is -Infinity",)),
+        ("0 90 0 0 0 0 1.#QNAN 0 0", ("value 7",)),
+    ],
+)
 def test_bad_row(row, words):
     text = GOOD.replace("0 90 0 0 0 0 20 0 0", row)
     refuse(text, 20, *words)
@@ -98,21 +102,27 @@ def test_more_rows_than_frames():
     refuse(GOOD.replace("Frames: 3", "Frames: 2"), 21, "more motion rows")
 
 
-@pytest.mark.parametrize("bad,line,words", [
-    ("Frames: three", 17, ("whole number",)),
-    ("Frames: 0", 17, ("at least one frame",)),
-    ("Frame Time: 0", 18, ("positive",)),
-    ("Frame Time: nan", 18, ("finite",)),
-])
+@pytest.mark.parametrize(
+    "bad,line,words",
+    [
+        ("Frames: three", 17, ("whole number",)),
+        ("Frames: 0", 17, ("at least one frame",)),
+        ("Frame Time: 0", 18, ("positive",)),
+        ("Frame Time: nan", 18, ("finite",)),
+    ],
+)
 def test_bad_motion_header(bad, line, words):
     key = bad.split(":")[0] + ":"
-    old = next(l for l in GOOD.splitlines() if l.startswith(key))
+    old = next(row for row in GOOD.splitlines() if row.startswith(key))
     refuse(GOOD.replace(old, bad), line, *words)
 
 
 def test_unknown_channel():
-    refuse(GOOD.replace("CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS 3 Zrotation Xrotation Wrotation"),
-           9, "unknown channel 'Wrotation'")
+    refuse(
+        GOOD.replace("CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS 3 Zrotation Xrotation Wrotation"),
+        9,
+        "unknown channel 'Wrotation'",
+    )
 
 
 def test_channel_count_mismatch():
@@ -126,8 +136,11 @@ def test_duplicate_joint_name():
 def test_unbalanced_braces():
     refuse(GOOD.replace("\t\t}\n\t}\n}\n", "\t\t}\n}\n"), 15, "MOTION comes inside 'Hips'")  # one too few
     refuse(GOOD.replace("MOTION", "}\nMOTION"), 16, "expected ROOT or MOTION, got '}'")  # one too many
-    refuse(GOOD.replace("\t{\n\t\tOFFSET 0 -10 0\n\t\tCHANNELS",
-                        "\t\tOFFSET 0 -10 0\n\t\tCHANNELS"), 7, "expected '{' after JOINT Leg")
+    refuse(
+        GOOD.replace("\t{\n\t\tOFFSET 0 -10 0\n\t\tCHANNELS", "\t\tOFFSET 0 -10 0\n\t\tCHANNELS"),
+        7,
+        "expected '{' after JOINT Leg",
+    )
 
 
 def test_bad_offset():
@@ -154,6 +167,7 @@ def test_deep_nesting_is_not_a_crash():
     clip = loads(text.encode(), "deep.bvh")
     assert clip.n_joints == depth + 1
     from core.io import bvh
+
     assert bvh.dumps(clip).count("JOINT") == depth
 
 
@@ -163,19 +177,32 @@ def test_ase_bad_input():
     refuse(ase_head + "}\n", 2, "without a matching", name="a.ase")
     refuse(ase_head + "*SCENE {\n*SCENE_LASTFRAME x\n}\n", 3, "expected a number", name="a.ase")
     refuse(ase_head + '*GEOMOBJECT {\n*NODE_NAME "a"\n}\n', 2, "no *NODE_TM", name="a.ase")
-    refuse(ase_head + "*SCENE {\n*SCENE_FIRSTFRAME 0\n*SCENE_LASTFRAME 1000000000\n}\n"
-           + '*HELPEROBJECT {\n*NODE_NAME "a"\n*NODE_TM {\n*TM_ROW0 1 0 0\n*TM_ROW1 0 1 0\n'
-             '*TM_ROW2 0 0 1\n*TM_ROW3 0 0 0\n}\n}\n', None, "too large", name="a.ase")
+    refuse(
+        ase_head
+        + "*SCENE {\n*SCENE_FIRSTFRAME 0\n*SCENE_LASTFRAME 1000000000\n}\n"
+        + '*HELPEROBJECT {\n*NODE_NAME "a"\n*NODE_TM {\n*TM_ROW0 1 0 0\n*TM_ROW1 0 1 0\n'
+        "*TM_ROW2 0 0 1\n*TM_ROW3 0 0 0\n}\n}\n",
+        None,
+        "too large",
+        name="a.ase",
+    )
     refuse(ase_head + "plain text\n", 2, "*KEYWORD", name="a.ase")
 
 
 # --- mutations of whole files: a clean load or a FormatError, nothing else -------------
 
-SMALL = ["fixture:bvh/two_roots.bvh", "fixture:bvh/sine.bvh", "fixture:ase/biped.ase",
-         "fixture:trc/walk_mm.trc", "fixture:trc/balance_m.trc",
-         "corpus:bvh/bvhio_example.bvh", "corpus:bvh/fairmotion_sinusoidal.bvh",
-         "corpus:ase/assimp_anim2.ASE", "corpus:ase/assimp_CameraRollAnim.ase",
-         "corpus:trc/osim_leg39_swing_short.trc"]
+SMALL = [
+    "fixture:bvh/two_roots.bvh",
+    "fixture:bvh/sine.bvh",
+    "fixture:ase/biped.ase",
+    "fixture:trc/walk_mm.trc",
+    "fixture:trc/balance_m.trc",
+    "corpus:bvh/bvhio_example.bvh",
+    "corpus:bvh/fairmotion_sinusoidal.bvh",
+    "corpus:ase/assimp_anim2.ASE",
+    "corpus:ase/assimp_CameraRollAnim.ase",
+    "corpus:trc/osim_leg39_swing_short.trc",
+]
 
 
 def _mutate(data: bytes, ops) -> bytes:
@@ -184,9 +211,9 @@ def _mutate(data: bytes, ops) -> bytes:
             break
         i = a % len(data)
         if kind == "flip":
-            data = data[:i] + bytes([data[i] ^ (1 << (b % 8))]) + data[i + 1:]
+            data = data[:i] + bytes([data[i] ^ (1 << (b % 8))]) + data[i + 1 :]
         elif kind == "byte":
-            data = data[:i] + bytes([b % 256]) + data[i + 1:]
+            data = data[:i] + bytes([b % 256]) + data[i + 1 :]
         elif kind == "truncate":
             data = data[:i]
         else:
@@ -200,8 +227,15 @@ def _mutate(data: bytes, ops) -> bytes:
     return data
 
 
-ops = st.lists(st.tuples(st.sampled_from(["flip", "byte", "truncate", "delete_line", "dup_line"]),
-                         st.integers(0, 10**9), st.integers(0, 10**6)), min_size=1, max_size=4)
+ops = st.lists(
+    st.tuples(
+        st.sampled_from(["flip", "byte", "truncate", "delete_line", "dup_line"]),
+        st.integers(0, 10**9),
+        st.integers(0, 10**6),
+    ),
+    min_size=1,
+    max_size=4,
+)
 
 
 @pytest.mark.parametrize("name", SMALL, ids=[source_id(n) for n in SMALL])

@@ -1,4 +1,5 @@
 """BVH: every fixture and corpus file loads, and read -> write -> read keeps the motion."""
+
 import numpy as np
 import pytest
 
@@ -18,8 +19,9 @@ def test_bvh_loads(path):
     np.testing.assert_allclose(np.linalg.norm(clip.rotations, axis=-1), 1.0, atol=1e-12)
     text = path.read_text(errors="replace")
     assert clip.n_frames == int(text.split("Frames:")[1].split()[0])
-    assert clip.skeleton.n_channels == sum(int(line.split()[1]) for line in text.splitlines()
-                                           if line.strip().startswith("CHANNELS"))
+    assert clip.skeleton.n_channels == sum(
+        int(line.split()[1]) for line in text.splitlines() if line.strip().startswith("CHANNELS")
+    )
 
 
 @pytest.mark.parametrize("path", FIX_BVH + BVH_FILES, ids=ids(FIX_BVH + BVH_FILES))
@@ -34,14 +36,17 @@ def test_round_trip(path, tmp_path):
     assert rot_err < 1e-6, f"rotations differ by {rot_err} rad"
     scale = max(1.0, np.abs(a.skeleton.offsets).max())
     np.testing.assert_allclose(b.skeleton.offsets, a.skeleton.offsets, rtol=1e-6, atol=1e-6 * scale)
-    np.testing.assert_allclose(b.translations, a.translations, rtol=1e-6,
-                               atol=1e-6 * max(1.0, np.abs(a.translations).max()))
+    np.testing.assert_allclose(
+        b.translations, a.translations, rtol=1e-6, atol=1e-6 * max(1.0, np.abs(a.translations).max())
+    )
 
 
 def test_frame_time_text_forms_are_kept():
-    src = ("HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition "
-           "Zrotation Xrotation Yrotation\n End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\n"
-           "Frames: 1\nFrame Time: .0083333\n0 0 0 0 0 0\n")
+    src = (
+        "HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition "
+        "Zrotation Xrotation Yrotation\n End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\n"
+        "Frames: 1\nFrame Time: .0083333\n0 0 0 0 0 0\n"
+    )
     clip = bvh.parse(src.encode(), "x.bvh")
     assert clip.frame_time == 0.0083333
     assert clip.display_fps == 120.0 and clip.fps != 120.0
@@ -72,8 +77,7 @@ Frame Time: 0.5
     np.testing.assert_allclose(clip.translations[0, 1], [5, 4, 6])  # Y X Z order in the file
     expect = quat.from_euler(np.array([7.0, 8.0, 9.0]), "XYZ", degrees=True)
     assert abs(abs(np.dot(clip.rotations[0, 1], expect)) - 1) < 1e-12
-    assert clip.skeleton.channels[1] == ("Yposition", "Xposition", "Zposition",
-                                         "Xrotation", "Yrotation", "Zrotation")
+    assert clip.skeleton.channels[1] == ("Yposition", "Xposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
     assert len(clip.skeleton.end_sites) == 0
     again = bvh.parse(bvh.dumps(clip).encode(), "again.bvh")
     np.testing.assert_allclose(again.translations, clip.translations)
@@ -83,6 +87,7 @@ def test_units_are_guessed_from_height_on_fixtures():
     assert load(fixture_file("bvh", "dancer_m.bvh")).unit == "m"
     assert load(fixture_file("bvh", "dancer_cmu.bvh")).unit == "CMU"
     from core import demo
+
     assert bvh.parse(bvh.dumps(demo.step_touch().clip).encode(), "d.bvh").unit == "cm"
 
 
@@ -100,8 +105,7 @@ def test_fixture_reader_paths():
     a = load(fixture_file("bvh", "orders.bvh"))
     b = load(fixture_file("bvh", "crlf_tabs.bvh"))
     sk = a.skeleton
-    assert [sk.rotation_order(j) for j in range(sk.n_joints) if sk.channels[j]] == \
-        ["ZXY", "XYZ", "ZYX", "YXZ", "ZYX"]
+    assert [sk.rotation_order(j) for j in range(sk.n_joints) if sk.channels[j]] == ["ZXY", "XYZ", "ZYX", "YXZ", "ZYX"]
     assert sk.channels[sk.index("Tail")][3:] == ("Yposition", "Xposition", "Zposition")
     assert len(sk.end_sites) == 2 and not sk.children(sk.index("Tail"))
     assert b.frame_time == 0.0333333 and a.frame_time == 0.0333333
@@ -128,6 +132,7 @@ def test_saved_files_get_the_usual_mode(tmp_path):
     import os
 
     from core.io.atomic import write_bytes
+
     umask = os.umask(0o022)
     os.umask(umask)
     write_bytes(tmp_path / "new.bvh", b"x")

@@ -1,4 +1,5 @@
 """The `seam` command as a person runs it: a real subprocess, real files."""
+
 import csv
 import json
 import subprocess
@@ -13,8 +14,9 @@ from tests.conftest import ROOT, data_file, demo_file, fixture_file
 
 
 def seam(*args):
-    return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600
+    )
 
 
 def test_help_lists_every_command():
@@ -41,8 +43,13 @@ def test_info_json():
 
 
 def test_info_json_on_fixtures():
-    r = seam("info", fixture_file("bvh", "orders.bvh"), fixture_file("ase", "biped.ase"),
-             fixture_file("trc", "walk_mm.trc"), "--json")
+    r = seam(
+        "info",
+        fixture_file("bvh", "orders.bvh"),
+        fixture_file("ase", "biped.ase"),
+        fixture_file("trc", "walk_mm.trc"),
+        "--json",
+    )
     assert r.returncode == 0, r.stderr
     a, b, c = json.loads(r.stdout)
     assert (a["format"], a["joints"], a["joints_with_channels"], a["end_sites"], a["frames"]) == ("bvh", 7, 5, 2, 160)
@@ -72,8 +79,9 @@ def test_convert_ase_to_bvh_keeps_positions(tmp_path):
     assert b.n_frames == a.n_frames
     assert list(b.skeleton.parents) == list(a.skeleton.parents)  # the same joints in the same order
     ends = set(a.skeleton.end_sites)  # BVH End Sites have no names of their own
-    assert [n for j, n in enumerate(a.skeleton.names) if j not in ends] == \
-        [n for j, n in enumerate(b.skeleton.names) if j not in ends]
+    assert [n for j, n in enumerate(a.skeleton.names) if j not in ends] == [
+        n for j, n in enumerate(b.skeleton.names) if j not in ends
+    ]
     pa, pb = fk.positions(a), fk.positions(b)
     assert np.abs(pa - pb).max() < 1e-6 * np.abs(pa).max()
 
@@ -121,6 +129,7 @@ def test_convert_refuses_bad_targets_and_keeps_existing_files(tmp_path):
 
 def test_compress_decompress_and_stats(tmp_path):
     from core.codec import metrics
+
     src = demo_file("demo_box_turn")
     out = tmp_path / "dme.seamz"
     r = seam("compress", src, "-o", out, "--max-error-cm", "0.02")
@@ -159,6 +168,7 @@ def test_decompress_refuses_a_damaged_file_and_keeps_the_target(tmp_path):
 def test_footslide_and_decompress_with_ik(tmp_path):
     from core import contact
     from core.footslide import foot_slide
+
     src = demo_file("demo_box_turn")
     r = seam("footslide", src, "--json")
     assert r.returncode == 0, r.stderr

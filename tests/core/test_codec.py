@@ -1,6 +1,7 @@
 """Codecs: the bound holds on every clip (fixtures, demo phrases, the corpus), the seed
 codec is the thesis' algorithm, the container round-trips bit for bit and refuses damage
 cleanly."""
+
 import json
 import struct
 import zlib
@@ -27,11 +28,13 @@ CLIPS = OWN + BVH_FILES + [pytest.param(p, marks=pytest.mark.slow, id=p.name) fo
 def frames_of(path) -> int:
     """A file's frame count from its text, without reading the motion (for parametrizing)."""
     import re
+
     head = path.read_bytes()[:200_000]
     m = re.search(rb"Frames:\s*(\d+)", head)
     if m:
         return int(m.group(1))
     from core.io import ase
+
     text = ase.decode(head)
     a = re.search(r"\*SCENE_FIRSTFRAME (\d+)", text)
     b = re.search(r"\*SCENE_LASTFRAME (\d+)", text)
@@ -49,8 +52,13 @@ def test_seam_bound_holds_on_every_clip(path):
         assert decoded.n_frames == clip.n_frames
 
 
-LOOSE = ["fixture:ase/biped.ase", "fixture:bvh/sine.bvh", "fixture:bvh/orders.bvh",
-         "corpus:ase/assimp_MotionCaptureROM.ase", "corpus:bvh/fairmotion_sinusoidal.bvh"]
+LOOSE = [
+    "fixture:ase/biped.ase",
+    "fixture:bvh/sine.bvh",
+    "fixture:bvh/orders.bvh",
+    "corpus:ase/assimp_MotionCaptureROM.ase",
+    "corpus:bvh/fairmotion_sinusoidal.bvh",
+]
 
 
 @pytest.mark.parametrize("name", LOOSE, ids=[source_id(n) for n in LOOSE])
@@ -65,8 +73,9 @@ def test_loose_bounds_still_decode_to_rotations(name, tmp_path):
         bvh.write(decoded, tmp_path / "d.bvh")
 
 
-@pytest.mark.parametrize("name", ["demo:demo_box_turn", "corpus:bvh/bvh11_131_03.bvh"],
-                         ids=["demo_box_turn", "bvh11_131_03"])
+@pytest.mark.parametrize(
+    "name", ["demo:demo_box_turn", "corpus:bvh/bvh11_131_03.bvh"], ids=["demo_box_turn", "bvh11_131_03"]
+)
 def test_error_measured_on_the_written_bvh(tmp_path, name):
     clip = load(source(name))
     data = compress(clip, "seam", 0.01)
@@ -82,17 +91,21 @@ def test_the_recorded_error_is_rounded_up(x):
     assert x <= r <= x * 1.01 and float(f"{r:.2e}") == r  # a bound, to 3 significant digits
 
 
-@pytest.mark.parametrize("row_min", [0, 10 ** 9], ids=["row-loop", "cumsum"])
+@pytest.mark.parametrize("row_min", [0, 10**9], ids=["row-loop", "cumsum"])
 @settings(max_examples=60, deadline=None)
-@given(nb=st.integers(1, 12), block=st.sampled_from([1, 2, 3, 7, 64]), counts=st.tuples(*[st.integers(0, 5)] * 3),
-       seed_=st.integers(0, 2 ** 32 - 1))
+@given(
+    nb=st.integers(1, 12),
+    block=st.sampled_from([1, 2, 3, 7, 64]),
+    counts=st.tuples(*[st.integers(0, 5)] * 3),
+    seed_=st.integers(0, 2**32 - 1),
+)
 def test_integrate_inverts_residuals(row_min, nb, block, counts, seed_):
     # both ways of integrating (rows added in a loop on big arrays, np.cumsum on small ones)
     # give back the columns the encoder's residuals came from
     rng = np.random.default_rng(seed_)
     orders = np.repeat([0, 1, 2], counts)
-    n = rng.integers(-2 ** 20, 2 ** 20, (nb * block, len(orders))).astype(np.int32)
-    base = rng.integers(-2 ** 20, 2 ** 20, len(orders)).astype(np.int32)
+    n = rng.integers(-(2**20), 2**20, (nb * block, len(orders))).astype(np.int32)
+    base = rng.integers(-(2**20), 2**20, len(orders)).astype(np.int32)
     r = entropy.residuals(n, base, orders, block).reshape(nb, block, len(orders))
     old, entropy.ROW_LOOP_MIN = entropy.ROW_LOOP_MIN, row_min
     try:
@@ -124,12 +137,16 @@ def test_single_frame_decode_matches_full_decode(name):
         np.testing.assert_allclose(tr, full.translations[f], atol=1e-9)
 
 
-
 def _still(path, frames):
     """A clip of the file's first pose held for `frames` frames: every track fixed."""
     c = load(path)
-    return Clip(c.skeleton, np.repeat(c.rotations[:1], frames, 0), np.repeat(c.translations[:1], frames, 0),
-                c.frame_time, meters_per_unit=c.meters_per_unit)
+    return Clip(
+        c.skeleton,
+        np.repeat(c.rotations[:1], frames, 0),
+        np.repeat(c.translations[:1], frames, 0),
+        c.frame_time,
+        meters_per_unit=c.meters_per_unit,
+    )
 
 
 def _half_still(path):
@@ -141,11 +158,16 @@ def _half_still(path):
     return c.with_motion(rot, c.translations.copy())
 
 
-@pytest.mark.parametrize("make", [lambda: _half_still(source("demo:demo_step_touch")),  # the upper body fixed
-                                  lambda: _still(source("demo:demo_box_turn"), 400),  # all fixed
-                                  lambda: load(source("corpus:bvh/beemsoft_60_05_scaled.bvh")),  # 26 of 44 fixed
-                                  lambda: _still(source("corpus:bvh/fairmotion_01_01.bvh"), 400)],  # all fixed
-                         ids=["some_tracks_fixed", "all_tracks_fixed", "beemsoft", "fairmotion_still"])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: _half_still(source("demo:demo_step_touch")),  # the upper body fixed
+        lambda: _still(source("demo:demo_box_turn"), 400),  # all fixed
+        lambda: load(source("corpus:bvh/beemsoft_60_05_scaled.bvh")),  # 26 of 44 fixed
+        lambda: _still(source("corpus:bvh/fairmotion_01_01.bvh"), 400),
+    ],  # all fixed
+    ids=["some_tracks_fixed", "all_tracks_fixed", "beemsoft", "fairmotion_still"],
+)
 def test_fixed_tracks_decode_as_the_whole_layout_does(make, monkeypatch):
     clip = make()
     data = compress(clip, "seam", 0.01)
@@ -166,10 +188,18 @@ def test_fixed_tracks_decode_as_the_whole_layout_does(make, monkeypatch):
 
 # --- the metric --------------------------------------------------------------------------
 
+
 def _chain(frames=5, unit_cm=1.0):
-    sk = Skeleton(["root", "a", "b"], [-1, 0, 1], [[0, 0, 0], [0, 10, 0], [0, 10, 0]],
-                  [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"),
-                   ("Zrotation", "Xrotation", "Yrotation"), ()])
+    sk = Skeleton(
+        ["root", "a", "b"],
+        [-1, 0, 1],
+        [[0, 0, 0], [0, 10, 0], [0, 10, 0]],
+        [
+            ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"),
+            ("Zrotation", "Xrotation", "Yrotation"),
+            (),
+        ],
+    )
     rot = np.tile([1.0, 0, 0, 0], (frames, 3, 1))
     tr = np.tile(sk.offsets, (frames, 1, 1))
     return Clip(sk, rot, tr, 1 / 30, meters_per_unit=unit_cm / 100)
@@ -177,8 +207,13 @@ def _chain(frames=5, unit_cm=1.0):
 
 def test_metric_against_a_hand_computation():
     orig = _chain()
-    dec = Clip(orig.skeleton, orig.rotations.copy(), orig.translations.copy(), orig.frame_time,
-               meters_per_unit=orig.meters_per_unit)
+    dec = Clip(
+        orig.skeleton,
+        orig.rotations.copy(),
+        orig.translations.copy(),
+        orig.frame_time,
+        meters_per_unit=orig.meters_per_unit,
+    )
     theta = 0.01
     dec.rotations[2, 1] = quat.from_axis_angle(np.array([0, 0, 1.0]), theta)
     e = metrics.error(orig, dec, shell_cm=3.0)
@@ -190,8 +225,11 @@ def test_metric_against_a_hand_computation():
     assert np.count_nonzero(e.per_joint_frame) == 2
     assert e.rotation_deg.max() == pytest.approx(np.degrees(theta))
     # real centimetres: the same clip in CMU units (5.644 cm per unit) has 5.644x the error
-    big = metrics.error(_chain(unit_cm=5.644), Clip(orig.skeleton, dec.rotations, dec.translations,
-                                                   orig.frame_time, meters_per_unit=0.05644), shell_cm=3.0 * 5.644)
+    big = metrics.error(
+        _chain(unit_cm=5.644),
+        Clip(orig.skeleton, dec.rotations, dec.translations, orig.frame_time, meters_per_unit=0.05644),
+        shell_cm=3.0 * 5.644,
+    )
     assert big.max == pytest.approx(5.644 * e.max, rel=1e-9)
 
 
@@ -204,6 +242,7 @@ def test_sizes_count_as_the_seed_and_acl_do():
 
 
 # --- the seed codec ----------------------------------------------------------------------
+
 
 def test_algorithm_3_1_quantisation():
     x = np.array([0.0, 0.5, -0.5, 0.999, -1.0, 0.123456])
@@ -237,31 +276,39 @@ def test_seed_decode_matches_a_hand_computation():
             v = q[1:]
             n = np.linalg.norm(v)
             return v * np.arctan2(n, q[0]) / n if n > 1e-12 else v
+
         def exp(v):
             n = np.linalg.norm(v)
             return np.r_[np.cos(n), v * (np.sin(n) / n if n > 1e-12 else 1.0)]
+
         def mul(a, b):
             return quat.mul(a, b)
+
         inv = quat.inv
         s1 = mul(exp(-(log(mul(q2, inv(q1))) + log(mul(q0, inv(q1)))) / 4), q1)
         s2 = mul(exp(-(log(mul(q3, inv(q2))) + log(mul(q1, inv(q2)))) / 4), q2)
+
         def slerp(a, b, u):
             th = np.arccos(np.clip(np.dot(a, b), -1, 1))
             return a if th < 1e-9 else (np.sin((1 - u) * th) * a + np.sin(u * th) * b) / np.sin(th)
+
         return slerp(slerp(q1, q2, 0.5), slerp(s1, s2, 0.5), 0.5)
+
     # frame 14 (= 4*3 + 2): level 1, from kept frames 12 and 16, controls 8 and 20
     q14 = squad_by_hand(kept[8], kept[12], kept[16], kept[20])
     assert abs(abs(np.dot(q14 / np.linalg.norm(q14), rot[14, 1])) - 1) < 1e-12
     # a kept frame is its dequantised value; translations follow a cubic spline of the kept ones
     assert abs(abs(np.dot(kept[16], rot[16, 1])) - 1) < 1e-12
     from scipy.interpolate import CubicSpline
+
     k = seed.kept_frames(F)
     spline = CubicSpline(k, deq(clip.translations[k, 0, 0]))
     np.testing.assert_allclose(tr[:, 0, 0], spline(np.arange(F)), atol=1e-12)
 
 
-@pytest.mark.parametrize("path", [p for p in OWN + BVH_FILES + LAFAN_FILES + ANIMATED_ASE if frames_of(p) >= 400],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path", [p for p in OWN + BVH_FILES + LAFAN_FILES + ANIMATED_ASE if frames_of(p) >= 400], ids=lambda p: p.name
+)
 def test_seed_ratio_is_eight_to_one(path):
     # the thesis counts the floats it compresses: the payload, without the skeleton header
     clip = load(path)
@@ -284,6 +331,7 @@ def test_seam_is_three_times_smaller_than_seed_at_its_error(path):
 
 
 # --- the container -----------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def small_container():
@@ -308,15 +356,20 @@ def _as_version_3(data: bytes) -> bytes:
     header without a preset dictionary (written here by hand, not by the container)."""
     _, _, hlen = container._HEAD.unpack_from(data)
     z = zlib.decompressobj(-15, container.HEADER_DICTIONARY)
-    header = z.decompress(data[container._HEAD.size:container._HEAD.size + hlen])
+    header = z.decompress(data[container._HEAD.size : container._HEAD.size + hlen])
     at = container._HEAD.size + hlen
     (plen,) = struct.unpack_from("<Q", data, at)
     at += 8 + plen
     (clen,) = struct.unpack_from("<I", data, at)
-    contacts = zlib.decompressobj(-15).decompress(data[at + 4:at + 4 + clen]) if clen else b""
+    contacts = zlib.decompressobj(-15).decompress(data[at + 4 : at + 4 + clen]) if clen else b""
     h, c = zlib.compress(header, 9), zlib.compress(contacts, 9) if clen else b""
-    body = (container._HEAD.pack(container.MAGIC, 3, len(h)) + h + data[container._HEAD.size + hlen:at]
-            + struct.pack("<I", len(c)) + c)
+    body = (
+        container._HEAD.pack(container.MAGIC, 3, len(h))
+        + h
+        + data[container._HEAD.size + hlen : at]
+        + struct.pack("<I", len(c))
+        + c
+    )
     return body + container._checksum(body)
 
 
@@ -351,6 +404,7 @@ def test_planted_contacts_round_trip():
     # the contacts section (byte-shuffled and deflated) gives back every contact as float32
     # holds it, and writing the file again gives the same bytes
     from core import contact, ik
+
     clip = load(source("demo:demo_box_turn"))
     data = compress(clip, "seam", 0.05)
     packed = container.loads(data)
@@ -370,16 +424,19 @@ def test_planted_contacts_round_trip():
         container.loads(bytes(body) + container._checksum(bytes(body)), "bad.seamz")
 
 
-@pytest.mark.parametrize("damage,words", [
-    (lambda d: b"NOTSEAMZ" + d[8:], "not a .seamz file"),
-    (lambda d: d[:8] + struct.pack("<H", 99) + d[10:], "version 99"),
-    (lambda d: d[:len(d) // 2], "truncated"),
-    (lambda d: d[:12], "truncated"),
-    (lambda d: d[:-1], "truncated"),
-    (lambda d: d[:40] + bytes([d[40] ^ 1]) + d[41:], "checksum"),
-    (lambda d: d + b"x", "unexpected bytes"),
-    (lambda d: b"", "not a .seamz file"),
-])
+@pytest.mark.parametrize(
+    "damage,words",
+    [
+        (lambda d: b"NOTSEAMZ" + d[8:], "not a .seamz file"),
+        (lambda d: d[:8] + struct.pack("<H", 99) + d[10:], "version 99"),
+        (lambda d: d[: len(d) // 2], "truncated"),
+        (lambda d: d[:12], "truncated"),
+        (lambda d: d[:-1], "truncated"),
+        (lambda d: d[:40] + bytes([d[40] ^ 1]) + d[41:], "checksum"),
+        (lambda d: d + b"x", "unexpected bytes"),
+        (lambda d: b"", "not a .seamz file"),
+    ],
+)
 def test_container_refuses_damage(small_container, damage, words):
     _, data = small_container
     with pytest.raises(FormatError, match=words):
@@ -390,7 +447,7 @@ def _resealed(data: bytes, payload: bytes) -> bytes:
     """The same header around another payload, with a valid checksum: what a buggy or
     hostile writer makes; the decoder must still refuse it cleanly."""
     _, _, hlen = container._HEAD.unpack_from(data)
-    body = data[:container._HEAD.size + hlen] + struct.pack("<Q", len(payload)) + payload + struct.pack("<I", 0)
+    body = data[: container._HEAD.size + hlen] + struct.pack("<Q", len(payload)) + payload + struct.pack("<I", 0)
     return body + container._checksum(body)
 
 
@@ -409,15 +466,18 @@ def _read_or_refused(data: bytes):
 
 def _header_of(data: bytes) -> dict:
     _, version, hlen = container._HEAD.unpack_from(data)
-    return json.loads(container._inflate(data[container._HEAD.size:container._HEAD.size + hlen], 1 << 20, version,
-                                         container.HEADER_DICTIONARY))
+    return json.loads(
+        container._inflate(
+            data[container._HEAD.size : container._HEAD.size + hlen], 1 << 20, version, container.HEADER_DICTIONARY
+        )
+    )
 
 
 def _reheaded(data: bytes, header) -> bytes:
     """The same file with another header and a valid checksum: what a hostile writer makes."""
     _, _, hlen = container._HEAD.unpack_from(data)
     h = container._deflate(json.dumps(header).encode(), container.HEADER_DICTIONARY)
-    body = container._HEAD.pack(container.MAGIC, container.VERSION, len(h)) + h + data[container._HEAD.size + hlen:-4]
+    body = container._HEAD.pack(container.MAGIC, container.VERSION, len(h)) + h + data[container._HEAD.size + hlen : -4]
     return body + container._checksum(body)
 
 
@@ -430,22 +490,25 @@ def _edited(header: dict, where: tuple, value) -> dict:
     return h
 
 
-@pytest.mark.parametrize("where,value,words", [
-    (("skeleton", "offsets", 4), float("nan"), "offset is not finite"),
-    (("skeleton", "offsets", 0), float("inf"), "offset is not finite"),
-    (("skeleton", "rest_rotations"), [0.0] * 16, "not a unit quaternion"),
-    (("skeleton", "names", 1), 7, "name is not a string"),
-    (("skeleton", "channels", 1), "Xrotation Spin Zrotation", "channels are"),
-    (("skeleton", "channels", 1), "Xrotation Xrotation Zrotation", "channels are"),
-    (("skeleton", "channels", 1), "Xrotation Zrotation", "0 or 3 rotation channels"),
-    (("skeleton", "channels", 1), 5, "not a string"),
-    (("skeleton", "parents", 1), 3, "parents first"),
-    (("meters_per_unit",), 0.0, "scale"),
-    (("meters_per_unit",), float("nan"), "scale"),
-    (("name",), ["x"], "name"),
-    (("params",), [], "codec parameters"),
-    (("frames",), float("inf"), "header"),
-])
+@pytest.mark.parametrize(
+    "where,value,words",
+    [
+        (("skeleton", "offsets", 4), float("nan"), "offset is not finite"),
+        (("skeleton", "offsets", 0), float("inf"), "offset is not finite"),
+        (("skeleton", "rest_rotations"), [0.0] * 16, "not a unit quaternion"),
+        (("skeleton", "names", 1), 7, "name is not a string"),
+        (("skeleton", "channels", 1), "Xrotation Spin Zrotation", "channels are"),
+        (("skeleton", "channels", 1), "Xrotation Xrotation Zrotation", "channels are"),
+        (("skeleton", "channels", 1), "Xrotation Zrotation", "0 or 3 rotation channels"),
+        (("skeleton", "channels", 1), 5, "not a string"),
+        (("skeleton", "parents", 1), 3, "parents first"),
+        (("meters_per_unit",), 0.0, "scale"),
+        (("meters_per_unit",), float("nan"), "scale"),
+        (("name",), ["x"], "name"),
+        (("params",), [], "codec parameters"),
+        (("frames",), float("inf"), "header"),
+    ],
+)
 def test_forged_headers_are_refused_clearly(small_container, where, value, words):
     # a header with a valid checksum but a skeleton no BVH file could have: refused when
     # read, as the BVH reader would refuse it, not left to break the editor later
@@ -466,12 +529,15 @@ def _leaves(node, where=()):
 
 
 JSON_VALUES = st.recursive(
-    st.none() | st.booleans() | st.integers(-2 ** 70, 2 ** 70) | st.floats() | st.text(max_size=12),
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner, max_size=3), max_leaves=6)
+    st.none() | st.booleans() | st.integers(-(2**70), 2**70) | st.floats() | st.text(max_size=12),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner, max_size=3),
+    max_leaves=6,
+)
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                  HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture]
+)
 @given(data=st.data())
 def test_any_forged_header_is_refused_or_makes_a_sane_clip(small_container, data, tmp_path):
     clip, good = small_container
@@ -486,10 +552,13 @@ def test_any_forged_header_is_refused_or_makes_a_sane_clip(small_container, data
     bvh.write(c, tmp_path / "forged.bvh")
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                  HealthCheck.function_scoped_fixture])
-@given(flips=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 7)), min_size=1, max_size=6),
-       cut=st.one_of(st.none(), st.integers(0, 10**6)))
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture]
+)
+@given(
+    flips=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 7)), min_size=1, max_size=6),
+    cut=st.one_of(st.none(), st.integers(0, 10**6)),
+)
 def test_corrupted_payloads_are_refused_or_decoded_never_crash(small_container, flips, cut):
     clip, data = small_container
     packed = container.loads(data)
@@ -497,7 +566,7 @@ def test_corrupted_payloads_are_refused_or_decoded_never_crash(small_container, 
     for pos, bit in flips:
         payload[pos % len(payload)] ^= 1 << bit
     if cut is not None:
-        payload = payload[:cut % (len(payload) + 1)]
+        payload = payload[: cut % (len(payload) + 1)]
     c = _read_or_refused(_resealed(data, bytes(payload)))
     if c is None:
         return
@@ -511,7 +580,7 @@ def test_corrupted_payloads_are_refused_or_decoded_never_crash(small_container, 
 def test_corrupted_files_are_refused(small_container, pos, cut):
     _, data = small_container
     i = pos % len(data)
-    bad = data[:i] if cut else data[:i] + bytes([data[i] ^ 0x5A]) + data[i + 1:]
+    bad = data[:i] if cut else data[:i] + bytes([data[i] ^ 0x5A]) + data[i + 1 :]
     with pytest.raises(FormatError):
         container.loads(bad, "bad.seamz").clip()
 
@@ -525,10 +594,12 @@ def test_forged_steps_still_decode_to_finite_values(step):
     payload = bytes(container.loads(data).payload)
     head, side_head = seam._HEAD.size, seam._HEAD.size + seam._SIDE.size
     flag, stored = seam._SIDE.unpack_from(payload, head)
-    side = bytearray(zlib.decompress(payload[side_head:side_head + stored]) if flag else payload[side_head:side_head + stored])
+    side = bytearray(
+        zlib.decompress(payload[side_head : side_head + stored]) if flag else payload[side_head : side_head + stored]
+    )
     nt = seam._HEAD.unpack_from(payload)[2]
-    side[3 * nt:7 * nt] = np.full(nt, step, "<f4").tobytes()  # every track's step
-    forged = payload[:head] + seam._SIDE.pack(0, len(side)) + bytes(side) + payload[side_head + stored:]
+    side[3 * nt : 7 * nt] = np.full(nt, step, "<f4").tobytes()  # every track's step
+    forged = payload[:head] + seam._SIDE.pack(0, len(side)) + bytes(side) + payload[side_head + stored :]
     decoded = container.loads(_resealed(data, forged), "forged.seamz")
     c = decoded.clip()
     assert np.isfinite(c.rotations).all() and np.isfinite(c.translations).all()

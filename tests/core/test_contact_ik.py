@@ -1,5 +1,6 @@
 """Contacts, foot slide and CCD IK: exact on demo clips whose contacts are known, and on
 real clips the IK reaches its targets."""
+
 import numpy as np
 import pytest
 
@@ -72,8 +73,11 @@ def test_hysteresis():
     assert contact.hysteresis(on, off)[:, 0].tolist() == [0, 1, 1, 1, 0, 0, 1, 1]
 
 
-WITH_FEET = [p for p in FIX_BVH if "dancer" in p.name] + [demo_file("demo_step_touch")] + \
-    [p for p in BVH_FILES if "sinusoidal" not in p.name]
+WITH_FEET = (
+    [p for p in FIX_BVH if "dancer" in p.name]
+    + [demo_file("demo_step_touch")]
+    + [p for p in BVH_FILES if "sinusoidal" not in p.name]
+)
 
 
 @pytest.mark.parametrize("path", WITH_FEET, ids=ids(WITH_FEET))
@@ -84,7 +88,7 @@ def test_feet_found_on_every_skeleton(path):
     pos = fk.frame(clip, 0)
     root = clip.skeleton.roots[0]
     names = clip.skeleton.names
-    for side, j in limbs.foot.items():
+    for j in limbs.foot.values():
         assert pos[j, 1] < pos[root, 1], names[j]  # below the root
     assert names[limbs.foot["L"]] != names[limbs.foot["R"]]
 
@@ -105,8 +109,7 @@ def test_ccd_two_bone_chain_against_the_analytic_answer():
     local_rot = np.tile([1.0, 0, 0, 0], (n, 3, 1))
     local_tr = np.array([[[0, 0, 0], [0, -1.0, 0], [0, -1.0, 0]]])
     for order in ("top-down", "bottom-up"):
-        sol = ik.ccd(parent_rot, parent_pos, local_rot.copy(), local_tr, np.array([[1.0, -1.0, 0.2]]),
-                     1e-6, order)
+        sol = ik.ccd(parent_rot, parent_pos, local_rot.copy(), local_tr, np.array([[1.0, -1.0, 0.2]]), 1e-6, order)
         assert sol.reached.all(), order
         wr, wp = ik._chain_world(parent_rot, parent_pos, sol.rotations, local_tr)
         assert np.linalg.norm(wp[0, -1] - [1.0, -1.0, 0.2]) < 1e-6
@@ -115,8 +118,9 @@ def test_ccd_two_bone_chain_against_the_analytic_answer():
     assert not unreachable.reached.any() and unreachable.error[0] == pytest.approx(1.0, abs=1e-3)
 
 
-@pytest.mark.parametrize("name", ["demo:demo_box_turn", "corpus:bvh/fairmotion_01_01.bvh"],
-                         ids=["demo_box_turn", "fairmotion_01_01"])
+@pytest.mark.parametrize(
+    "name", ["demo:demo_box_turn", "corpus:bvh/fairmotion_01_01.bvh"], ids=["demo_box_turn", "fairmotion_01_01"]
+)
 @pytest.mark.parametrize("order", ["top-down", "bottom-up"])
 @pytest.mark.parametrize("triangulate", [True, False])
 def test_ik_reaches_targets(order, triangulate, name):
@@ -132,17 +136,26 @@ def test_ik_reaches_targets(order, triangulate, name):
         chain = ik.leg_chain(sk, j)
         wr, wp = fk.forward(sk, decoded.rotations[frames], decoded.translations[frames])
         p = sk.parents[chain[0]]
-        sol = ik.ccd(wr[:, p], wp[:, p], decoded.rotations[frames][:, chain], decoded.translations[frames][:, chain],
-                     pos[frames, j], ik.TOLERANCE_CM / clip.cm_per_unit, order, max_iterations=30 if triangulate else 400,
-                     triangulate=triangulate)
+        sol = ik.ccd(
+            wr[:, p],
+            wp[:, p],
+            decoded.rotations[frames][:, chain],
+            decoded.translations[frames][:, chain],
+            pos[frames, j],
+            ik.TOLERANCE_CM / clip.cm_per_unit,
+            order,
+            max_iterations=30 if triangulate else 400,
+            triangulate=triangulate,
+        )
         assert sol.reached.mean() > (0.999 if triangulate else 0.97), f"{sol.reached.mean():.4f}"
         out, _ = ik.solve_targets(decoded, j, frames, pos[frames, j], order)
         got = fk.positions(out)[frames, j]
         assert (np.linalg.norm(got - pos[frames, j], axis=1) * clip.cm_per_unit).max() <= ik.TOLERANCE_CM
 
 
-@pytest.mark.parametrize("name", ["demo:demo_step_touch", "corpus:bvh/bvh11_131_03.bvh"],
-                         ids=["demo_step_touch", "bvh11_131_03"])
+@pytest.mark.parametrize(
+    "name", ["demo:demo_step_touch", "corpus:bvh/bvh11_131_03.bvh"], ids=["demo_step_touch", "bvh11_131_03"]
+)
 def test_lock_leaves_frames_away_from_contacts_alone(name):
     clip = load(source(name))
     c = contact.detect(clip)
@@ -155,8 +168,9 @@ def test_lock_leaves_frames_away_from_contacts_alone(name):
     assert changed.min() >= s - 5 and changed.max() <= e - 1 + 5
 
 
-@pytest.mark.parametrize("name", ["demo:demo_box_turn", "corpus:bvh/dme_example.bvh"],
-                         ids=["demo_box_turn", "dme_example"])
+@pytest.mark.parametrize(
+    "name", ["demo:demo_box_turn", "corpus:bvh/dme_example.bvh"], ids=["demo_box_turn", "dme_example"]
+)
 def test_post_decode_repair_restores_the_slide(name):
     clip = load(source(name))
     c = contact.detect(clip)

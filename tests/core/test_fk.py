@@ -1,6 +1,7 @@
 """FK against an independent oracle: the file's numbers read by a small parser written
 here, and explicit per-joint 4x4 matrices, seed formulas 4.1-4.6:
 T_i translation (4.1), R_i rotation (4.4), M_i = M_parent (T_i R_i) (4.5), pos = M_i [0 0 0 1]^T (4.6)."""
+
 import numpy as np
 import pytest
 
@@ -41,16 +42,16 @@ def oracle_positions(path):
             stack.pop()
             i += 1
         elif t == "OFFSET":
-            joints[stack[-1]][1] = np.array(tokens[i + 1:i + 4], float)
+            joints[stack[-1]][1] = np.array(tokens[i + 1 : i + 4], float)
             i += 4
         elif t == "CHANNELS":
             n = int(tokens[i + 1])
-            joints[stack[-1]][2] = tokens[i + 2:i + 2 + n]
+            joints[stack[-1]][2] = tokens[i + 2 : i + 2 + n]
             i += 2 + n
         else:
             i += 1
     frames = int(tokens[i + 2])
-    values = np.array(tokens[i + 6:], float).reshape(frames, -1)
+    values = np.array(tokens[i + 6 :], float).reshape(frames, -1)
     M = []
     col = 0
     for parent, offset, chans in joints:
@@ -96,6 +97,7 @@ def test_world_rotation_is_product_of_locals():
 
 def test_any_leading_shape_and_several_roots():
     from core.skeleton import Skeleton
+
     sk = Skeleton(["a", "b", "c", "d"], [-1, 0, -1, 2], np.eye(4, 3), [("Zrotation", "Xrotation", "Yrotation")] * 4)
     rng = np.random.default_rng(3)
     rot = quat.normalize(rng.normal(size=(2, 5, 4, 4)))

@@ -1,4 +1,5 @@
 """Quaternion algebra against scipy's Rotation (an independent implementation)."""
+
 import itertools
 
 import numpy as np
@@ -11,8 +12,11 @@ from scipy.spatial.transform import Rotation
 from core import quat
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)
-quats = arrays(np.float64, (5, 4), elements=st.floats(-1, 1)).filter(
-    lambda a: np.all(np.linalg.norm(a, axis=-1) > 0.1)).map(quat.normalize)
+quats = (
+    arrays(np.float64, (5, 4), elements=st.floats(-1, 1))
+    .filter(lambda a: np.all(np.linalg.norm(a, axis=-1) > 0.1))
+    .map(quat.normalize)
+)
 vecs = arrays(np.float64, (5, 3), elements=finite)
 angles = arrays(np.float64, (5, 3), elements=st.floats(-720, 720))
 
@@ -49,9 +53,12 @@ def test_log_exp_inverse(q):
     assert same_rotation(Rotation.from_rotvec(2 * quat.log(q)).as_quat(scalar_first=True), q)
 
 
-@pytest.mark.parametrize("order", ["".join(p) for p in itertools.permutations("XYZ")]
-                         + ["".join(p).lower() for p in itertools.permutations("XYZ")]
-                         + ["ZXZ", "XYX", "YZY", "zyz"])
+@pytest.mark.parametrize(
+    "order",
+    ["".join(p) for p in itertools.permutations("XYZ")]
+    + ["".join(p).lower() for p in itertools.permutations("XYZ")]
+    + ["ZXZ", "XYX", "YZY", "zyz"],
+)
 @settings(max_examples=30)
 @given(a=angles)
 def test_euler_every_order_matches_scipy(order, a):

@@ -1,6 +1,7 @@
 """`seam index`, `seam transition` and `seam inbetween` as a person runs them: a real
 subprocess on files the project writes, every bad input one line and a status, nothing
 half-written."""
+
 import json
 import subprocess
 import sys
@@ -15,8 +16,9 @@ from tests.core.transition_fixtures import CHAIN_BVH, write_demo_folder
 
 
 def seam(*args, env_cache=None):
-    return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600
+    )
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +59,26 @@ def test_index_builds_then_reads_the_cache(files):
 def test_transition_writes_a_then_the_transition_then_b(files, tmp_path, mode):
     root, a_path, b_path = files
     out = tmp_path / "joined.bvh"
-    r = seam("transition", a_path, b_path, "--db", root / "db", "--cache", root / "cache",
-             "--a-out", 200, "--b-in", 50, "--length", 30, "--mode", mode, "-o", out, "--json")
+    r = seam(
+        "transition",
+        a_path,
+        b_path,
+        "--db",
+        root / "db",
+        "--cache",
+        root / "cache",
+        "--a-out",
+        200,
+        "--b-in",
+        50,
+        "--length",
+        30,
+        "--mode",
+        mode,
+        "-o",
+        out,
+        "--json",
+    )
     assert r.returncode == 0, r.stderr
     rep = json.loads(r.stdout)
     a, b, c = load(a_path), load(b_path), load(out)
@@ -117,12 +137,19 @@ def _windows(folder, clip, n_windows=2, n=12, context=10):
         s = 60 + 70 * k
         w = clip.slice(s, s + context + n + 3)
         rot = w.rotations.copy()
-        rot[context:context + n] = rot[0]  # placeholder frames: any values
+        rot[context : context + n] = rot[0]  # placeholder frames: any values
         w = w.with_motion(rot, w.translations.copy())
         name = f"w{k}"
         bvh.write(w, folder / f"{name}.bvh")
-        spec["windows"].append({"name": name, "n": n, "frames": w.n_frames,
-                                "transition": [context, context + n - 1], "target": context + n})
+        spec["windows"].append(
+            {
+                "name": name,
+                "n": n,
+                "frames": w.n_frames,
+                "transition": [context, context + n - 1],
+                "target": context + n,
+            }
+        )
     (folder / "windows.json").write_text(json.dumps(spec))
     return spec
 
@@ -131,8 +158,18 @@ def _windows(folder, clip, n_windows=2, n=12, context=10):
 def test_inbetween_fills_only_the_placeholder_rows(files, tmp_path, mode):
     root, a_path, b_path = files
     spec = _windows(tmp_path / "in", load(b_path))
-    r = seam("inbetween", tmp_path / "in", "-o", tmp_path / "out", "--db", root / "db",
-             "--cache", root / "cache", "--mode", mode)
+    r = seam(
+        "inbetween",
+        tmp_path / "in",
+        "-o",
+        tmp_path / "out",
+        "--db",
+        root / "db",
+        "--cache",
+        root / "cache",
+        "--mode",
+        mode,
+    )
     assert r.returncode == 0, r.stderr
     for w in spec["windows"]:
         src = (tmp_path / "in" / f"{w['name']}.bvh").read_bytes().split(b"\n")
@@ -147,7 +184,7 @@ def test_inbetween_fills_only_the_placeholder_rows(files, tmp_path, mode):
         assert c.n_frames == w["frames"]
         # the filled frames join the context to the target smoothly
         p = fk.positions(c) * c.cm_per_unit
-        step = np.linalg.norm(np.diff(p[lo - 1:hi + 2], axis=0), axis=-1).max()
+        step = np.linalg.norm(np.diff(p[lo - 1 : hi + 2], axis=0), axis=-1).max()
         assert step < 10.0
 
 

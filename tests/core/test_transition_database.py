@@ -1,5 +1,6 @@
 """The motion database: grouping by skeleton, the on-disk cache (used, rebuilt when a file
 changes or the cache is damaged, never unpickled), and the search finding a known piece."""
+
 import os
 
 import numpy as np
@@ -81,8 +82,9 @@ def test_default_cache_is_the_users_cache_folder(monkeypatch, tmp_path):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     assert database.default_cache_dir() == tmp_path / "xdg" / "seam" / "db"
     monkeypatch.delenv("XDG_CACHE_HOME")
-    assert database.default_cache_dir() == os.path.join(os.path.expanduser("~"), ".cache", "seam", "db") or \
-        str(database.default_cache_dir()).endswith(os.path.join(".cache", "seam", "db"))
+    assert database.default_cache_dir() == os.path.join(os.path.expanduser("~"), ".cache", "seam", "db") or str(
+        database.default_cache_dir()
+    ).endswith(os.path.join(".cache", "seam", "db"))
 
 
 def test_unwritable_cache_folder_keeps_the_database_in_memory(folder, tmp_path):
@@ -112,6 +114,7 @@ def test_search_finds_the_piece_that_is_there(folder, tmp_path):
 
 def test_a_database_of_clips_in_memory_is_cached_by_their_content(tmp_path):
     from core import demo
+
     clips = [d.clip for d in demo.demos()]
     db = database.build(clips, cache_dir=tmp_path)
     assert (db.n_files, db.from_cache) == (2, 0) and len(db.groups) == 1

@@ -1,5 +1,6 @@
 """The Kovar-Gleicher distance (thesis eq. 5.1) against a brute-force minimisation, its
 invariances, the fast paths against the plain one, and the mirror."""
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -18,16 +19,21 @@ def _brute(a, b, w):
     def f(p):
         al = D.Alignment(np.array(p[0]), np.array(p[1]), np.array(p[2]))
         return float((w * ((a - al.apply(b)) ** 2).sum(-1)).sum() / (w.sum() * k))
+
     best = None
     for t0 in np.linspace(-np.pi, np.pi, 9, endpoint=False):
-        r = minimize(f, [t0, 0.0, 0.0], method="Nelder-Mead",
-                     options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 20000, "maxfev": 20000})
+        r = minimize(
+            f,
+            [t0, 0.0, 0.0],
+            method="Nelder-Mead",
+            options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 20000, "maxfev": 20000},
+        )
         if best is None or r.fun < best.fun:
             best = r
     return best
 
 
-clouds = st.tuples(st.integers(1, 4), st.integers(2, 6), st.integers(0, 2 ** 32 - 1))
+clouds = st.tuples(st.integers(1, 4), st.integers(2, 6), st.integers(0, 2**32 - 1))
 
 
 @settings(max_examples=25, deadline=None)
@@ -83,7 +89,7 @@ def test_sliding_and_frames_equal_the_plain_distance():
     q = rng.normal(size=(4, 7, 3)) * 40
     cost, al = D.sliding(q, P, w)
     for f in range(0, 117, 7):
-        c, a = D.distance(q, P[f:f + 4], w)
+        c, a = D.distance(q, P[f : f + 4], w)
         assert cost[f] == pytest.approx(c, rel=1e-9, abs=1e-8)
         assert np.angle(np.exp(1j * (al.theta[f] - a.theta))) == pytest.approx(0.0, abs=1e-9)
     assert np.isinf(cost[-3:]).all()  # windows running past the end
@@ -91,7 +97,7 @@ def test_sliding_and_frames_equal_the_plain_distance():
     ia, ib = rng.integers(0, 115, 40), rng.integers(0, 115, 40)
     c2, a2 = fr.between(ia, ib, 5)
     for i in range(40):
-        c, a = D.distance(P[ia[i]:ia[i] + 5], P[ib[i]:ib[i] + 5], w)
+        c, a = D.distance(P[ia[i] : ia[i] + 5], P[ib[i] : ib[i] + 5], w)
         assert c2[i] == pytest.approx(c, rel=1e-7, abs=1e-7)
         assert a2.x[i] == pytest.approx(float(a.x), abs=1e-6)
 

@@ -1,6 +1,7 @@
 """Joining A and B in every mode: A's and B's frames are kept (B moved rigidly), the
 transition is as long as asked, nothing pops, planted feet stay put and two planted feet
 never move in one frame, and search falls back to direct when it must."""
+
 import numpy as np
 import pytest
 
@@ -32,8 +33,9 @@ def accel(clip):
     return np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1)
 
 
-@pytest.mark.parametrize("mode, shape", [("direct", "linear"), ("graph", "linear")] +
-                         [("search", s) for s in blend.SHAPES])
+@pytest.mark.parametrize(
+    "mode, shape", [("direct", "linear"), ("graph", "linear")] + [("search", s) for s in blend.SHAPES]
+)
 def test_every_mode_keeps_a_and_b_and_does_not_pop(data, mode, shape):
     db, a, b = data
     a_out, b_in = 230, 120
@@ -42,8 +44,8 @@ def test_every_mode_keeps_a_and_b_and_does_not_pop(data, mode, shape):
     assert j.length == 40 and j.first == a_out + 1
     assert c.n_frames == a_out + 1 + 40 + b.n_frames - b_in
     # A exactly, in local rotations and translations
-    np.testing.assert_array_equal(c.rotations[:a_out + 1], a.rotations[:a_out + 1])
-    np.testing.assert_array_equal(c.translations[:a_out + 1], a.translations[:a_out + 1])
+    np.testing.assert_array_equal(c.rotations[: a_out + 1], a.rotations[: a_out + 1])
+    np.testing.assert_array_equal(c.translations[: a_out + 1], a.translations[: a_out + 1])
     # B exactly but for one yaw and one ground translation of its root
     bs = slice(j.first + j.length, None)
     roots = a.skeleton.roots
@@ -56,7 +58,7 @@ def test_every_mode_keeps_a_and_b_and_does_not_pop(data, mode, shape):
     # no pop: no joint accelerates in the transition more than 1.5 times its peak in A and B
     acc = accel(c)
     peak = np.maximum(accel(a.slice(0, a_out + 1)).max(0), accel(b.slice(b_in, b.n_frames)).max(0))
-    trans = acc[j.first - 2:j.first + j.length].max(0)
+    trans = acc[j.first - 2 : j.first + j.length].max(0)
     assert (trans <= 1.5 * peak + 1e-6).all(), (trans / peak).max()
 
 
@@ -83,6 +85,7 @@ def test_different_skeletons_and_points_outside_are_refused(data):
     db, a, b = data
     from core.io import bvh
     from tests.core.transition_fixtures import CHAIN_BVH
+
     chain = bvh.parse(CHAIN_BVH.encode(), "chain.bvh")
     with pytest.raises(ValueError, match="different skeletons"):
         join.direct(a, 10, chain, 0, 10)
@@ -114,9 +117,9 @@ def test_foot_alternation_moves_one_planted_foot_at_a_time(data):
     travel = [np.hypot(*(pos[j.first + L, f] - pos[j.first - 1, f])[[0, 2]]) for f in feet]
     assert min(travel) > blend.STEP_CM  # both feet must get somewhere else
     lo, hi = j.first, j.first + L + 1
-    step = np.stack([np.hypot(*np.diff(pos[lo - 1:hi, f][:, [0, 2]], axis=0).T) for f in feet], 1)
-    planted = np.stack([j.planted[f][lo - 1:hi] for f in feet], 1)
-    held = planted[1:] & planted[:-1]            # planted in a frame and the one before
+    step = np.stack([np.hypot(*np.diff(pos[lo - 1 : hi, f][:, [0, 2]], axis=0).T) for f in feet], 1)
+    planted = np.stack([j.planted[f][lo - 1 : hi] for f in feet], 1)
+    held = planted[1:] & planted[:-1]  # planted in a frame and the one before
     # a planted foot never moves; so two planted feet never move in one frame
     assert step[held].max(initial=0.0) < 0.05
     # one foot steps while the other is planted, then the other way round
@@ -127,7 +130,7 @@ def test_foot_alternation_moves_one_planted_foot_at_a_time(data):
     # without alternation the feet step at once, neither planted while the other moves
     j2 = join.direct(a, a_out, b, b_in, L, Seams(foot_alternating=False), group=db.group_for(a.skeleton))
     pos2 = fk.positions(j2.clip) * j2.clip.cm_per_unit
-    step2 = np.stack([np.hypot(*np.diff(pos2[lo - 1:hi, f][:, [0, 2]], axis=0).T) for f in feet], 1)
+    step2 = np.stack([np.hypot(*np.diff(pos2[lo - 1 : hi, f][:, [0, 2]], axis=0).T) for f in feet], 1)
     both = (step2[:, 0] > 0.05) & (step2[:, 1] > 0.05)
     assert both.sum() > ((step[:, 0] > 0.05) & (step[:, 1] > 0.05)).sum()
 
@@ -140,8 +143,8 @@ def test_planted_feet_are_held_in_search(data):
     lo, hi = j.first, j.first + j.length
     for s in legs.foot:
         f = legs.foot[s]
-        m = j.planted[f][lo - 1:hi + 1]
-        step = np.hypot(*np.diff(pos[lo - 1:hi + 1, f][:, [0, 2]], axis=0).T)
+        m = j.planted[f][lo - 1 : hi + 1]
+        step = np.hypot(*np.diff(pos[lo - 1 : hi + 1, f][:, [0, 2]], axis=0).T)
         # a foot planted in a frame and the next one slides less than a millimetre
         held = m[1:] & m[:-1]
         assert step[held].max(initial=0.0) < 0.1
@@ -170,6 +173,6 @@ def test_in_betweening_meets_a_fixed_target(data):
 
 def test_quaternion_average_of_opposite_hemispheres():
     q = quat.from_axis_angle(np.array([0.0, 1.0, 0.0]), np.linspace(0, 3.5, 8))[:, None]  # turns past pi
-    rots = np.stack([q, -q, q])   # the same motion with signs flipped
+    rots = np.stack([q, -q, q])  # the same motion with signs flipped
     mean, _ = blend.average(rots, np.zeros((3, 8, 1, 3)), np.ones(3))
     assert quat.angle_between(mean, q).max() < 1e-9

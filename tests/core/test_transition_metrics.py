@@ -1,5 +1,6 @@
 """The in-betweening benchmark's metrics and protocol (one definition each), and transitions
 on real dance pairs of the corpus."""
+
 import numpy as np
 import pytest
 
@@ -25,9 +26,9 @@ def test_metrics_of_a_perfect_prediction_are_zero_and_grow_with_error():
 def test_skate_counts_low_moving_feet_only():
     assert metrics.skate_weight(np.array([0.0, 2.5, 5.0, -1.0])).tolist() == [1.0, 0.0, 0.0, 1.0]
     pos = np.zeros((1, 5, 1, 3))
-    pos[0, :, 0, 0] = np.arange(5) * 2.0           # 2 cm a frame, on the ground
+    pos[0, :, 0, 0] = np.arange(5) * 2.0  # 2 cm a frame, on the ground
     assert metrics.skate(pos, [0], np.zeros(1)) == pytest.approx(2.0)
-    pos[..., 1] = 10.0                              # in the air
+    pos[..., 1] = 10.0  # in the air
     assert metrics.skate(pos, [0], np.zeros(1)) == 0.0
     still = np.zeros((1, 5, 1, 3))
     assert metrics.skate(still, [0], np.zeros(1)) == 0.0
@@ -63,22 +64,26 @@ def _corpus_pair(a, b):
 @pytest.mark.parametrize("mode", ["direct", "search", "graph"])
 def test_salsa_pair_of_the_corpus(tmp_path, mode):
     a, b = _corpus_pair("beemsoft_60_05_scaled.bvh", "beemsoft_61_05_scaled.bvh")
-    db = database.build([DATA / "bvh" / "beemsoft_60_05_scaled.bvh", DATA / "bvh" / "beemsoft_61_05_scaled.bvh"],
-                        cache_dir=tmp_path)
+    db = database.build(
+        [DATA / "bvh" / "beemsoft_60_05_scaled.bvh", DATA / "bvh" / "beemsoft_61_05_scaled.bvh"], cache_dir=tmp_path
+    )
     a_out, b_in = int(0.45 * a.n_frames), int(0.3 * b.n_frames)
-    j = {"direct": lambda: join.direct(a, a_out, b, b_in, None, group=db.group_for(a.skeleton)),
-         "search": lambda: join.searched(a, a_out, b, b_in, db),
-         "graph": lambda: graph.joined(a, a_out, b, b_in, db)}[mode]()
+    j = {
+        "direct": lambda: join.direct(a, a_out, b, b_in, None, group=db.group_for(a.skeleton)),
+        "search": lambda: join.searched(a, a_out, b, b_in, db),
+        "graph": lambda: graph.joined(a, a_out, b, b_in, db),
+    }[mode]()
     assert j.mode == mode
     c = j.clip
-    np.testing.assert_array_equal(c.rotations[:a_out + 1], a.rotations[:a_out + 1])
+    np.testing.assert_array_equal(c.rotations[: a_out + 1], a.rotations[: a_out + 1])
     others = [k for k in range(a.n_joints) if k not in a.skeleton.roots]
-    np.testing.assert_array_equal(c.rotations[j.first + j.length:, others], b.rotations[b_in:, others])
+    np.testing.assert_array_equal(c.rotations[j.first + j.length :, others], b.rotations[b_in:, others])
     moved = blend.place(b, j.b_move)
-    np.testing.assert_allclose(c.translations[j.first + j.length:, 0], moved.translations[b_in:, 0], atol=1e-9)
+    np.testing.assert_allclose(c.translations[j.first + j.length :, 0], moved.translations[b_in:, 0], atol=1e-9)
 
     def acc(clip):
         p = fk.positions(clip) * clip.cm_per_unit
         return np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1)
+
     peak = np.maximum(acc(a.slice(0, a_out + 1)).max(0), acc(b.slice(b_in, b.n_frames)).max(0))
-    assert (acc(c)[j.first - 2:j.first + j.length].max(0) <= 1.5 * peak + 1e-9).all()
+    assert (acc(c)[j.first - 2 : j.first + j.length].max(0) <= 1.5 * peak + 1e-9).all()

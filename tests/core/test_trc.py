@@ -1,4 +1,5 @@
 """TRC: markers in mm or m, empty fields are missing markers (NaN)."""
+
 import numpy as np
 import pytest
 
@@ -19,7 +20,7 @@ def test_trc_loads(path):
     assert m.fps == pytest.approx(float(header["DataRate"]))
     assert m.meters_per_unit == {"mm": 0.001, "m": 1.0}[header["Units"]]
     # spot check the first value against the text
-    first = next(l for l in lines[5:] if l.strip())
+    first = next(row for row in lines[5:] if row.strip())
     assert m.positions[0, 0, 0] == pytest.approx(float(first.split()[2]))
 
 
@@ -37,8 +38,10 @@ def _trc(rows, n_markers=2, units="mm", frames=None):
     names = "\t".join(f"M{k}\t\t" for k in range(n_markers))
     axes = "\t".join(f"X{k}\tY{k}\tZ{k}" for k in range(1, n_markers + 1))
     frames = len(rows) if frames is None else frames
-    head = (f"PathFileType\t4\t(X/Y/Z)\tt.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
-            f"100\t100\t{frames}\t{n_markers}\t{units}\nFrame#\tTime\t{names}\n\t\t{axes}\n\n")
+    head = (
+        f"PathFileType\t4\t(X/Y/Z)\tt.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+        f"100\t100\t{frames}\t{n_markers}\t{units}\nFrame#\tTime\t{names}\n\t\t{axes}\n\n"
+    )
     return (head + "\n".join(rows) + "\n").encode()
 
 
@@ -58,12 +61,15 @@ def test_metres():
     assert trc.parse(_trc(["1\t0\t1\t2\t3\t4\t5\t6"], units="m"), "t.trc").meters_per_unit == 1.0
 
 
-@pytest.mark.parametrize("rows,frames,line,what", [
-    (["1\t0\t1\t2\t3"], None, 7, "expected 8"),            # fewer columns than markers
-    (["1\t0\t1\t2\t3\t4\t5\tx"], None, 7, "number"),
-    (["1\t0\t1\t2\t3\t4\t5\t6"], 3, 7, "only 1 rows"),
-    (["1\t0\t1\t2\t3\t4\t5\t6", "2\t0\t1\t2\t3\t4\t5\t6"], 1, 8, "more rows"),
-])
+@pytest.mark.parametrize(
+    "rows,frames,line,what",
+    [
+        (["1\t0\t1\t2\t3"], None, 7, "expected 8"),  # fewer columns than markers
+        (["1\t0\t1\t2\t3\t4\t5\tx"], None, 7, "number"),
+        (["1\t0\t1\t2\t3\t4\t5\t6"], 3, 7, "only 1 rows"),
+        (["1\t0\t1\t2\t3\t4\t5\t6", "2\t0\t1\t2\t3\t4\t5\t6"], 1, 8, "more rows"),
+    ],
+)
 def test_bad_rows(rows, frames, line, what):
     with pytest.raises(FormatError) as e:
         trc.parse(_trc(rows, frames=frames), "bad.trc")

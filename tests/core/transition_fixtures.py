@@ -1,4 +1,5 @@
 """Clips the transition tests are made of: the project's own demo phrases, written as BVH."""
+
 from __future__ import annotations
 
 from pathlib import Path
