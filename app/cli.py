@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 
-from core.allocator import reuse_freed_memory
+from app.allocator import reuse_freed_memory
 
 COMMANDS = {
     "info": "describe capture files (format, joints, frames, fps, unit, height, rotation orders)",
@@ -198,24 +198,25 @@ def _codec_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-class _Progress:
-    """A one-line progress bar on stderr (only on a terminal, or when forced)."""
+def _bar(total: float, unit: str, force: bool):
+    """A progress bar on stderr (tqdm), shown on a terminal or when forced."""
+    from tqdm import tqdm
 
-    def __init__(self, total: int, enabled: bool | None = None):
-        self.total, self.done = max(total, 1), 0
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+    return tqdm(
+        total=total,
+        unit=unit,
+        file=sys.stderr,
+        disable=not (force or sys.stderr.isatty()),
+        dynamic_ncols=True,
+        bar_format="{percentage:3.0f}%|{bar}| {desc} [{elapsed}<{remaining}]",
+    )
 
-    def show(self, label: str, part: float = 0.0) -> None:
-        if not self.enabled:
-            return
-        frac = min((self.done + part) / self.total, 1.0)
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r[{bar:<30}] {self.done}/{self.total} {label[:40]:<40}")
-        sys.stderr.flush()
 
-    def end(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
+def _at(bar, done: float, label: str = "") -> None:
+    """Move the bar to `done` (fractions allowed: part of a file), showing `label`."""
+    bar.n = min(done, bar.total)
+    bar.set_description_str(label[:40], refresh=False)
+    bar.refresh()
 
 
 def cmd_compress(argv) -> int:
@@ -233,12 +234,12 @@ def cmd_compress(argv) -> int:
     many = len(args.inputs) > 1 or os.path.isdir(args.output)
     if many:
         os.makedirs(args.output, exist_ok=True)
-    bar = _Progress(len(args.inputs), True if args.progress else None)
+    bar = _bar(len(args.inputs), "file", args.progress)
     status = 0
-    for path in args.inputs:
+    for done, path in enumerate(args.inputs):
         name = os.path.splitext(os.path.basename(path))[0]
         out = os.path.join(args.output, name + ".seamz") if many else args.output
-        bar.show(os.path.basename(path))
+        _at(bar, done, os.path.basename(path))
         try:
             clip = io.load(path)
             if isinstance(clip, Markers):
@@ -248,22 +249,19 @@ def cmd_compress(argv) -> int:
                 args.codec,
                 args.max_error_cm,
                 args.shell_cm,
-                progress=lambda f, p=path: bar.show(os.path.basename(p), f),
+                progress=lambda f, d=done, p=path: _at(bar, d + f, os.path.basename(p)),
             )
             codec.container.save(out, data)
         except io.FormatError as e:
-            bar.end()
-            _fail(str(e))
+            bar.write(f"seam: {e}", file=sys.stderr)
             status = 1
             continue
         except OSError as e:
-            bar.end()
-            _fail(f"{out}: cannot write: {e.strerror or e}")
+            bar.write(f"seam: {out}: cannot write: {e.strerror or e}", file=sys.stderr)
             status = 1
             continue
-        bar.done += 1
-        bar.show(os.path.basename(path))
-        if not bar.enabled:
+        _at(bar, done + 1, os.path.basename(path))
+        if bar.disable:
             from core.codec import metrics
 
             size = metrics.size(clip, len(data))
@@ -271,7 +269,7 @@ def cmd_compress(argv) -> int:
                 f"{path} -> {out}: {len(data)} bytes, {size.ratio:.2f}:1, "
                 f"{size.bits_per_joint_sample:.2f} bits per joint-sample"
             )
-    bar.end()
+    bar.close()
     return status
 
 
@@ -408,14 +406,14 @@ def _open_db(args):
 
     if not os.path.isdir(args.db):
         return None, f"{args.db}: no such folder (the --db database)"
-    bar = _Progress(1, True if args.progress else None)
+    bar = _bar(1, "file", args.progress)
 
     def progress(done, total, name):
-        bar.total, bar.done = max(total, 1), done
-        bar.show(name)
+        bar.total = max(total, 1)
+        _at(bar, done, name)
 
     db = database.build([args.db], database.Settings(mirror=not args.no_mirror), args.cache, progress)
-    bar.end()
+    bar.close()
     if not db.groups:
         return None, f"{args.db}: no capture file there can be read (the database is empty)"
     return db, None
@@ -692,17 +690,16 @@ def cmd_inbetween(argv) -> int:
     if db is None:
         _fail(problem)
         return 1
-    bar = _Progress(len(windows), True if args.progress else None)
+    bar = _bar(len(windows), "window", args.progress)
     outputs = []
     modes: dict = {}
-    for w, data, clip in windows:
-        bar.show(w.name)
+    for done, (w, data, clip) in enumerate(windows):
+        _at(bar, done, w.name)
         rot, tr, j = inbetween.fill(clip, w, db, args.mode)
         modes[j.mode] = modes.get(j.mode, 0) + 1
         outputs.append((w.name, inbetween.rewrite(data, clip, w.first, w.last, rot, tr)))
-        bar.done += 1
-    bar.show("")
-    bar.end()
+    _at(bar, len(windows))
+    bar.close()
     try:
         for name, data in outputs:
             inbetween.write(args.output, name, data)

@@ -17,11 +17,11 @@ from imgui_bundle import hello_imgui, imgui, immapp
 from core import demo
 from core.io import FormatError
 
-from . import png
 from .panels import bin as bin_panel
 from .panels import compression as compression_panel
 from .panels import footslide as footslide_panel
 from .panels import inspector, timeline, viewport
+from .render import png
 from .render.renderer import Renderer
 from .state import AppState
 

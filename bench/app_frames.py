@@ -92,7 +92,7 @@ def main():
     ap.add_argument("--size", default="1280x720")
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
-    from core.allocator import reuse_freed_memory
+    from app.allocator import reuse_freed_memory
 
     reuse_freed_memory()
     dt, py, fb, played = editor_run(args.frames, size)

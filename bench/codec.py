@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from app import cli  # noqa: E402
-from core.allocator import reuse_freed_memory  # noqa: E402
+from app.allocator import reuse_freed_memory  # noqa: E402
 from core.codec import compress, container, metrics, seed  # noqa: E402
 from core.codec.stats import format_table  # noqa: E402
 from core.io import load, save  # noqa: E402

@@ -23,8 +23,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from app.allocator import reuse_freed_memory  # noqa: E402
 from core import contact, fk, ik  # noqa: E402
-from core.allocator import reuse_freed_memory  # noqa: E402
 from core.codec import compress, container, seed  # noqa: E402
 from core.footslide import foot_slide  # noqa: E402
 from core.io import load  # noqa: E402

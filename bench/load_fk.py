@@ -26,8 +26,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from app.allocator import reuse_freed_memory  # noqa: E402
 from core import fk  # noqa: E402
-from core.allocator import reuse_freed_memory  # noqa: E402
 from core.io import bvh as seam_bvh  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"

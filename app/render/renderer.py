@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from pathlib import Path
+from importlib import resources
 
 import moderngl
 import numpy as np
 
 from .camera import Camera
 
-SHADERS = Path(__file__).resolve().parents[2] / "shaders"
+SHADERS = resources.files("app.render") / "shaders"  # package data: found installed too
 BACKGROUND = (0.115, 0.125, 0.145, 1.0)
 
 

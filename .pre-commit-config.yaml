@@ -1,0 +1,16 @@
+# For contributors: `pip install pre-commit && pre-commit install` runs these before each
+# commit, as CI (.ci/run) does on every push.
+repos:
+  - repo: https://github.com/astral-sh/ruff-pre-commit
+    rev: v0.17.7
+    hooks:
+      - id: ruff
+      - id: ruff-format
+  - repo: local
+    hooks:
+      - id: mypy
+        name: mypy (core/)
+        entry: .venv/bin/mypy
+        language: system
+        pass_filenames: false
+        files: ^core/
