@@ -731,7 +731,11 @@ def main(argv=None) -> int:
         print(_usage())
         return 0
     if argv and argv[0] in HANDLERS:
-        return HANDLERS[argv[0]](argv[1:])
+        try:
+            return HANDLERS[argv[0]](argv[1:])
+        except BrokenPipeError:  # `seam info ... | head`: the reader left; no traceback
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 1
     if argv and not argv[0].startswith("-") and not os.path.exists(argv[0]) and os.path.splitext(argv[0])[1] == "":
         _fail(f"unknown command {argv[0]!r}\n\n{_usage()}")
         return 2

@@ -187,3 +187,16 @@ def test_footslide_and_decompress_with_ik(tmp_path):
     before = foot_slide(load(plain), c).cm_per_contact_frame
     after = foot_slide(load(fixed), c).cm_per_contact_frame
     assert after < before and after <= expect.cm_per_contact_frame + 0.05
+
+
+def test_output_into_a_closed_pipe_is_no_traceback():
+    p = subprocess.Popen(
+        [sys.executable, "-m", "app.cli", "info", fixture_file("bvh", "orders.bvh"), fixture_file("ase", "biped.ase")],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    p.stdout.close()  # the reader is gone before seam writes
+    err = p.stderr.read().decode()
+    p.wait(timeout=120)
+    assert "Traceback" not in err and p.returncode in (0, 1)
