@@ -33,11 +33,17 @@ def shell_distances(clip: Clip, shell_cm: float = DEFAULT_SHELL_CM, root_shell_c
     return d
 
 
+def world_vertices(wrot: np.ndarray, wpos: np.ndarray, shell: np.ndarray) -> np.ndarray:
+    """Virtual vertices (..., J, 3 vertices, 3) of world rotations and positions (..., J, .)
+    at the joints' shell distances (J,)."""
+    axes = quat.mul_vec(wrot[..., None, :], _AXES * shell[:, None, None])  # (..., J, 3, 3)
+    return wpos[..., None, :] + axes
+
+
 def vertices(skeleton, rotations, translations, shell: np.ndarray) -> np.ndarray:
     """Virtual vertices (F, J, 3 vertices, 3) in file units for local motion."""
     wrot, wpos = fk.forward(skeleton, rotations, translations)
-    axes = quat.mul_vec(wrot[..., None, :], _AXES * shell[:, None, None])  # (F, J, 3, 3)
-    return wpos[..., None, :] + axes
+    return world_vertices(wrot, wpos, shell)
 
 
 @dataclass
@@ -86,11 +92,17 @@ class Reference:
         self.shell = shell_distances(clip, shell_cm, root_shell_cm)
         self.vertices = vertices(clip.skeleton, clip.rotations, clip.translations, self.shell)
 
+    def errors_of_world(self, joints, wrot: np.ndarray, wpos: np.ndarray) -> np.ndarray:
+        """(F, len(joints)) cm for decoded world rotations and positions of `joints` (F,
+        len(joints), .): the same error on part of the skeleton (the encoder's search
+        measures the joints below one track so)."""
+        v = world_vertices(wrot, wpos, self.shell[joints])
+        return np.linalg.norm(v - self.vertices[:, joints], axis=-1).max(axis=-1) * self.clip.cm_per_unit
+
     def joint_errors(self, rotations, translations) -> np.ndarray:
         """(F, J) cm for decoded local motion of the same skeleton."""
-        v = vertices(self.clip.skeleton, rotations, translations, self.shell)
-        d = np.linalg.norm(v - self.vertices, axis=-1).max(axis=-1)
-        return d * self.clip.cm_per_unit
+        wrot, wpos = fk.forward(self.clip.skeleton, rotations, translations)
+        return self.errors_of_world(np.arange(self.clip.n_joints), wrot, wpos)
 
     def error(self, decoded: Clip) -> Error:
         c = self.clip

@@ -173,7 +173,7 @@ def test_fixed_tracks_decode_as_the_whole_layout_does(make, monkeypatch):
     data = compress(clip, "seam", 0.01)
     split = container.loads(data)
     assert split.decoder.varying is not split.decoder.layout  # the fixed tracks are set apart
-    monkeypatch.setattr(seam, "FIXED_TRACKS_PAY", float("inf"))
+    monkeypatch.setattr(seam.decoder, "FIXED_TRACKS_PAY", float("inf"))
     whole = container.loads(data)
     assert whole.decoder.varying is whole.decoder.layout
     a, b = split.clip(), whole.clip()
