@@ -5,6 +5,7 @@ Plain state and a worker thread; no GL, no imgui."""
 from __future__ import annotations
 
 import threading
+import weakref
 
 import numpy as np
 
@@ -15,7 +16,7 @@ from core.footslide import SlideReport, foot_slide
 
 class Analysis:
     def __init__(self, clip: Clip, contacts: contact.Contacts):
-        self.clip = clip
+        # (not the clip itself: the cache keys analyses weakly by their clip)
         self.contacts = contacts
         self.positions = fk.positions(clip)
         self.report: SlideReport = foot_slide(clip, contacts, self.positions)
@@ -34,28 +35,29 @@ class FootSlideView:
         self.ik_on_b = False
         self.show_overlay = True
         self.trail_scale_cm = 2.0  # a trail is red at this much slide within its contact
-        self._cache: dict[int, Analysis] = {}
-        self._repaired: dict[int, Clip] = {}
+        # keyed by the clips themselves, weakly: a clip gone from the bin and the actors
+        # takes its analysis and its repaired copy with it
+        self._cache: weakref.WeakKeyDictionary[Clip, Analysis] = weakref.WeakKeyDictionary()
+        self._repaired: weakref.WeakKeyDictionary[Clip, Clip] = weakref.WeakKeyDictionary()
         self.busy = False
         self.message = ""
 
     def analysis(self, clip: Clip, reference: Clip | None = None) -> Analysis:
         """Contacts of `reference` (the original; default the clip itself) and the slide of `clip`."""
-        key = id(clip)
-        a = self._cache.get(key)
-        if a is None or a.clip is not clip:
+        a = self._cache.get(clip)
+        if a is None:
             ref = reference if reference is not None else clip
             c = contact.detect(ref)
             a = Analysis(clip, c)
-            self._cache[key] = a
+            self._cache[clip] = a
         return a
 
     def repaired(self, decoded: Clip) -> Clip | None:
-        return self._repaired.get(id(decoded))
+        return self._repaired.get(decoded)
 
     def start_repair(self, decoded: Clip, plants) -> bool:
         """Foot-lock `decoded` in a worker thread (the editor keeps drawing)."""
-        if self.busy or id(decoded) in self._repaired:
+        if self.busy or decoded in self._repaired:
             return False
         self.busy, self.message = True, "IK..."
 
@@ -63,7 +65,7 @@ class FootSlideView:
             try:
                 fixed, reached = ik.repair(decoded, plants)
                 fixed.name = decoded.name + " + IK"
-                self._repaired[id(decoded)] = fixed
+                self._repaired[decoded] = fixed
                 share = np.mean(list(reached.values())) if reached else 1.0
                 self.message = f"IK: {100 * share:.1f}% of contact frames within 0.1 mm"
             except Exception as e:  # shown in the panel, never raised into the frame loop

@@ -42,29 +42,13 @@ def loads(data: bytes, path="<bytes>") -> Clip | Markers:
         raise FormatError(
             path, 1, "not a BVH, ASE or TRC file: expected HIERARCHY, *3DSMAX_ASCIIEXPORT or PathFileType at the start"
         )
+    # The readers say what is wrong with a file as a FormatError themselves; anything else
+    # they raise is a bug of theirs and goes up as it is (the editor reports it), not
+    # dressed as the file's fault. Only running out of memory is the file's size.
     try:
         return READERS[kind](data, path)
-    except FormatError:
-        raise
-    except (
-        ValueError,
-        IndexError,
-        KeyError,
-        TypeError,
-        ArithmeticError,
-        UnicodeError,
-        MemoryError,
-        RecursionError,
-        np_linalg_error(),
-    ) as e:
-        # a reader bug must still reach the person as a clear refusal, never a traceback
-        raise FormatError(path, None, f"could not read this {kind.upper()} file ({type(e).__name__}: {e})") from e
-
-
-def np_linalg_error():
-    import numpy as np
-
-    return np.linalg.LinAlgError
+    except MemoryError:
+        raise FormatError(path, None, f"this {kind.upper()} file is too large to read into memory") from None
 
 
 def read_bytes(path) -> bytes:

@@ -97,7 +97,9 @@ def parse(data: bytes, path="<bytes>") -> Markers:
             times.append(float(fields[1]))
             rows.append([float(f) if f else math.nan for f in fields[2:]])
         except ValueError:
-            bad = next(f for f in fields if f and not _is_number(f))
+            if not (fields[0] and fields[1]):
+                raise FormatError(path, n, "expected a frame number and a time, got an empty field") from None
+            bad = next((f for f in fields if f and not _is_number(f)), "")
             raise FormatError(path, n, f"expected a number, got {bad[:30]!r}") from None
         if any(math.isinf(v) for v in rows[-1]):
             raise FormatError(path, n, "infinite coordinate")

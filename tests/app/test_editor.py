@@ -381,3 +381,19 @@ def test_foot_slide_inspection_and_ik_toggle(shots):
     assert seen["slide_ik"] <= seen["slide_original"] + 0.05
     assert seen["jumped"][0] == seen["jumped"][1]
     assert seen["overlay"] > 0
+
+
+def test_foot_slide_caches_let_go_of_clips():
+    import gc
+
+    from app.footslide_view import FootSlideView
+    from core import demo
+
+    view = FootSlideView()
+    clip = demo.step_touch().clip.slice(0, 120)
+    a = view.analysis(clip)
+    assert view.analysis(clip) is a and len(view._cache) == 1
+    view._repaired[clip] = clip.slice(0, 10)
+    del clip, a
+    gc.collect()
+    assert len(view._cache) == 0 and len(view._repaired) == 0

@@ -1,6 +1,7 @@
 """Broken, truncated and hostile files: a FormatError naming file, line and what was
 expected; never another exception, never a hang."""
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -245,11 +246,47 @@ def test_mutated_file_loads_or_is_refused(name, ops):
     path = source(name)
     name = path.name
     data = _mutate(path.read_bytes(), ops)
+    _loads_or_refused(data, name)
+
+
+# a refusal is the reader's judgement of the file; one of these behind it is a reader bug
+INTERNAL = (IndexError, KeyError, TypeError, AttributeError, ArithmeticError, AssertionError, NameError)
+
+
+def _declared_frames(data: bytes, motion) -> int | None:
+    """How many frames the file says it has (BVH Frames:, TRC rows as OpenSim counts them,
+    ASE's scene range), or None where it does not say."""
+    import re
+
+    if motion.format == "bvh":
+        m = re.search(rb"Frames:\s*(\d+)", data)
+        return int(m.group(1)) if m else None
+    if motion.format == "ase":
+        from core.io import ase
+
+        text = ase.decode(data)
+        a = re.search(r"\*SCENE_FIRSTFRAME\s+(-?\d+)", text)
+        b = re.search(r"\*SCENE_LASTFRAME\s+(-?\d+)", text)
+        return int(b.group(1)) - int(a.group(1)) + 1 if a and b else None
+    return None
+
+
+def _loads_or_refused(data: bytes, name: str) -> None:
+    """Either a FormatError naming the file that is no reader bug dressed up, or a motion
+    that is whole: finite, its frame count the file's own, its FK finite."""
+    from core import fk
+
     try:
         motion = loads(data, name)
     except FormatError as e:
         assert e.path == name and e.message
+        assert not isinstance(e.__cause__, INTERNAL), f"a reader bug behind the refusal: {e.__cause__!r}"
         return
-    assert motion.n_frames >= 0
-    arr = motion.positions if hasattr(motion, "names") else motion.rotations
-    assert arr.ndim == 3
+    declared = _declared_frames(data, motion)
+    if declared is not None:
+        assert motion.n_frames == declared
+    if hasattr(motion, "names") and not hasattr(motion, "skeleton"):  # markers
+        assert motion.positions.ndim == 3 and motion.positions.shape[0] == motion.n_frames
+        return
+    assert np.isfinite(motion.rotations).all() and np.isfinite(motion.translations).all()
+    assert np.isfinite(fk.positions(motion)).all()
