@@ -1,10 +1,10 @@
 """Process memory tuning for large numpy work (the `seam` command and benchmarks call it).
 
 glibc returns every freed block above 128 KiB to the kernel and maps fresh, zeroed pages
-for the next one; on the machines we measured (virtual, 2 cores) that page faulting costs
-more than the arithmetic: loading a 75 MB BVH took 0.87 s with the defaults and 0.74 s with
-freed memory kept for reuse, FK 0.30-0.75 s against a steady 0.27 s. Only the allocator's
-thresholds change; nothing else about the process does."""
+for the next one; on small virtual machines that page faulting can cost more than the
+arithmetic of loading a large BVH or running FK on it, and makes their times erratic.
+Keeping freed memory for reuse avoids it. Only the allocator's thresholds change; nothing
+else about the process does."""
 
 from __future__ import annotations
 

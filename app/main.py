@@ -107,8 +107,8 @@ class Editor:
 
     def _style(self) -> None:
         """Windows without backgrounds: the cleared frame is their background. A software
-        rasteriser spends as long on one full-window fill as on the rest of the frame
-        (measured: 8 ms at 1280x720), and docking draws the background twice."""
+        rasteriser spends as long on one full-window fill as on the rest of the frame,
+        and docking draws the background twice."""
         style = imgui.get_style()
         bg = style.color_(imgui.Col_.window_bg)
         if bg.w > 0:

@@ -150,10 +150,6 @@ class Contacts:
         d = np.diff(m)
         return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
 
-    def all_intervals(self) -> list[tuple[int, int, int]]:
-        """(k, start, stop) of every contact, in joint then time order."""
-        return [(k, s, e) for k in range(len(self.joints)) for s, e in self.intervals(k)]
-
     def of_parts(self, parts) -> np.ndarray:
         return np.array([k for k, p in enumerate(self.parts) if p in parts], int)
 

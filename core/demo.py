@@ -238,7 +238,7 @@ def step_touch(fps: float = 60.0) -> Demo:
     swing = int(fps * 0.3)
     xl, xr = 10.0, -10.0
     for direction in [-1, -1, 1, 1, -1, -1, 1, 1]:
-        lead, follow = ("R", "L") if direction < 0 else ("L", "R")
+        lead = "R" if direction < 0 else "L"
         dx = 30.0 * direction
         if lead == "R":
             xr += dx

@@ -48,8 +48,8 @@ def forward(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray)
 
     Frames go in blocks, each turned component-major (J, 4, n) so that every operation
     runs on contiguous rows that stay in cache; within a block the loop is over depth
-    levels. (Measured on 100k frames x 38 joints: 5x faster than per-joint quaternion
-    calls on the frame-major arrays, whose strided rows miss the cache.)"""
+    levels. (Per-joint quaternion calls on the frame-major arrays are several times
+    slower: their strided rows miss the cache.)"""
     lead = rotations.shape[:-2]
     J = rotations.shape[-2]
     rot = rotations.reshape(-1, J, 4)

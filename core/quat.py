@@ -247,8 +247,8 @@ def _mul_axis(q: list, axis: int, c: np.ndarray, s: np.ndarray) -> list:
 def from_euler(angles: np.ndarray, order: str, degrees: bool = False) -> np.ndarray:
     """Euler angles (..., 3) to quaternions, with scipy's order convention:
     'ZXY' (upper case) is intrinsic, R = Rz(a0) Rx(a1) Ry(a2); 'zxy' is extrinsic.
-    Written out rather than calling Rotation.from_euler, which is 15x slower here
-    (measured: 1.2 s per million on scipy 1.17); tests check it against scipy."""
+    Written out rather than calling Rotation.from_euler, which is an order of magnitude
+    slower on whole clips; tests check it against scipy."""
     a = np.asarray(angles, dtype=float)
     if degrees:
         a = np.deg2rad(a)

@@ -1,6 +1,6 @@
 """Runs of consecutive indices: a sorted index list as slices, so that copying whole joints
 between arrays is a few slice assignments instead of one fancy-indexed one (several times
-slower on per-frame arrays, measured)."""
+slower on per-frame arrays)."""
 
 from __future__ import annotations
 

@@ -15,6 +15,7 @@ from ..state import AppState
 
 ACTOR_SPEED = 1.0  # m/s while I J K L are held
 ORBIT_PER_PIXEL = 0.008
+LIFT = 0.35  # each later actor's depth moves this share of a bone's radius towards the eye
 
 
 def _bones(motion) -> np.ndarray:
@@ -30,7 +31,7 @@ def figures(state: AppState) -> list[tuple]:
     out = []
     size = state.view.actor_size
     points = state.view.mode == "points"
-    for a in state.active_actors():
+    for k, a in enumerate(state.active_actors()):
         f = a.frame_at(state.playback.time)
         pos = a.world_positions(f, size)
         markers = isinstance(a.motion, Markers)
@@ -40,14 +41,14 @@ def figures(state: AppState) -> list[tuple]:
             a.color,
             joint_radius=(0.018 if points or markers else 0.024) * size,
             bone_radius=0.0 if points or markers else 0.017 * size,
+            # B over A wherever they coincide (an overlaid preview, a clip on itself): no
+            # depth fighting between them, and B stands where it is everywhere else
+            lift=k * LIFT * 0.017 * size,
         )
         errors = state.preview_errors(a)
         if errors is not None:  # the decoded preview: joints coloured by their error now
             fig.joint_colors = error_colors(errors, legend_scale(state))
-            fig.joint_radius *= 1.35
-            # a little thicker than the original's: overlaid on it, the decoded bones are
-            # then nearer the eye wherever the two coincide (no depth fighting between them)
-            fig.bone_radius *= 1.2
+            fig.joint_radius *= 1.35  # the error colours must read
         out.append((a, pos, fig))
     return out
 

@@ -14,6 +14,7 @@ from .camera import Camera
 
 SHADERS = resources.files("app.render") / "shaders"  # package data: found installed too
 BACKGROUND = (0.115, 0.125, 0.145, 1.0)
+ROW = 11  # an instance row: a (3), b (3), radius, colour (3), lift; a joint has a == b
 
 
 @dataclass
@@ -26,6 +27,7 @@ class Figure:
     joint_radius: float
     bone_radius: float
     joint_colors: np.ndarray | None = None  # (J, 3) per-joint colours (overlays), else `color`
+    lift: float = 0.0  # depth drawn this much nearer the eye (m): shows over a figure it coincides with
 
 
 def _read_shader(name: str) -> str:
@@ -45,18 +47,21 @@ class Renderer:
         self.sprite_prog = self.ctx.program(
             vertex_shader=_read_shader("sprites.vert"), fragment_shader=_read_shader("sprites.frag")
         )
-        self._sprites = self.ctx.buffer(reserve=7 * 4 * 256, dynamic=True)
+        self._sprites = self.ctx.buffer(reserve=8 * 4 * 256, dynamic=True)
         self._sprites_cap = 256
         self._sprite_vao = self.ctx.vertex_array(
-            self.sprite_prog, [(self._sprites, "3f 1f 3f", "in_center", "in_radius", "in_color")]
+            self.sprite_prog, [(self._sprites, "3f 1f 3f 1f", "in_center", "in_radius", "in_color", "in_lift")]
         )
         corners = np.array([(0, -1), (1, -1), (0, 1), (1, 1)], "f4")
         self._corners = self.ctx.buffer(corners.tobytes())
-        self._bones = self.ctx.buffer(reserve=10 * 4 * 256, dynamic=True)
+        self._bones = self.ctx.buffer(reserve=ROW * 4 * 256, dynamic=True)
         self._bones_cap = 256
         self._bone_vao = self.ctx.vertex_array(
             self.bone_prog,
-            [(self._corners, "2f", "in_corner"), (self._bones, "3f 3f 1f 3f/i", "i_a", "i_b", "i_radius", "i_color")],
+            [
+                (self._corners, "2f", "in_corner"),
+                (self._bones, "3f 3f 1f 3f 1f/i", "i_a", "i_b", "i_radius", "i_color", "i_lift"),
+            ],
         )
         self._overlay = self.ctx.buffer(reserve=7 * 4 * 1024, dynamic=True)
         self._overlay_cap = 1024
@@ -127,21 +132,21 @@ class Renderer:
     def _draw_bones(self, camera: Camera, bones: np.ndarray) -> None:
         if not len(bones):
             return
-        self._bones_cap = self._fill(self._bones, self._bones_cap, bones, list(range(10)), 10)
+        self._bones_cap = self._fill(self._bones, self._bones_cap, bones, list(range(ROW)), ROW)
         self._set_camera(self.bone_prog, camera)
         self._bone_vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(bones))
 
     def _draw_sprites(self, camera: Camera, spheres: np.ndarray, height: int) -> None:
         if not len(spheres):
             return
-        self._sprites_cap = self._fill(self._sprites, self._sprites_cap, spheres, [0, 1, 2, 6, 7, 8, 9], 7)
+        self._sprites_cap = self._fill(self._sprites, self._sprites_cap, spheres, [0, 1, 2, 6, 7, 8, 9, 10], 8)
         self._set_camera(self.sprite_prog, camera)
         self.sprite_prog["u_pixels_per_unit"].value = height / (2 * np.tan(np.radians(camera.fov) / 2))
         self._sprite_vao.render(moderngl.POINTS, vertices=len(spheres))
 
     @staticmethod
     def instances(figures: list[Figure]):
-        """Instance rows (a, b, radius, colour) for the joints and for the bones."""
+        """Instance rows (a, b, radius, colour, lift) for the joints and for the bones."""
         joints, bones = [], []
         for fig in figures:
             p = fig.positions
@@ -149,21 +154,23 @@ class Renderer:
             col = (
                 np.broadcast_to(np.asarray(fig.color, float), p.shape) if fig.joint_colors is None else fig.joint_colors
             )
-            s = np.empty((int(ok.sum()), 10))
+            s = np.empty((int(ok.sum()), ROW))
             s[:, 0:3] = p[ok]
             s[:, 3:6] = p[ok]
             s[:, 6] = fig.joint_radius
             s[:, 7:10] = np.minimum(np.asarray(col)[ok] * 1.15 + 0.05, 1.0)
+            s[:, 10] = fig.lift
             joints.append(s)
             if len(fig.bones) and fig.bone_radius > 0:
                 b = fig.bones[ok[fig.bones[:, 0]] & ok[fig.bones[:, 1]]]
-                c = np.empty((len(b), 10))
+                c = np.empty((len(b), ROW))
                 c[:, 0:3] = p[b[:, 0]]
                 c[:, 3:6] = p[b[:, 1]]
                 c[:, 6] = fig.bone_radius
                 c[:, 7:10] = np.asarray(fig.color) * 0.85
+                c[:, 10] = fig.lift
                 bones.append(c)
-        cat = lambda xs: np.concatenate(xs) if xs else np.zeros((0, 10))
+        cat = lambda xs: np.concatenate(xs) if xs else np.zeros((0, ROW))
         return cat(joints), cat(bones)
 
     def render(

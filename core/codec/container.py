@@ -49,9 +49,8 @@ _HEADER_MOST = 64 << 20  # an inflated header no larger: 1,000 joints take about
 # Version 4's preset dictionary for the header: the text most headers share (their keys, the
 # channel layouts, common joint names, frame times and units, the rest rotation every ASE
 # node gets), so that the header of a short clip, most of its file, costs only what is its
-# own. assimp_RotatingCube at the seed's error: a header of 312 bytes (version 3) is 138
-# against this, and the file 659 -> 485 bytes. Part of the format: changing a byte of it
-# needs a new version (a test pins it).
+# own (a short clip's header shrinks to less than half). Part of the format: changing a
+# byte of it needs a new version (a test pins it).
 # The most common text goes last, where a match is the cheapest to point at.
 _ROTATIONS = [
     "Zrotation Xrotation Yrotation",
@@ -150,8 +149,8 @@ def _inflate(data, most: int, version: int, zdict: bytes | None = None) -> bytes
 
 
 def _checksum(data) -> bytes:
-    # CRC-32 catches every burst of damage up to 32 bits and all but 1 in 4e9 others; on a
-    # 170 KB file it took 33 us against 179 us for BLAKE2b-64 (version 1's), measured
+    # CRC-32 catches every burst of damage up to 32 bits and all but 1 in 2^32 others, at a
+    # fraction of the cost of BLAKE2b-64 (version 1's checksum) on files of our sizes
     return struct.pack("<I", zlib.crc32(data))
 
 
@@ -329,7 +328,7 @@ def _pack_plants(plants) -> bytes:
 
 class _Plants(Sequence):
     """The planted contacts of a file: checked when it is read, made into core.ik.Plant
-    objects on first use (for 77 contacts that was a third of reading the header, measured)."""
+    objects on first use (building them was a large share of reading the header)."""
 
     def __init__(self, joint, start, stop, xyz):
         self._rows = (joint, start, stop, xyz)
@@ -357,7 +356,7 @@ _NO_PLANTS = _Plants(np.zeros(0, "<u2"), np.zeros(0, "<u4"), np.zeros(0, "<u4"),
 
 
 def _unpack_plants(data: bytes, n_joints: int, n_frames: int, path, version: int = VERSION) -> _Plants:
-    if not data:  # most short clips: a fifth of `loads` on them (RotatingCube 27.9 -> 21.6 us)
+    if not data:  # most short clips have no plants; on them this parse is a visible share of `loads`
         return _NO_PLANTS
     try:  # inflated no further than one contact a frame for every joint can need
         raw = _inflate(data, _PLANT_BYTES * n_joints * n_frames, version)

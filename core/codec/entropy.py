@@ -12,8 +12,8 @@ the other, least significant bit first (a code at bit o is then the little-endia
 word at byte o // 8, shifted right by o % 8: one unaligned load). Symbols go row by row
 (frame by frame), each column with its own k for each of the three positions (sample 0,
 sample 1, the rest). A quotient of ESCAPE or more is written
-as ESCAPE zeros and a one, its value then raw in RAW_BITS low bits. Measured on
-fairmotion_01_01 against an ANS coder with Laplace models: 2% larger, 5x faster to decode.
+as ESCAPE zeros and a one, its value then raw in RAW_BITS low bits. Chosen over an ANS
+coder with Laplace models: barely larger on our clips and several times faster to decode.
 """
 
 from __future__ import annotations
@@ -53,8 +53,8 @@ def residuals(n: np.ndarray, base: np.ndarray, orders: np.ndarray, block: int) -
 
 # From this many values in a frame row (blocks x columns summed), integrate adds row to row
 # in a Python loop over a (B, blocks, columns) copy: np.cumsum along the frame axis is a
-# serial loop over every column (about 2 ns a value); adding contiguous rows is vectorised.
-# (32 blocks x 68 columns: 1.9-2.1x faster; 16 x 68: 1.45x; 8 x 68: 0.88x, measured.)
+# serial loop over every column; adding contiguous rows is vectorised, and pays once a row
+# holds about this many values (below it the loop's overhead wins).
 ROW_LOOP_MIN = 1024
 
 
@@ -67,7 +67,7 @@ def integrate(r: np.ndarray, base: np.ndarray, order_starts) -> np.ndarray:
         r = r[None]
     a1, a2 = order_starts
     nb, B, C = r.shape
-    dt = r.dtype  # summed in the array's own type (int32 in the decoder: 1.15x faster than int64)
+    dt = r.dtype  # summed in the array's own type (int32 in the decoder: less memory traffic)
     if C > a1 and B > 1 and nb * (C - a1) >= ROW_LOOP_MIN:
         t = np.ascontiguousarray(r[:, :, a1:].transpose(1, 0, 2))  # (B, nb, columns of order 1, 2)
         if C > a2:  # order 2: first differences from sample 1 on
@@ -197,7 +197,7 @@ def decode(
     Their unary codes start at bit ubit0 of `ubytes`, their low bits at bit lbit0 of
     `lbytes`; `escaped` holds their escaped values in order. With `whole_blocks`, the rows
     are padded to whole blocks (the padding holds arbitrary values), ready for `integrate`.
-    Worked in 32-bit integers (half the memory traffic of 64: measured 1.3x faster; every
+    Worked in 32-bit integers (half the memory traffic of 64; every
     code fits them, k <= MAX_K and quotients <= ESCAPE), and by whole blocks, a last partial
     one padded: every block has the same layout of low bits, so the per-symbol tables are
     one block's, broadcast, and there is one pass however the rows end."""
@@ -209,7 +209,7 @@ def decode(
         raise ValueError("decoding starts inside a block")
     if 8 * len(lbytes) + 64 >= 2**31:
         raise ValueError("the low-bit stream is too long")
-    bits = np.unpackbits(ubytes).view(bool)  # nonzero on bools is 8x faster than on bytes
+    bits = np.unpackbits(ubytes).view(bool)  # nonzero on bools is much faster than on bytes
     ones = np.flatnonzero(bits[ubit0:] if ubit0 else bits)
     if len(ones) < n:
         raise ValueError("the unary stream ends early")

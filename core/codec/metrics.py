@@ -67,10 +67,6 @@ class Error:
         return float(self.per_joint_frame.mean()) if self.per_joint_frame.size else 0.0
 
     @property
-    def per_joint(self) -> np.ndarray:
-        return self.per_joint_frame.max(axis=0)
-
-    @property
     def per_frame(self) -> np.ndarray:
         return self.per_joint_frame.max(axis=1)
 

@@ -404,7 +404,7 @@ def _read_motion(data: bytes, pos: int, first_line: int, n_frames: int, skeleton
 def _half_angle_trig(degrees: np.ndarray):
     """sin and cos of half of every angle, for the Euler conversion. cos comes from
     sqrt(1 - sin^2), right in sign while |angle| <= 180 (nearly all values); the rest
-    get np.cos. Saves a third of the trigonometry (measured)."""
+    get np.cos. Saves a third of the trigonometry."""
     k = 0.5 * np.pi / 180.0
     s = np.multiply(degrees, k)
     np.sin(s, out=s)

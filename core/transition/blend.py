@@ -42,7 +42,6 @@ EASE_S = 0.1  # a linear spread eases in and out over this long
 A_MAX_CM_S2 = 4000.0  # how hard a foot accelerates when the lock moves it (cm/s^2)
 REACH = 0.97  # a foot is held only where the leg reaches, this nearly straight
 HOLD_CM = 10.0  # a planted foot is not held further than this from where it was
-RAMP_S, LIFT_S = 0.1, 0.1  # how long a lock, and a lift, fades in and out
 DECAY_S = 1.0  # how long A's and B's own velocities carry on into a direct transition
 
 

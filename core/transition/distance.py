@@ -21,8 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import quat
-
 # Default weight of a joint by what it is (documented: feet and hips carry the pose, fingers
 # barely change it). End Sites take their parent's weight times END_SITE_SHARE.
 WEIGHTS = {
@@ -112,11 +110,6 @@ class Alignment:
         out[..., 2] = -s * p[..., 0] + c * p[..., 2] + z * scale
         return out
 
-    def rotate(self, rotations: np.ndarray) -> np.ndarray:
-        """World rotations (..., 4) turned by the yaw."""
-        r = np.asarray(rotations, float)
-        return quat.mul(_expand(self.rotation, r.ndim - 1, vector=True), r)
-
     def then(self, other: Alignment) -> Alignment:
         """other after self: p -> other(self(p))."""
         c, s = np.cos(other.theta), np.sin(other.theta)
@@ -129,12 +122,10 @@ class Alignment:
         return Alignment(-self.theta, -(c * self.x - s * self.z), -(s * self.x + c * self.z))
 
 
-def _expand(v, ndim: int, vector: bool = False) -> np.ndarray:
-    """v (lead...) or (lead..., 4) shaped to broadcast against arrays with `ndim` leading axes."""
+def _expand(v, ndim: int) -> np.ndarray:
+    """v (lead...) shaped to broadcast against arrays with `ndim` leading axes."""
     v = np.asarray(v, float)
-    lead = v.ndim - (1 if vector else 0)
-    shape = v.shape[:lead] + (1,) * (ndim - lead) + (v.shape[lead:] if vector else ())
-    return v.reshape(shape)
+    return v.reshape(v.shape + (1,) * (ndim - v.ndim))
 
 
 def _plane(p: np.ndarray) -> np.ndarray:
@@ -268,7 +259,3 @@ class Frames:
 def cm(cost) -> np.ndarray:
     """A cost's root: the typical distance in cm of a point after alignment."""
     return np.sqrt(np.maximum(cost, 0.0))
-
-
-def yaw_quaternion(theta) -> np.ndarray:
-    return quat.from_axis_angle(np.array([0.0, 1.0, 0.0]), np.asarray(theta, float))

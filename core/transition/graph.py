@@ -103,10 +103,6 @@ class Graph:
             out.extend(Segment(ci, e.start + s, e.start + t, state) for state, s, t in merged)
         return out
 
-    def _window(self, ends: np.ndarray) -> np.ndarray:
-        off = np.arange(-WINDOW + 1, 1)
-        return self.g.positions[ends[:, None] + off[None, :]].astype(float)
-
     def _transitions(self) -> None:
         """For each segment with a successor: segment ends whose window is like its own end's
         and whose next segment is in the state its own successor is in."""

@@ -397,3 +397,28 @@ def test_foot_slide_caches_let_go_of_clips():
     del clip, a
     gc.collect()
     assert len(view._cache) == 0 and len(view._repaired) == 0
+
+
+def test_b_shows_over_a_where_they_coincide(shots):
+    """The same clip on A and B, one on the other (what an overlay is): B is drawn over A
+    along every bone, not in patches where depth fights (which one wins a tie is otherwise
+    the rasteriser's whim)."""
+    ed = Editor([FILE_A], size=(1280, 800), ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def test(ctx):
+        ctx.yield_(3)
+        st.assign(st.bin[0], "A")
+        st.assign(st.bin[0], "B")
+        a, b = st.actors["A"], st.actors["B"]
+        b.origin, b.offset = a.origin.copy(), a.offset.copy()
+        st.frame_camera()
+        ctx.yield_(3)
+        img = viewport_pixels(ctx, ed)
+        testing.capture(ctx, str(shots / "13_b_over_a.png"))
+        seen["pixels"] = {k: color_pixels(img, c) for k, c in ACTOR_COLORS.items()}
+
+    run(ed, test)
+    px = seen["pixels"]
+    assert px["B"] > 2000 and px["A"] < 0.1 * px["B"], px

@@ -15,7 +15,7 @@ from tests.conftest import ROOT
 from tests.core.transition_fixtures import CHAIN_BVH, write_demo_folder
 
 
-def seam(*args, env_cache=None):
+def seam(*args):
     return subprocess.run(
         [sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600
     )

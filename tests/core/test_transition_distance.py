@@ -63,9 +63,9 @@ def test_invariant_to_yawing_and_sliding_either_cloud(shape, theta, x, z, which)
     cost, _ = D.distance(a, b, w)
     move = D.Alignment(np.array(theta), np.array(x), np.array(z))
     if which:
-        cost2, al2 = D.distance(move.apply(a), b, w)
+        cost2, _ = D.distance(move.apply(a), b, w)
     else:
-        cost2, al2 = D.distance(a, move.apply(b), w)
+        cost2, _ = D.distance(a, move.apply(b), w)
     assert cost2 == pytest.approx(cost, rel=1e-7, abs=1e-7)
 
 

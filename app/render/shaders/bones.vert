@@ -9,11 +9,13 @@ in vec3 i_a;
 in vec3 i_b;
 in float i_radius;
 in vec3 i_color;
+in float i_lift;     // depth moved this much towards the eye (the later of coinciding figures wins)
 
 out vec3 v_color;
 out float v_across;
 out float v_view_z;
 out float v_radius;
+out float v_lift;
 
 void main() {
     vec3 a = (u_view * vec4(i_a, 1.0)).xyz;
@@ -29,4 +31,5 @@ void main() {
     v_across = in_corner.y;
     v_view_z = p.z;
     v_radius = i_radius;
+    v_lift = i_lift;
 }

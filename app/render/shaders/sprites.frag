@@ -4,6 +4,7 @@ uniform vec2 u_depth;  // projection[2][2], projection[3][2]: view z to clip z
 in vec3 v_color;
 in float v_view_z;
 in float v_radius;
+in float v_lift;
 
 out vec4 f_color;
 
@@ -12,7 +13,7 @@ void main() {
     float r2 = dot(p, p);
     if (r2 > 1.0) discard;
     vec3 n = vec3(p.x, -p.y, sqrt(1.0 - r2));
-    float z = v_view_z + n.z * v_radius;           // the sphere's surface, towards the eye
+    float z = v_view_z + n.z * v_radius + v_lift;  // the sphere's surface, towards the eye
     float clip_z = u_depth.x * z + u_depth.y;
     gl_FragDepth = 0.5 * (clip_z / -z) + 0.5;
     float sky = 0.5 + 0.5 * n.y;

@@ -11,9 +11,9 @@ from .. import entropy
 from ..deflate import inflate
 from .layout import _HEAD, _SIDE, CONSTANT, ROTVEC, _Layout, parse_side, side_bound
 
-CHUNK_BLOCKS = 32  # blocks decoded together: bounds the temporaries of long clips (no slower, measured)
-# fixed tracks are set apart when their values (columns x frames) reach this: it saves ~3.4 ns
-# a value and costs ~100 us to set up (measured on beemsoft_60 and animtk_120)
+CHUNK_BLOCKS = 32  # blocks decoded together: bounds the temporaries of long clips, at no cost
+# fixed tracks are set apart when their values (columns x frames) reach this: setting them
+# apart has a fixed cost that only clips this large win back
 FIXED_TRACKS_PAY = 32768
 
 
@@ -171,8 +171,8 @@ class Decoder:
 
     def _rows(self, f0: int, f1: int) -> np.ndarray:
         """Values (columns, f1 - f0) of the varying tracks in their layout's order, integers
-        times their steps, one row a column (each group's components are then contiguous:
-        measured 1.2x faster than frames as rows); f0 on a block start."""
+        times their steps, one row a column (each group's components are then contiguous,
+        faster than frames as rows); f0 on a block start."""
         v = np.empty((self.varying.columns, f1 - f0))
         if len(self.coded):
             r = self._residuals(f0, f1, whole_blocks=True)  # one (blocks, B, coded) array

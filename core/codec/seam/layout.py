@@ -183,7 +183,7 @@ class _Layout:
             if half.size and half.max() > np.pi / 2:  # only a forged payload
                 wide = half > np.pi / 2
                 c[wide] = np.cos(half[wide])
-            np.divide(s, half, out=s, where=half > 0)  # sin(a) / a, 1 at 0 (np.sinc: 1.7x slower)
+            np.divide(s, half, out=s, where=half > 0)  # sin(a) / a, 1 at 0 (np.sinc is slower)
             s[half == 0] = 1.0
             s *= 0.5
             return c, x * s, y * s, z * s
@@ -195,7 +195,7 @@ class _Layout:
         its component rows (R, frames) each; `left`: the references' product matrices."""
         x = np.stack(_Layout.components(kind, comps), axis=1)
         if kind in (XYZ, ROTVEC):
-            return np.matmul(left, x)  # not in place: numpy would copy x first (measured 1.8x slower)
+            return np.matmul(left, x)  # not in place: numpy would copy x first
         return _unit(x, axis=1) if kind == QUAT else x
 
     def motion_of_rows(self, v: np.ndarray, rot: np.ndarray, tr: np.ndarray, pose=None):
