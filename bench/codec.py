@@ -38,6 +38,9 @@ from core.codec.stats import format_table  # noqa: E402
 from core.io import load, save  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"
+LONG_JS = 10_000  # decode throughput is counted on clips of at least this many joint-samples
+TINY_JS = 1_000  # a tiny file: decoding it at 10 M joint-samples/s takes under 0.1 ms
+MIN_FRAMES = 100  # the "3x smaller than the seed" figure needs time to compress across
 # ACL 2.1 with default settings on these clips (../shared/docs/ACL_BASELINE.md)
 ACL = {
     "fairmotion_01_01": (265205, 0.0137),
@@ -87,6 +90,7 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
     size = metrics.size(clip, len(data))
     js = clip.n_frames * metrics.joints_with_channels(clip)
     decode_s = median_time(lambda: container.loads(data).clip(), max(runs, 25), 0.5)  # cheap: more runs, less noise
+    open_s = median_time(lambda: container.load(seamz).clip(), max(runs, 25), 0.5)  # from disk, as a person opens it
     dec = container.loads(data).decoder
     frames = np.random.default_rng(0).integers(0, clip.n_frames, 200)
     ft = []
@@ -111,6 +115,7 @@ def row(clip, codec, bound, runs, tmp: Path, note=""):
         "decode_Mjs_per_s": js / decode_s / 1e6,
         "frame_ms": statistics.median(ft) * 1000,
         "decode_ms": decode_s * 1000,
+        "open_decode_ms": open_s * 1000,
         "joint_samples": js,
         "ACL_bytes": acl[0] if acl else None,
         "ACL_max_cm": acl[1] if acl else None,
@@ -196,23 +201,72 @@ def main():
         print(f"| {name} | {what} | {value:.3f} | {target} |")
     bounds_ok = all(r["max_cm"] <= r["bound_cm"] for r in rows if r["bound_cm"])
     seam_rows = [r for r in rows if r["codec"].startswith("seam")]
-    big = [r for r in seam_rows if r["clip"] == "fairmotion_01_01" and r["bound_cm"] == 0.01]
     print()
-    long_rows = [r["decode_Mjs_per_s"] for r in seam_rows if r["frames"] >= 1000]
-    print(
-        f"every Seam row within its bound: {bounds_ok}; decode of all frames: min "
-        f"{min(r['decode_Mjs_per_s'] for r in seam_rows):.1f}, median "
-        f"{statistics.median(r['decode_Mjs_per_s'] for r in seam_rows):.1f} M joint-samples/s (>= 10); "
-        f"on the clips of 1000 frames or more: min {min(long_rows, default=float('nan')):.1f}, median "
-        f"{statistics.median(long_rows) if long_rows else float('nan'):.1f}; "
-        f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)"
-    )
+    print(f"every Seam row within its bound: {bounds_ok}")
+    print()
+    print(settled(rows, seam_rows, checks))
+    big = [r for r in seam_rows if r["clip"] == "fairmotion_01_01" and r["bound_cm"] == 0.01]
+    print(f"one frame of fairmotion_01_01 (31 joints): {big[0]['frame_ms'] if big else float('nan'):.3f} ms (<= 0.2)")
     # decode time as a fixed cost per file plus a cost per joint-sample (least squares)
     per_js, fixed = np.polyfit([r["joint_samples"] for r in seam_rows], [r["decode_ms"] for r in seam_rows], 1)
     print(
         f"decode of all frames, fitted over the Seam rows: {fixed:.3f} ms a file + {per_js * 1e6:.1f} ns a "
         f"joint-sample ({1e-3 / per_js:.1f} M joint-samples/s past the fixed cost)"
     )
+
+
+def settled(rows, seam_rows, checks) -> str:
+    """The codec targets as the team decided them (issue 14): throughput counted on clips of
+    at least LONG_JS joint-samples; below TINY_JS, the fixed cost of opening and decoding a
+    file from disk; "3x smaller than the seed" on clips of at least MIN_FRAMES frames."""
+    out = ["| target (as decided) | counted on | figure | verdict |", "|---|---|---|---|"]
+
+    def line(target, on, figure, ok):
+        out.append(f"| {target} | {on} | {figure} | {'met' if ok else 'NOT MET'} |")
+
+    big = [r for r in seam_rows if r["joint_samples"] >= LONG_JS]
+    if big:
+        v = [r["decode_Mjs_per_s"] for r in big]
+        worst = min(big, key=lambda r: r["decode_Mjs_per_s"])
+        line(
+            "decode >= 10 M joint-samples/s",
+            f"{len(big)} Seam rows of >= {LONG_JS:,} joint-samples",
+            f"min {min(v):.1f} ({worst['clip']}), median {statistics.median(v):.1f}",
+            min(v) >= 10,
+        )
+    tiny = [r for r in seam_rows if r["joint_samples"] < TINY_JS]
+    if tiny:
+        v = [r["open_decode_ms"] for r in tiny]
+        worst = max(tiny, key=lambda r: r["open_decode_ms"])
+        line(
+            "fixed cost <= 0.5 ms (open from disk + decode)",
+            f"{len(tiny)} Seam rows of tiny files (< {TINY_JS:,} joint-samples, "
+            f"{len({r['clip'] for r in tiny})} clips)",
+            f"max {max(v):.3f} ms ({worst['clip']}), median {statistics.median(v):.3f}",
+            max(v) <= 0.5,
+        )
+    middle = [r for r in seam_rows if TINY_JS <= r["joint_samples"] < LONG_JS]
+    if middle:
+        v = [r["open_decode_ms"] for r in middle]
+        out.append(
+            f"| (no target) open + decode of files of {TINY_JS:,}-{LONG_JS:,} joint-samples | {len(middle)} Seam rows "
+            f"| max {max(v):.3f} ms, median {statistics.median(v):.3f} | - |"
+        )
+    frames = {r["clip"]: r["frames"] for r in rows}
+    smaller = [(n, v) for n, what, v, _ in checks if what.startswith("seam @ seed error") and what.endswith("(files)")]
+    counted = [(n, v) for n, v in smaller if frames[n] >= MIN_FRAMES]
+    if counted:
+        worst = min(counted, key=lambda t: t[1])
+        line(
+            "Seam at the seed's error >= 3x smaller (files)",
+            f"{len(counted)} clips of >= {MIN_FRAMES} frames",
+            f"min {worst[1]:.2f}x ({worst[0]}), median {statistics.median(v for _, v in counted):.2f}x",
+            worst[1] >= 3,
+        )
+    left = [f"{n} ({frames[n]} frames, {v:.2f}x)" for n, v in smaller if frames[n] < MIN_FRAMES]
+    if left:
+        out.append(f"\nnot counted for the 3x figure (< {MIN_FRAMES} frames): {', '.join(left)}")
+    return "\n".join(out)
 
 
 if __name__ == "__main__":
