@@ -144,12 +144,18 @@ class Legs:
 
 def place(clip: Clip, move: Alignment) -> Clip:
     """The clip turned and slid on the ground as a whole (its roots moved; cm)."""
-    rot = clip.rotations.copy()
-    tr = clip.translations.copy()
-    roots = clip.skeleton.roots
-    rot[:, roots] = quat.mul(move.rotation, rot[:, roots])
-    tr[:, roots] = move.apply(tr[:, roots], scale=1.0 / clip.cm_per_unit)
+    rot, tr = place_motion(clip.rotations, clip.translations, clip.skeleton.roots, move, clip.cm_per_unit)
     return clip.with_motion(rot, tr)
+
+
+def place_motion(rotations: np.ndarray, translations: np.ndarray, roots, move: Alignment, cm_per_unit: float):
+    """Frames (F, J, 4) and (F, J, 3) turned and slid on the ground as a whole: copies with
+    the roots moved by `move` (cm)."""
+    rot = rotations.copy()
+    tr = translations.copy()
+    rot[:, roots] = quat.mul(move.rotation, rot[:, roots])
+    tr[:, roots] = move.apply(tr[:, roots], scale=1.0 / cm_per_unit)
+    return rot, tr
 
 
 def _positions_cm(clip: Clip, frames) -> np.ndarray:
@@ -214,22 +220,43 @@ def _planted_at(clip: Clip, frame: int, legs: Legs, ground: dict, side: str) -> 
 # --- direct ---------------------------------------------------------------------------------------------
 
 
+@dataclass
+class Ends:
+    """What a join needs to know of A's end and B's start whatever the transition's length
+    and pieces: the legs, each foot joint's ground level (file units) and, per side, whether
+    the foot is down at A's out-point and at B's in-point. Heights and speeds do not change
+    where B is placed on the ground, so B is looked at where it is."""
+
+    legs: Legs
+    ground_a: dict
+    ground_b: dict
+    down_a: dict
+    down_b: dict
+
+    @classmethod
+    def of(cls, a: Clip, a_out: int, b: Clip, b_in: int, ground_a: dict, ground_b: dict, legs: Legs) -> Ends:
+        return cls(
+            legs,
+            ground_a,
+            ground_b,
+            {s: _planted_at(a, a_out, legs, ground_a, s) for s in legs.foot},
+            {s: _planted_at(b, b_in, legs, ground_b, s) for s in legs.foot},
+        )
+
+
 def _leg_schedule(
     a: Clip,
     a_out: int,
     b: Clip,
     b_in: int,
-    legs: Legs,
-    ground_a: dict,
-    ground_b: dict,
+    ends: Ends,
     alternate: bool,
     length_s: float,
 ):
     """Per side: the window (u0, u1) of the transition in which the leg moves, and whether
     its foot is planted before (at A's end) and after (at B's start) that window."""
     sched = {}
-    down_a = {s: _planted_at(a, a_out, legs, ground_a, s) for s in legs.foot}
-    down_b = {s: _planted_at(b, b_in, legs, ground_b, s) for s in legs.foot}
+    legs, down_a, down_b = ends.legs, ends.down_a, ends.down_b
     pa = _positions_cm(a, [a_out])[0]
     pb = _positions_cm(b, [b_in])[0]
     travel = {s: float(np.linalg.norm((pa[legs.foot[s]] - pb[legs.foot[s]])[[0, 2]])) for s in legs.foot}
@@ -287,9 +314,9 @@ def direct_frames(
     rv = s[..., None] * r
     chord = r / T
     if va is not None:
-        rv += _quintic_decay(np.zeros_like(r), (va[0] - chord) * free[:, None], T, decay)[1:]
+        rv += _decay_from_rest((va[0] - chord) * free[:, None], T, decay)[1:]
     if vb is not None:
-        rv += _quintic_decay(np.zeros_like(r), -(vb[0] - chord) * free[:, None], T, decay)[::-1][:-1]
+        rv += _decay_from_rest(-(vb[0] - chord) * free[:, None], T, decay)[::-1][:-1]
     rot = from_rotvec(q0, rv)
     tr = np.broadcast_to(a.translations[a_out], (L,) + a.translations.shape[1:]).copy()
     roots = a.skeleton.roots
@@ -337,15 +364,34 @@ def piece_motion(piece, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray]:
     """A database piece as n frames of A's skeleton (its start and end included), time-
     warped to fit and aligned onto A's end: local rotations (n, J, 4) and translations (n, J, 3)
     in A's units (non-root joints on A's own offsets)."""
-    g = piece.group
-    rot_g, tr_g = piece.motion()
-    t = np.linspace(0.0, len(rot_g) - 1, n)
-    rot, tr_s = sample(rot_g, tr_g, t)
+    rot, tr = piece_motions([piece], a, n)
+    return rot[0], tr[0]
+
+
+def piece_motions(pieces: list, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """piece_motion of every piece at once: (P, n, J, 4) and (P, n, J, 3)."""
+    g = pieces[0].group
+    motions = [p.motion() for p in pieces]
+    # every piece's frames one after the other, sampled at once at each one's own times
+    sizes = np.array([len(r) for r, _ in motions])
+    first = np.r_[0, np.cumsum(sizes)[:-1]]
+    t = np.stack([np.linspace(0.0, k - 1, n) for k in sizes])
+    i0 = np.minimum(np.floor(t).astype(np.int64), sizes[:, None] - 1)
+    i1 = np.minimum(i0 + 1, sizes[:, None] - 1)
+    u = (t - i0).reshape(-1, 1)
+    rot_g = np.concatenate([r for r, _ in motions])
+    tr_g = np.concatenate([x for _, x in motions])
+    i0, i1 = (first[:, None] + i0).ravel(), (first[:, None] + i1).ravel()
+    rot = quat.slerp(rot_g[i0], rot_g[i1], u)
     roots = a.skeleton.roots
-    tr = np.broadcast_to(a.translations[-1], (n,) + a.translations.shape[1:]).copy()
-    root_cm = tr_s[:, roots] * g.cm_per_unit
-    tr[:, roots] = piece.align_a.apply(root_cm) / a.cm_per_unit
-    rot[:, roots] = quat.mul(piece.align_a.rotation, rot[:, roots])
+    root_cm = (tr_g[i0][:, roots] + (tr_g[i1][:, roots] - tr_g[i0][:, roots]) * u[..., None]) * g.cm_per_unit
+    P = len(pieces)
+    rot = rot.reshape((P, n) + rot.shape[1:])
+    root_cm = root_cm.reshape((P, n) + root_cm.shape[1:])
+    align = Alignment(*(np.array([getattr(p.align_a, k) for p in pieces], float) for k in ("theta", "x", "z")))
+    tr = np.broadcast_to(a.translations[-1], (P, n) + a.translations.shape[1:]).copy()
+    tr[:, :, roots] = align.apply(root_cm) / a.cm_per_unit
+    rot[:, :, roots] = quat.mul(align.rotation[:, None, None], rot[:, :, roots])
     return rot, tr
 
 
@@ -410,6 +456,16 @@ def _quintic_decay(x0, v0, n_frames: int, length: int):
     return np.where(t < t1, x, 0.0)
 
 
+def _decay_from_rest(v0, n_frames: int, length: int):
+    """_quintic_decay of an offset that starts at zero moving at v0 (...): x(t) = v0 t (1 - t / t1)^4
+    up to t1 = length, then 0; (n, ...). One curve scales every joint's v0."""
+    v0 = np.asarray(v0, float)
+    t1 = float(max(length, 1))
+    t = np.arange(n_frames, dtype=float)
+    f = np.where(t < t1, t * (1.0 - t / t1) ** 4, 0.0)
+    return f.reshape((-1,) + (1,) * v0.ndim) * v0
+
+
 def correct(
     rot: np.ndarray,
     tr: np.ndarray,
@@ -459,6 +515,41 @@ def correct(
     return match_velocities(out_r, out_t, roots, start_vel, end_vel, fps)
 
 
+def correct_many(
+    rot: np.ndarray, tr: np.ndarray, start_rot, start_root, end_rot, end_root, roots, legs, order, vel, **kw
+):
+    """correct() of P pieces at once, (P, n, J, 4) and (P, n, J, 3): the pieces side by side
+    as P times J joints of one motion, which is what correct() does joint by joint."""
+    P, n, J = rot.shape[:3]
+    R = len(roots)
+    fold_r = rot.transpose(1, 0, 2, 3).reshape(n, P * J, 4)
+    fold_t = tr.transpose(1, 0, 2, 3).reshape(n, P * J, 3)
+    shift = (np.arange(P)[:, None] * J).ravel()
+
+    def joints(js):
+        return (np.arange(P)[:, None] * J + np.asarray(js)[None, :]).ravel()
+
+    legs_f = Legs({s: joints(js) for s, js in legs.joints.items()}, legs.foot, legs.toe) if legs else None
+    tile_v = None
+    if vel is not None:
+        tile_v = tuple(None if v is None else (np.tile(v[0], (P, 1)), np.tile(v[1], (P, 1))) for v in vel)
+    r, t = correct(
+        fold_r,
+        fold_t,
+        np.tile(start_rot, (P, 1)),
+        np.tile(start_root, (P, 1)),
+        np.tile(end_rot, (P, 1)),
+        np.tile(end_root, (P, 1)),
+        joints(roots) if R else shift,
+        legs=legs_f,
+        order=order,
+        start_vel=tile_v[0] if tile_v else None,
+        end_vel=tile_v[1] if tile_v else None,
+        **kw,
+    )
+    return r.reshape(n, P, J, 4).transpose(1, 0, 2, 3), t.reshape(n, P, J, 3).transpose(1, 0, 2, 3)
+
+
 def match_velocities(rot: np.ndarray, tr: np.ndarray, roots, start_vel, end_vel, fps: float):
     """A motion (n frames, its first and last fixed) whose velocity at either end is made
     A's (start_vel) and B's (end_vel), where given: the difference added as an offset that
@@ -472,13 +563,13 @@ def match_velocities(rot: np.ndarray, tr: np.ndarray, roots, start_vel, end_vel,
     extra_t = np.zeros(tr[:, roots].shape)
     if start_vel is not None:
         dv = start_vel[0] - rotvec(rot[0], rot[1])
-        extra += _quintic_decay(np.zeros_like(dv), dv, n, k)
-        extra_t += _quintic_decay(np.zeros_like(start_vel[1]), start_vel[1] - (tr[1, roots] - tr[0, roots]), n, k)
+        extra += _decay_from_rest(dv, n, k)
+        extra_t += _decay_from_rest(start_vel[1] - (tr[1, roots] - tr[0, roots]), n, k)
     if end_vel is not None:
         dv = -(end_vel[0] - rotvec(rot[-2], rot[-1]))
-        extra += _quintic_decay(np.zeros_like(dv), dv, n, k)[::-1]
+        extra += _decay_from_rest(dv, n, k)[::-1]
         dt = -(end_vel[1] - (tr[-1, roots] - tr[-2, roots]))
-        extra_t += _quintic_decay(np.zeros_like(dt), dt, n, k)[::-1]
+        extra_t += _decay_from_rest(dt, n, k)[::-1]
     out_r = from_rotvec(rot, extra)
     out_t = tr.copy()
     out_t[:, roots] = tr[:, roots] + extra_t

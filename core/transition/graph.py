@@ -464,6 +464,32 @@ def _path(
     return p
 
 
+def find(
+    a: Clip,
+    a_out: int,
+    b: Clip,
+    b_in: int,
+    db: Database | Group,
+    length: int | None = None,
+    b_fixed: bool = False,
+    top_k: int | None = None,
+) -> tuple[list[Path], Group | None, list[str], int]:
+    """The graph's paths for a transition, the group searched, notes, and the transition's
+    length (as join.find gives pieces)."""
+    from . import join as J
+
+    top_k = J.TOP_K if top_k is None else top_k
+    notes: list[str] = []
+    g = J.group_of(a, db, notes)
+    if g is None:
+        return [], None, notes, length or 0
+    lengths, target = J.lengths_of(a, g, length)
+    paths = find_paths(g, J._query(a, a_out, b, b_in, g, lengths, target, b_fixed), top_k)
+    if length is None and paths:
+        length = J.length_of(a, g, paths[0])
+    return paths, g, notes, length or 0
+
+
 def joined(
     a: Clip,
     a_out: int,
@@ -480,15 +506,8 @@ def joined(
     from . import join as J
 
     J._check(a, a_out, b, b_in)
-    top_k = J.TOP_K if top_k is None else top_k
     average_k = J.AVERAGE if average_k is None else average_k
-    notes: list[str] = []
-    g = J.group_of(a, db, notes)
-    if g is None:
-        return J.direct(a, a_out, b, b_in, length, seams, b_fixed, None, notes)
-    lengths, target = J.lengths_of(a, g, length)
-    paths = find_paths(g, J._query(a, a_out, b, b_in, g, lengths, target, b_fixed), top_k)
-    if not J.usable(paths, notes):
+    paths, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
+    if g is None or not J.usable(paths, notes):
         return J.direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
-    L = length if length is not None else J.length_of(a, g, paths[0])
     return J.from_pieces(a, a_out, b, b_in, paths, L, g, seams, b_fixed, average_k, "graph", notes)

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..clip import Clip
 from . import blend, features
-from .blend import Join, Legs, Seams
+from .blend import Ends, Join, Legs, Seams
 from .database import Database, Group
 from .distance import Alignment, cm
 from .search import Piece, Query, Searcher
@@ -49,6 +49,13 @@ def _grounds(a: Clip, b: Clip, legs: Legs, group: Group | None, short: bool):
     return own(a), own(b)
 
 
+def ends_of(a: Clip, a_out: int, b: Clip, b_in: int, group: Group | None, short: bool) -> Ends:
+    """What the join needs of A's end and B's start (blend.Ends); made once per cut point."""
+    legs = Legs.of(a.skeleton)
+    ga, gb = _grounds(a, b, legs, group, short)
+    return Ends.of(a, a_out, b, b_in, ga, gb, legs)
+
+
 def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, seams: Seams, ground: dict | None = None):
     """The joined clip with its planted feet held, and the frames each foot joint is held
     (the masks asked for, where the lock is off)."""
@@ -67,18 +74,17 @@ def direct(
     b_fixed: bool = False,
     group: Group | None = None,
     notes: list[str] | None = None,
+    ends: Ends | None = None,
 ) -> Join:
     """Direct interpolation from A's frame a_out to B's frame b_in over `length` frames
-    (default DIRECT_AUTO_S seconds)."""
+    (default DIRECT_AUTO_S seconds). `ends`: ends_of() the same cut points, if known."""
     _check(a, a_out, b, b_in)
     L = int(length) if length is not None else max(1, int(round(DIRECT_AUTO_S * a.fps)))
     move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
     bp = blend.place(b, move) if not b_fixed else b
-    legs = Legs.of(a.skeleton)
-    ga, gb = _grounds(a, bp, legs, group, short=b_fixed)
-    sched = (
-        blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, seams.foot_alternating, L / a.fps) if legs.foot else {}
-    )
+    ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
+    legs, ga = ends.legs, ends.ground_a
+    sched = blend._leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if legs.foot else {}
     rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, legs)
     out = blend.assemble(a, a_out, bp, b_in, rot, tr)
     first = a_out + 1
@@ -210,25 +216,26 @@ def from_pieces(
     average_k: int = AVERAGE,
     mode: str = "search",
     notes: list[str] | None = None,
+    ends: Ends | None = None,
 ) -> Join:
     """Join A and B through pieces (each a search.Piece, or a graph path with the same
     fields): every piece time-warped to `length` frames, aligned onto A's end, bent onto
     A's and B's poses, and the first `average_k` averaged, with the direct interpolation
-    as one more candidate of weight DIRECT_SHARE."""
+    as one more candidate of weight DIRECT_SHARE. `ends`: ends_of() the same cut points."""
     L = length
     n = L + 2
     use = pieces[: max(1, average_k)]
     roots = a.skeleton.roots
     move = Alignment.identity() if b_fixed else _b_move(use, b, b_in)
     bp = blend.place(b, move) if not b_fixed else b
-    legs = Legs.of(a.skeleton)
-    ga, gb = _grounds(a, bp, legs, g, short=b_fixed)
+    ends = ends or ends_of(a, a_out, b, b_in, g, short=b_fixed)
+    legs, ga = ends.legs, ends.ground_a
     order = None
     if seams.foot_alternating and len(legs.foot) == 2:
-        sched = blend._leg_schedule(a, a_out, bp, b_in, legs, ga, gb, True, L / a.fps)
+        sched = blend._leg_schedule(a, a_out, bp, b_in, ends, True, L / a.fps)
         if any(w != (0.0, 1.0) for w, _, _ in sched.values()):
             order = {s: w for s, (w, _, _) in sched.items()}
-    ends = (
+    poses = (
         a.rotations[a_out],
         a.translations[a_out, roots],
         bp.rotations[b_in],
@@ -244,73 +251,64 @@ def from_pieces(
     lengths = (max(1, min(seam_frames[0], n - 1)), max(1, min(seam_frames[1], n - 1)))
     vel = (blend._velocity(a, a_out, forward=False), blend._velocity(bp, b_in, forward=True))
     direct = blend.direct_frames(a, a_out, bp, b_in, L) if DIRECT_SHARE > 0 else None
-    rot, tr = _bent_average(a, use, n, ends, seams.shape, lengths, legs, order, vel, direct)
+    rot, tr = _bent_average(a, use, n, poses, seams.shape, lengths, legs, order, vel, direct)
     out = blend.assemble(a, a_out, bp, b_in, rot[1:-1], tr[1:-1])
     first = a_out + 1
-    masks = _piece_contacts(a, a_out, bp, b_in, use, g, L, legs, ga, gb, out.n_frames)
+    masks = _piece_contacts(use, g, first, L, ends, out.n_frames)
     out, masks = _lock(out, first, L, masks, legs, seams, ga)
     return Join(out, first, L, move, mode, list(pieces), list(notes or []), masks)
 
 
-def _bent_average(a: Clip, use: list, n: int, ends, shape: str, lengths, legs: Legs, order, vel, direct):
+def _bent_average(a: Clip, use: list, n: int, poses, shape: str, lengths, legs: Legs, order, vel, direct):
     """The pieces' motions bent onto A's and B's poses and averaged (n frames, both ends
     included), the direct interpolation `direct` counted as one more."""
     ease = min(int(round(blend.EASE_S * a.fps)), (n - 1) // 8)
-    start_rot, start_root, end_rot, end_root = ends
-    roots = a.skeleton.roots
-    rots, trs = [], []
-    for p in use:
-        rot, tr = blend.piece_motion(p, a, n)
-        r2, t2 = blend.correct(
-            rot,
-            tr,
-            start_rot,
-            start_root,
-            end_rot,
-            end_root,
-            roots,
-            shape,
-            lengths,
-            legs,
-            order,
-            vel[0],
-            vel[1],
-            ease,
-            a.fps,
-        )
-        rots.append(r2)
-        trs.append(t2)
+    start_rot, start_root, end_rot, end_root = poses
+    rot, tr = blend.piece_motions(use, a, n)
+    rots, trs = blend.correct_many(
+        rot,
+        tr,
+        start_rot,
+        start_root,
+        end_rot,
+        end_root,
+        a.skeleton.roots,
+        legs,
+        order,
+        vel,
+        shape=shape,
+        lengths=lengths,
+        ease=ease,
+        fps=a.fps,
+    )
     w = np.ones(len(use))
     if direct is not None:
         # where the pieces disagree with each other, the plain path between A and B
         dr, dt = direct
-        rots.append(np.concatenate([start_rot[None], dr, end_rot[None]]))
-        full = np.concatenate([trs[0][:1], dt, trs[0][-1:]])
-        trs.append(full)
+        rots = np.concatenate([rots, np.concatenate([start_rot[None], dr, end_rot[None]])[None]])
+        trs = np.concatenate([trs, np.concatenate([trs[0, :1], dt, trs[0, -1:]])[None]])
         w = np.r_[w, DIRECT_SHARE * w.sum()]
-    return blend.average(np.stack(rots), np.stack(trs), w)
+    return blend.average(rots, trs, w)
 
 
-def _piece_contacts(a, a_out, b, b_in, pieces, g: Group, L: int, legs: Legs, ga, gb, n_out: int) -> dict:
-    """Planted feet over the joined clip's transition: a vote of the pieces' own contacts
-    (each time-warped as its motion was), and A's and B's at the seams."""
-    first = a_out + 1
+def _piece_contacts(pieces, g: Group, first: int, L: int, ends: Ends, n_out: int) -> dict:
+    """Planted feet over the joined clip's transition (frames first..first + L - 1): a vote
+    of the pieces' own contacts (each time-warped as its motion was), and A's and B's at
+    the seams."""
     cols = {int(j): k for k, j in enumerate(g.contact_joints)}
+    legs = ends.legs
     masks = {}
+    votes_all = None
+    if cols:
+        contacts = [p.contacts() for p in pieces]
+        votes_all = sum(c[np.round(np.linspace(0, len(c) - 1, L + 2)[1:-1]).astype(int)] for c in contacts)  # (L, K)
     for side in legs.foot:
-        down_a = blend._planted_at(a, a_out, legs, ga, side)
-        down_b = blend._planted_at(b, b_in, legs, gb, side)
         for j in legs.effectors(side):
             m = np.zeros(n_out, bool)
-            m[first - 1] = down_a
-            m[first + L] = down_b
-            if j in cols:
-                votes = np.zeros(L)
-                for p in pieces:
-                    c = p.contacts()
-                    t = np.linspace(0, len(c) - 1, L + 2)[1:-1]
-                    votes += c[np.round(t).astype(int), cols[j]]
-                m[first : first + L] = votes >= VOTE * len(pieces)
+            m[first - 1] = ends.down_a[side]
+            m[first + L] = ends.down_b[side]
+            if j in cols and votes_all is not None:
+                m[first : first + L] = votes_all[:, cols[j]] >= VOTE * len(pieces)
             masks[j] = m
     return masks
 

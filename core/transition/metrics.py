@@ -13,7 +13,10 @@ All take batches: windows (B, T, J, .) of the generated frames only.
         mover's distance between the cumulative spectra of prediction and ground truth,
         averaged over channels weighted by the ground truth's power.
   skate mean over the feet and frames of the horizontal step (cm/frame) times
-        clamp(2 - 2^(h / 2.5 cm), 0, 1), h the joint's height above its ground level.
+        clamp(2 - 2^(h / 2.5 cm), 0, 1), h the joint's height above its ground level;
+        skate_per_frame the same, frame by frame (the editor's curve).
+  jump  a frame's largest joint acceleration, |p[t+1] - 2 p[t] + p[t-1]| (cm/frame^2):
+        how much a joint's velocity jumps there (a pop).
 """
 
 from __future__ import annotations
@@ -66,3 +69,22 @@ def skate(
     step = np.hypot(p[..., 0] - prev[..., 0], p[..., 2] - prev[..., 2])
     h = p[..., 1] - np.asarray(ground_cm)
     return float(np.mean(step * skate_weight(h)))
+
+
+def skate_per_frame(positions_cm: np.ndarray, feet: list[int], ground_cm: np.ndarray) -> np.ndarray:
+    """Foot skate (F,) of one clip's frames (F, J, 3): frame t's mean over the feet of its
+    height-weighted horizontal step from frame t - 1 (0 at the first frame)."""
+    p = positions_cm[:, feet]
+    step = np.hypot(*(p[1:] - p[:-1])[..., [0, 2]].transpose(2, 0, 1))
+    h = p[1:, :, 1] - np.asarray(ground_cm)
+    return np.r_[0.0, np.mean(step * skate_weight(h), axis=1)]
+
+
+def acceleration(positions_cm: np.ndarray) -> np.ndarray:
+    """The largest joint acceleration (F,) at each frame of (F, J, 3), cm/frame^2 (0 at
+    the first and last frames)."""
+    out = np.zeros(len(positions_cm))
+    if len(positions_cm) >= 3:
+        p = positions_cm
+        out[1:-1] = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max(axis=1)
+    return out
