@@ -22,6 +22,8 @@ COMMANDS = {
     "index": "build (or refresh) the motion database of a folder, cached for transitions",
     "transition": "join clip A's end to clip B's start with a transition, into one BVH",
     "inbetween": "fill the transition frames of in-betweening windows (a folder with windows.json)",
+    "sequence": "join pieces of clips (FILE@IN:OUT ...) with transitions into one BVH, and save it as a project",
+    "render-sequence": "render a saved project (.seamproj) into one BVH",
 }
 
 USAGE = """usage: seam [FILES...] [--screenshot OUT.png [--frame N] [--size WxH]]
@@ -721,7 +723,15 @@ HANDLERS = {
     "index": cmd_index,
     "transition": cmd_transition,
     "inbetween": cmd_inbetween,
+    "sequence": lambda argv: _sequence_command("cmd_sequence", argv),
+    "render-sequence": lambda argv: _sequence_command("cmd_render_sequence", argv),
 }
+
+
+def _sequence_command(name: str, argv) -> int:
+    from app import sequence_cli
+
+    return getattr(sequence_cli, name)(argv)
 
 
 def main(argv=None) -> int:
