@@ -26,7 +26,7 @@ COMMANDS = {
     "render-sequence": "render a saved project (.seamproj) into one BVH",
 }
 
-USAGE = """usage: seam [FILES...] [--screenshot OUT.png [--frame N] [--size WxH]]
+USAGE = """usage: seam [FILES...] [--project P.seamproj] [--screenshot OUT.png [--frame N] [--size WxH]]
        seam COMMAND [ARGS...]
 
 Seam: an editor for motion-capture dance clips (BVH, ASE, TRC).
@@ -164,6 +164,7 @@ def _editor_parser() -> argparse.ArgumentParser:
     p.add_argument("--screenshot", metavar="OUT.png")
     p.add_argument("--frame", type=int, default=0)
     p.add_argument("--size", default="1280x720")
+    p.add_argument("--project", metavar="P.seamproj")
     return p
 
 
@@ -176,7 +177,7 @@ def cmd_editor(argv) -> int:
         return 2
     from app import main as editor  # the GUI stack is imported only here
 
-    return editor.run(args.files, screenshot=args.screenshot, frame=args.frame, size=(w, h))
+    return editor.run(args.files, screenshot=args.screenshot, frame=args.frame, size=(w, h), project=args.project)
 
 
 # --- codec ------------------------------------------------------------------------------

@@ -11,39 +11,64 @@ import os
 import shutil
 import sys
 import time
+import traceback
 
 from imgui_bundle import hello_imgui, imgui, immapp
 
 from core import demo
+from core import project as proj
 from core.io import FormatError
 
 from .panels import bin as bin_panel
 from .panels import compression as compression_panel
 from .panels import footslide as footslide_panel
 from .panels import inspector, timeline, viewport
+from .panels import sequence as sequence_panel
+from .project_io import ProjectActions
 from .render import png
 from .render.renderer import Renderer
-from .state import AppState
+from .state import AppState, read_files
 
 DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")
 
 
-class Editor:
-    def __init__(self, files=(), size=(1280, 720), ini_path: str | None = "user", demo_clips=True):
-        self.state = AppState()
+def user_config_dir() -> str:
+    return os.path.join(hello_imgui.ini_folder_location(hello_imgui.IniFolderType.app_user_config_folder), "Seam")
+
+
+class Editor(ProjectActions):
+    def __init__(
+        self,
+        files=(),
+        size=(1280, 720),
+        ini_path: str | None = "user",
+        demo_clips=True,
+        config_dir: str | None = "user",
+        project: str | None = None,
+    ):
+        self.config_dir = user_config_dir() if config_dir == "user" else config_dir
+        self.state = AppState(self.config_dir)
         self.renderer: Renderer | None = None
         self.dialog = None
-        self.path_popup = False
+        self.dialog_action = None  # what the native dialog's answer is for
+        self.prompt: tuple[str, str, object] | None = None  # (title, hint, action) of a path prompt
+        self.prompt_open = False
         self.path_text = ""
+        self._title = ""
+        self.panel_errors: list[str] = []
         self.frames = 0
         self._drop_callback = None
         self.on_frame = None  # hook for scripted runs (screenshots, benches)
         self.pixels = None  # the viewport's last frame, when asked for (tests)
         files = list(files)
-        if files:
+        if project is not None:
+            self.open_project_now(project)
+        elif files:
             self.state.pending_files.extend(files)
         elif demo_clips:
             self.load_demos()
+        if project is None:
+            self.offer_untitled_autosave()
         self.params = self._params(size, ini_path)
 
     # --- actions -------------------------------------------------------------------------
@@ -55,8 +80,24 @@ class Editor:
         self.state.status = "Demo clips: a step-touch on A, a box step turning on B"
 
     def open_files(self, paths) -> None:
-        """Files into the bin; the first two that load go on A and B when those are empty."""
-        items = self.state.open_files(paths)
+        """Files into the bin, read off the UI thread (a progress bar in the status bar, and
+        Cancel); the first two that load go on A and B when those are empty."""
+        paths = [os.fspath(p) for p in paths]
+        if not paths:
+            return
+        self.state.status = f"Opening {len(paths)} file(s)..."
+        self.state.jobs.start(
+            "open",
+            lambda job: read_files(paths, job.step),
+            on_done=self._opened,
+            on_error=lambda e: setattr(self.state, "status", f"Opening stopped: {e}"),
+        )
+
+    def open_files_now(self, paths) -> None:
+        self._opened(read_files(paths))
+
+    def _opened(self, items) -> None:
+        self.state.add_items(items)
         for item in items:
             if not item.ok:
                 continue
@@ -64,19 +105,33 @@ class Editor:
                 if self.state.actors[label].item is None:
                     self.state.assign(item, label)
                     break
+        self.state.render_sequence()  # a missing clip of the sequence may be here now
 
     def open_dialog(self) -> None:
-        if any(shutil.which(t) for t in DIALOG_TOOLS):
+        self.ask_path(
+            "Open file",
+            "the path of a BVH, ASE or TRC file",
+            lambda path: self.open_files([path]),
+            native=("open", ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC", "All files", "*"], True),
+        )
+
+    def ask_path(self, title: str, hint: str, action, native=None) -> None:
+        """A path from the person: the system's file dialog where there is one (native =
+        (kind, filters, many)), else a path box. `action(path)` gets the answer."""
+        if native is not None and any(shutil.which(t) for t in DIALOG_TOOLS):
             from imgui_bundle import portable_file_dialogs as pfd
 
-            self.dialog = pfd.open_file(
-                "Open capture files",
-                os.getcwd(),
-                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC", "All files", "*"],
-                pfd.opt.multiselect,
-            )
-        else:  # no native dialog on this machine: ask for a path
-            self.path_popup = True
+            kind, filters, many = native
+            if kind == "open":
+                self.dialog = pfd.open_file(title, os.getcwd(), filters, pfd.opt.multiselect if many else pfd.opt.none)
+            elif kind == "save":
+                self.dialog = pfd.save_file(title, os.getcwd(), filters)
+            else:
+                self.dialog = pfd.select_folder(title, os.getcwd())
+            self.dialog_action = action
+            return
+        self.prompt = (title, hint, action)
+        self.prompt_open = True
 
     def on_drop(self, paths) -> None:
         self.state.pending_files.extend(os.fsdecode(p) for p in paths)
@@ -93,9 +148,30 @@ class Editor:
 
         return run
 
+    def _guarded(self, label: str, fn) -> None:
+        """A panel's bug must not take the editor (and a person's unsaved work) down: the
+        panel's imgui state is recovered, the error shown, and the editor goes on. Tests
+        (SEAM_STRICT=1) want it raised."""
+        saved = imgui.internal.ErrorRecoveryState()
+        imgui.internal.error_recovery_store_state(saved)
+        try:
+            fn()
+        except Exception as e:
+            if os.environ.get("SEAM_STRICT") == "1":
+                raise
+            imgui.internal.error_recovery_try_to_recover_window_state(saved)
+            message = f"{label}: {type(e).__name__}: {e}"
+            if message not in self.panel_errors:
+                self.panel_errors.append(message)
+                traceback.print_exc()
+            self.state.status = f"Internal error in the {message} (the editor carries on; please report it)"
+
     def _post_init(self) -> None:
         self.renderer = Renderer()
-        imgui.get_io().config_windows_move_from_title_bar_only = True
+        io = imgui.get_io()
+        io.config_windows_move_from_title_bar_only = True
+        if os.environ.get("SEAM_STRICT") != "1":
+            io.config_error_recovery_enable_assert = False  # recover, as _guarded asks
         try:
             import glfw
             from imgui_bundle import glfw_utils
@@ -135,9 +211,12 @@ class Editor:
         st.poll_jobs()
         if self.dialog is not None and self.dialog.ready(0):
             chosen = self.dialog.result()
-            self.dialog = None
-            if chosen:
-                self.open_files(chosen)
+            self.dialog, action = None, self.dialog_action
+            if chosen and action is not None:
+                for path in [chosen] if isinstance(chosen, str) else chosen:
+                    action(path)
+        self.autosave_tick()
+        self._update_title()
         st.advance(imgui.get_io().delta_time if self.frames else 0.0)
         self.params.fps_idling.enable_idling = not st.playback.playing
         self.frames += 1
@@ -146,27 +225,52 @@ class Editor:
 
     def _global_keys(self) -> None:
         io = imgui.get_io()
+        K = imgui.Key
         if not io.want_text_input and not imgui.is_any_item_active():
-            if imgui.is_key_pressed(imgui.Key.space, False):
+            if imgui.is_key_pressed(K.space, False):
                 self.state.playback.playing = not self.state.playback.playing
-            if io.key_ctrl and imgui.is_key_pressed(imgui.Key.o, False):
-                self.open_dialog()
-        self._path_dialog()
+            if io.key_ctrl:
+                if imgui.is_key_pressed(K.o, False):
+                    self.open_project_dialog() if io.key_shift else self.open_dialog()
+                if imgui.is_key_pressed(K.s, False):
+                    self.save_project_as() if io.key_shift else self.save_project()
+                if imgui.is_key_pressed(K.z, False):
+                    self.redo() if io.key_shift else self.undo()
+                if imgui.is_key_pressed(K.y, False):
+                    self.redo()
+                if imgui.is_key_pressed(K.e, False):
+                    self.export_sequence_dialog()
+                if imgui.is_key_pressed(K.n, False):
+                    self.new_project()
+            elif not viewport.has_keys():  # I and O in the viewport move the actors
+                if imgui.is_key_pressed(K.i, False):
+                    self.state.mark(0)
+                if imgui.is_key_pressed(K.o, False):
+                    self.state.mark(1)
+                if imgui.is_key_pressed(K.delete, False) and self.state.edit.selection is not None:
+                    self.delete_selected()
+        self._path_prompt()
+        self._autosave_offer()
 
-    def _path_dialog(self) -> None:
-        if self.path_popup:
-            imgui.open_popup("Open file")
-            self.path_popup = False
-        if imgui.begin_popup_modal("Open file", None, imgui.WindowFlags_.always_auto_resize)[0]:
-            imgui.text("No native file dialog on this machine: type the path of a BVH, ASE or TRC file.")
+    def _path_prompt(self) -> None:
+        if self.prompt is None:
+            return
+        title, hint, action = self.prompt
+        if self.prompt_open:
+            imgui.open_popup(title)
+            self.prompt_open = False
+        if imgui.begin_popup_modal(title, None, imgui.WindowFlags_.always_auto_resize)[0]:
+            imgui.text(f"No native file dialog on this machine: type {hint}.")
             imgui.set_next_item_width(520)
             enter, self.path_text = imgui.input_text("Path", self.path_text, imgui.InputTextFlags_.enter_returns_true)
-            if imgui.button("Open") or enter:
-                self.open_files([os.path.expanduser(self.path_text.strip())])
+            if imgui.button("OK") or enter:
                 imgui.close_current_popup()
+                self.prompt = None
+                action(os.path.expanduser(self.path_text.strip()))
             imgui.same_line()
             if imgui.button("Cancel"):
                 imgui.close_current_popup()
+                self.prompt = None
             imgui.end_popup()
 
     def _menus(self) -> None:
@@ -176,8 +280,34 @@ class Editor:
             if imgui.menu_item("Demo clips", "", False)[0]:
                 self.load_demos()
             imgui.separator()
+            if imgui.menu_item("New project", "Ctrl+N", False)[0]:
+                self.new_project()
+            if imgui.menu_item("Open project...", "Ctrl+Shift+O", False)[0]:
+                self.open_project_dialog()
+            if imgui.menu_item("Save project", "Ctrl+S", False)[0]:
+                self.save_project()
+            if imgui.menu_item("Save project as...", "Ctrl+Shift+S", False)[0]:
+                self.save_project_as()
+            imgui.separator()
+            if imgui.menu_item("Export sequence (BVH)...", "Ctrl+E", False, bool(self.state.edit.sequence.cuts))[0]:
+                self.export_sequence_dialog()
+            if imgui.menu_item("Motion database...", "", False)[0]:
+                self.choose_database()
+            imgui.separator()
             if imgui.menu_item("Quit", "", False)[0]:
                 self.params.app_shall_exit = True
+            imgui.end_menu()
+        if imgui.begin_menu("Edit"):
+            ed = self.state.edit
+            undo = ed.undo_stack[-1][0] if ed.undo_stack else ""
+            redo = ed.redo_stack[-1][0] if ed.redo_stack else ""
+            if imgui.menu_item(f"Undo {undo}###undo", "Ctrl+Z", False, bool(undo))[0]:
+                self.undo()
+            if imgui.menu_item(f"Redo {redo}###redo", "Ctrl+Shift+Z", False, bool(redo))[0]:
+                self.redo()
+            imgui.separator()
+            if imgui.menu_item("Delete", "Delete", False, ed.selection is not None)[0]:
+                self.delete_selected()
             imgui.end_menu()
         hello_imgui.show_view_menu(self.params)
         if imgui.begin_menu("Playback"):
@@ -205,6 +335,13 @@ class Editor:
             self._want_pixels = False
 
     def _status(self) -> None:
+        jobs = self.state.jobs.running
+        for k, job in enumerate(jobs):
+            imgui.progress_bar(job.progress, imgui.ImVec2(140, 0), job.label or job.name)
+            imgui.same_line()
+            if imgui.small_button(f"Cancel##job{k}"):
+                job.cancel()
+            imgui.same_line()
         imgui.text(self.state.status)
 
     # --- layout --------------------------------------------------------------------------
@@ -244,17 +381,17 @@ class Editor:
             return s
 
         p.docking_params.docking_splits = [
-            split("TimelineSpace", imgui.Dir.down, 0.16),
-            split("BinSpace", imgui.Dir.left, 0.20),
-            split("InspectorSpace", imgui.Dir.right, 0.24),
-            split("CompressionSpace", imgui.Dir.down, 0.5, initial="InspectorSpace"),
+            split("TimelineSpace", imgui.Dir.down, 0.25),
+            split("BinSpace", imgui.Dir.left, 0.18),
+            split("InspectorSpace", imgui.Dir.right, 0.30),
+            split("CompressionSpace", imgui.Dir.down, 0.35, initial="InspectorSpace"),
         ]
         st = self.state
 
         def window(label, dock, fn):
             def gui():
                 self._panel_background()
-                fn()
+                self._guarded(label, fn)
 
             w = hello_imgui.DockableWindow()
             w.label, w.dock_space_name, w.gui_function = label, dock, self._timed(gui)
@@ -264,6 +401,7 @@ class Editor:
             window("Clip Bin", "BinSpace", lambda: bin_panel.show(st, self)),
             window("Viewport", "MainDockSpace", self._viewport),
             window("Timeline", "TimelineSpace", lambda: timeline.show(st)),
+            window("Sequence", "InspectorSpace", lambda: sequence_panel.show(st, self)),
             window("Inspector", "InspectorSpace", lambda: inspector.show(st)),
             window("Compression", "CompressionSpace", lambda: compression_panel.show(st)),
             window("Foot slide", "CompressionSpace", lambda: footslide_panel.show(st)),
@@ -278,19 +416,30 @@ class Editor:
         immapp.run(self.params, self.addons)
 
 
-def run(files, screenshot=None, frame=0, size=(1280, 720)) -> int:
-    """`seam [FILES...]`: the editor; with `screenshot`, render once at `frame` and save."""
+def run(files, screenshot=None, frame=0, size=(1280, 720), project=None) -> int:
+    """`seam [FILES...]`: the editor; with `screenshot`, render once at `frame` and save;
+    with `project`, that project open."""
+    if project is not None:
+        try:
+            proj.load(project)
+        except proj.ProjectError as e:
+            print(f"seam: {e}", file=sys.stderr)
+            return 2
     if screenshot is None:
-        Editor(files, size=size).run()
+        ed = Editor(files, size=size, project=project)
+        ed.run()
         return 0
-    ed = Editor(files, size=size, ini_path=None)
+    ed = Editor(files, size=size, ini_path=None, config_dir=None, project=project, demo_clips=not project)
     # open the files now so that a bad one is reported before any window opens
     ed.state.pending_files = []
-    ed.open_files(files)
+    ed.open_files_now(files)
+    ed.state.jobs.wait_all(600)  # a project's database
+    ed.state.edit.worker.wait(600)
+    ed.state.poll_jobs()
     bad = [i for i in ed.state.bin if not i.ok]
     for item in bad:
         print(f"seam: {item.error}", file=sys.stderr)
-    if files and not ed.state.active_actors():
+    if (files or project) and not ed.state.active_actors():
         return 1
     ed.state.set_frame(frame, ed.state.actors["A"] if ed.state.actors["A"].motion else None)
 

@@ -17,7 +17,9 @@ from core.clip import Clip, Markers
 from core.io import FormatError, load
 
 from .compression import CompressionPreview
+from .edit import Edit, clips_of
 from .footslide_view import FootSlideView
+from .jobs import Jobs
 from .render.camera import Camera
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
@@ -103,6 +105,31 @@ class Actor:
         return p
 
 
+def read_file(path) -> BinItem:
+    """A bin entry for a file: its motion, or the error that stopped it from loading."""
+    path = os.fspath(path)
+    name = os.path.basename(path)
+    try:
+        return BinItem(name, path, motion=load(path))
+    except FormatError as e:
+        return BinItem(name, path, error=str(e))
+    except OSError as e:
+        return BinItem(name, path, error=f"{path}: cannot open: {e.strerror or e}")
+    except Exception as e:  # the editor must survive anything a file does to a reader
+        return BinItem(name, path, error=f"{path}: {type(e).__name__}: {e}")
+
+
+def read_files(paths, step=None) -> list[BinItem]:
+    """read_file of each path; `step(done, total, name)` after each (a job's progress)."""
+    paths = [os.fspath(p) for p in paths]
+    out = []
+    for k, p in enumerate(paths):
+        if step is not None:
+            step(k, len(paths), os.path.basename(p))
+        out.append(read_file(p))
+    return out
+
+
 def placement(motion) -> np.ndarray:
     """File-unit origin of a motion: its start on the ground (x, z of the first frame's
     root or centroid) and its floor height (the lowest point over the clip, sampled)."""
@@ -117,6 +144,16 @@ def placement(motion) -> np.ndarray:
         floor = np.nanpercentile(np.nanmin(pos[..., 1], axis=1), 2)
     origin = np.array([start[0], floor, start[2]])
     return np.nan_to_num(origin)
+
+
+@dataclass
+class TimelineView:
+    """What part of the timeline is shown: seconds from `start`, `span` seconds wide
+    (None: all of it)."""
+
+    start: float = 0.0
+    span: float | None = None
+    drag: tuple | None = None  # a handle being dragged: (mouse x, sequence, frames) at its start
 
 
 @dataclass
@@ -137,7 +174,7 @@ class ViewSettings:
 
 
 class AppState:
-    def __init__(self):
+    def __init__(self, config_dir: str | None = None):
         self.bin: list[BinItem] = []
         self.actors = {k: Actor(k, c) for k, c in ACTOR_COLORS.items()}
         self.actors["A"].offset[:] = (-0.75, 0.0)
@@ -153,26 +190,25 @@ class AppState:
         self.compression = CompressionPreview()
         self._shown_result = None
         self.footslide = FootSlideView()
+        self.jobs = Jobs()
+        self.edit = Edit(config_dir, analyse=lambda clip: self.footslide.analysis(clip))
+        self.timeline = TimelineView()
+        # the rendered sequence (played on A) and its directly joined twin (on B): not bin clips
+        self.sequence_item = BinItem("Sequence", None, derived=True)
+        self.direct_item = BinItem("Sequence, joined directly", None, derived=True)
+        self.sequence_on_actors = True  # A (and B, comparing) show the sequence once it has cuts
+        self._sequence_start = None  # the first cut A was placed for
 
     # --- the bin -------------------------------------------------------------------------
 
     def open_files(self, paths) -> list[BinItem]:
-        """Load files into the bin; a file that fails becomes an entry with its error."""
-        items = []
-        for path in paths:
-            path = os.fspath(path)
-            name = os.path.basename(path)
-            try:
-                item = BinItem(name, path, motion=load(path))
-                self.status = f"Opened {name}"
-            except FormatError as e:
-                item = BinItem(name, path, error=str(e))
-                self.status = f"Could not open {name}: {e.message}"
-            except Exception as e:  # the editor must survive anything a file does to a reader
-                item = BinItem(name, path, error=f"{path}: {type(e).__name__}: {e}")
-                self.status = f"Could not open {name}"
+        """Load files into the bin now; a file that fails becomes an entry with its error."""
+        return self.add_items(read_files(paths))
+
+    def add_items(self, items: list[BinItem]) -> list[BinItem]:
+        for item in items:
             self.bin.append(item)
-            items.append(item)
+            self.status = f"Opened {item.name}" if item.ok else f"Could not open {item.name}: {item.error}"
         return items
 
     def add_motion(self, motion, name: str | None = None) -> BinItem:
@@ -181,6 +217,8 @@ class AppState:
         return item
 
     def assign(self, item: BinItem, label: str) -> None:
+        if label == "A" and item is not self.sequence_item:
+            self.sequence_on_actors = False  # A shows this clip until the sequence is asked back
         if not item.ok:
             self.status = f"{item.name} did not load: it cannot be shown"
             return
@@ -192,17 +230,113 @@ class AppState:
         self.status = f"{item.name} on {label}"
 
     def remove(self, item: BinItem) -> None:
+        index = next((k for k, i in enumerate(self.bin) if i is item), None)
+        if index is None:
+            return
+        used = [k + 1 for k, c in enumerate(self.edit.sequence.cuts) if c.clip == index]
+        if used:
+            self.status = f"{item.name} is in the sequence (cut {', '.join(map(str, used))}): delete those cuts first"
+            return
         for actor in self.actors.values():
             if actor.item is item:
                 actor.item = None
                 actor._cached = None
         self.bin = [i for i in self.bin if i is not item]
+        self.edit.renumber(index)
+        self.edit.marks.pop(id(item), None)
         self.bin_selection = None
         self.status = f"Removed {item.name}"
 
+    # --- the sequence --------------------------------------------------------------------
+
+    def bin_paths(self) -> list:
+        return [i.path if i.path and not i.derived else None for i in self.bin]
+
+    def edit_sequence(self, sequence, label: str) -> None:
+        """An edit of the sequence: one undo step, and the sequence rendered anew."""
+        self.edit.apply(sequence, label)
+        self.render_sequence()
+
+    def render_sequence(self) -> None:
+        self.edit.request_render(clips_of(self.bin))
+
+    def add_cut(self, item: BinItem, at: int | None = None) -> bool:
+        """A cut of a bin clip into the sequence at position `at` (default: the end): the
+        frames its I and O marks say, or all of it."""
+        from core.sequence import Cut
+
+        index = self.index_of(item)
+        if index is None or not item.ok:
+            self.status = f"{item.name} did not load: it cannot be cut"
+            return False
+        if not isinstance(item.motion, Clip):
+            self.status = f"{item.name} has markers, not a skeleton: it cannot be cut into a sequence"
+            return False
+        n = item.motion.n_frames
+        mark_in, mark_out = self.edit.marks.get(id(item), [None, None])
+        a = 0 if mark_in is None else int(mark_in)
+        b = n - 1 if mark_out is None else int(mark_out)
+        if b < a:
+            a, b = b, a
+        seq = self.edit.sequence
+        at = len(seq.cuts) if at is None else at
+        self.edit_sequence(seq.insert(at, Cut(index, a, b)), f"add {item.name}")
+        self.edit.selection = ("cut", min(at, len(self.edit.sequence.cuts) - 1))
+        self.sequence_on_actors = True
+        self.status = f"Cut {at + 1}: {item.name} frames {a}-{b}"
+        return True
+
+    def mark(self, which: int) -> None:
+        """I (which 0) or O (1): the bin-selected clip's in or out point at the frame its
+        actor shows."""
+        item = (
+            self.bin[self.bin_selection]
+            if self.bin_selection is not None and self.bin_selection < len(self.bin)
+            else None
+        )
+        actor = next((a for a in self.actors.values() if item is not None and a.item is item), None)
+        if item is None or actor is None:
+            self.status = "Select a clip in the bin and show it on A or B to mark its in and out points (I, O)"
+            return
+        f = actor.frame_at(self.playback.time)
+        marks = self.edit.marks.setdefault(id(item), [None, None])
+        marks[which] = f
+        self.status = f"{item.name}: {'in' if which == 0 else 'out'} at frame {f}"
+
+    def index_of(self, item: BinItem) -> int | None:
+        return next((k for k, i in enumerate(self.bin) if i is item), None)
+
+    def _show_sequence(self) -> None:
+        """A new render: A plays the sequence (and B its direct twin, when comparing)."""
+        r = self.edit.result
+        if r is None or r.rendered is None or r.rendered.clip is None or not self.sequence_on_actors:
+            return
+        a = self.actors["A"]
+        first_cut = r.sequence.cuts[r.rendered.cuts[0].cut] if r.rendered.cuts else None
+        same_start = self._sequence_start == first_cut and a.item is self.sequence_item
+        self.sequence_item.motion = r.rendered.clip
+        if same_start:  # the same first cut: the dancer stays where it stands
+            a._cached = None
+        else:  # placed anew on the ground where A stands
+            self._sequence_start = first_cut
+            self.assign(self.sequence_item, "A")
+        b = self.actors["B"]
+        if r.direct is not None and r.direct.clip is not None and self.edit.worker.compare:
+            self.direct_item.motion = r.direct.clip
+            if b.item is not self.direct_item:
+                b.item = self.direct_item
+            b.origin = a.origin.copy()
+            b._cached = None
+        elif b.item is self.direct_item:
+            b.item, b._cached = None, None
+
     def poll_jobs(self) -> None:
-        """A finished compression: its decoded clip goes into the bin and onto actor B, the
-        original onto A (B overlaid on A, or beside it)."""
+        """Finished work handed back: jobs, the sequence's latest render, and a finished
+        compression (its decoded clip goes into the bin and onto actor B, the original onto
+        A, B overlaid on A or beside it)."""
+        self.jobs.poll()
+        if self.edit.poll() is not None:
+            self._show_sequence()
         cp = self.compression
         r = cp.result
         if r is not None and r is not self._shown_result and not cp.running:

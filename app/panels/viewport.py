@@ -26,6 +26,14 @@ def _bones(motion) -> np.ndarray:
     return np.c_[p[j], j]
 
 
+_keys = [False]  # the viewport had the keys in the last frame
+
+
+def has_keys() -> bool:
+    """The viewport is hovered or focused: its keys (I J K L move the actors) are its own."""
+    return _keys[0]
+
+
 def figures(state: AppState) -> list[tuple]:
     """(actor, world positions, Figure) for every actor with a clip, at the current time."""
     out = []
@@ -106,7 +114,8 @@ def show(state: AppState, renderer: Renderer) -> None:
     imgui.image(imgui.ImTextureRef(tex), imgui.ImVec2(w, h), imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
     hovered = imgui.is_item_hovered()
     io = imgui.get_io()
-    if (hovered or imgui.is_window_focused()) and not io.want_text_input:
+    _keys[0] = hovered or imgui.is_window_focused()
+    if _keys[0] and not io.want_text_input:
         handle_keys(state, io.delta_time)
     if hovered:
         if imgui.is_mouse_dragging(imgui.MouseButton_.right):

@@ -26,6 +26,12 @@ def pytest_terminal_summary(terminalreporter):
 
 
 @pytest.fixture(autouse=True)
+def _strict(monkeypatch):
+    """A panel's exception fails the test (the editor itself would recover and go on)."""
+    monkeypatch.setenv("SEAM_STRICT", "1")
+
+
+@pytest.fixture(autouse=True)
 def _need_display():
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         pytest.skip("no display: run the tests with ./test (pytest-xvfb starts Xvfb)")

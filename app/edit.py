@@ -1,0 +1,318 @@
+"""The edit as the editor holds it: the sequence, its undo history, the project file and
+its autosave, and the worker that renders the sequence (and its directly joined twin for
+actor B) off the UI thread. Plain state and threads; no GL, no imgui: computing is
+core.sequence's."""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from dataclasses import dataclass, replace
+
+from core import project as proj
+from core.clip import Clip
+from core.sequence import Curves, Rendered, Renderer, Sequence, SequenceError, Transition, curves
+
+from .jobs import Cancelled, lower_priority
+
+HISTORY = 200  # undo steps kept
+AUTOSAVE_S = 60.0  # seconds between autosaves while there are unsaved changes
+
+
+@dataclass
+class Result:
+    """One finished render: the sequence as asked, what it gave, its curves, the same
+    sequence joined directly (for B), or the error that stopped it."""
+
+    sequence: Sequence
+    rendered: Rendered | None
+    curves: Curves | None
+    direct: Rendered | None
+    error: str | None
+    seconds: float
+
+
+def direct_twin(seq: Sequence, rendered: Rendered) -> Sequence:
+    """The sequence with every transition direct and as long as the rendered one, so that
+    both versions keep time with each other."""
+    lengths = {t.index: t.frames for t in rendered.transitions}
+    return Sequence(
+        seq.cuts,
+        tuple(
+            Transition("direct", lengths.get(i, t.length), None, None, t.shape, t.foot_alternating, t.foot_lock)
+            for i, t in enumerate(seq.transitions)
+        ),
+    )
+
+
+class RenderWorker:
+    """One thread rendering the newest sequence asked for. A request that arrives while a
+    render runs makes it stop at its next transition (its finished blends stay cached), so
+    a drag never waits behind an older length."""
+
+    def __init__(self, analyse=None):
+        self.renderer = Renderer()
+        self.direct_renderer = Renderer()
+        self.analyse = analyse  # called with each rendered clip in the worker (foot-slide analysis)
+        self._lock = threading.Condition()
+        self._wanted: tuple | None = None
+        self._result: Result | None = None
+        self._busy = False
+        self.compare = True
+        threading.Thread(target=self._loop, name="seam-render", daemon=True).start()
+
+    def submit(self, sequence: Sequence, clips: list, database) -> None:
+        with self._lock:
+            self._wanted = (sequence, list(clips), database, self.compare)
+            self._lock.notify()
+
+    @property
+    def busy(self) -> bool:
+        return self._busy or self._wanted is not None
+
+    def take(self) -> Result | None:
+        """The newest finished result, once."""
+        with self._lock:
+            r, self._result = self._result, None
+            return r
+
+    def wait(self, timeout: float = 60.0) -> None:
+        end = time.monotonic() + timeout
+        while self.busy and time.monotonic() < end:
+            time.sleep(0.002)
+
+    def _newer(self, *_):
+        if self._wanted is not None:
+            raise Cancelled("a newer sequence")
+
+    def _loop(self) -> None:
+        lower_priority()
+        while True:
+            with self._lock:
+                while self._wanted is None:
+                    self._lock.wait()
+                seq, clips, db, compare = self._wanted
+                self._wanted = None
+                self._busy = True
+            t0 = time.perf_counter()
+            try:
+                res = self._render(seq, clips, db, compare, t0)
+            except Cancelled:
+                res = None
+            except Exception as e:  # shown in the Sequence panel; the editor carries on
+                res = Result(seq, None, None, None, f"rendering failed: {type(e).__name__}: {e}", 0.0)
+            with self._lock:
+                if res is not None:
+                    self._result = res
+                self._busy = False
+
+    def _render(self, seq, clips, db, compare, t0) -> Result:
+        self.renderer.set_database(db)
+        try:
+            rendered = self.renderer.render(seq, clips, self._newer)
+        except SequenceError as e:
+            return Result(seq, None, None, None, str(e), time.perf_counter() - t0)
+        cv = curves(rendered)
+        if rendered.clip is not None and self.analyse is not None:
+            self.analyse(rendered.clip)
+        direct = None
+        if compare and rendered.transitions:
+            direct = self.direct_renderer.render(direct_twin(seq, rendered), clips, self._newer)
+            if direct.clip is not None and self.analyse is not None:
+                self.analyse(direct.clip)
+        return Result(seq, rendered, cv, direct, None, time.perf_counter() - t0)
+
+
+class Edit:
+    """The sequence being edited, with undo/redo (one step per edit; a drag is one step),
+    the project file it belongs to, and the latest render."""
+
+    def __init__(self, config_dir: str | None = None, analyse=None):
+        self.sequence = Sequence()
+        self.undo_stack: list[tuple[str, Sequence]] = []
+        self.redo_stack: list[tuple[str, Sequence]] = []
+        self.path: str | None = None  # the project file, once saved or opened
+        self.database_folder: str | None = None
+        self.database = None
+        self.settings: dict = {}  # the editor's settings as the project file keeps them
+        self.selection: tuple[str, int] | None = None  # ("cut", i) or ("transition", i)
+        self.worker = RenderWorker(analyse)
+        self.result: Result | None = None
+        self.marks: dict[int, list[int | None]] = {}  # bin item id -> [in, out] marked with I and O
+        self.config_dir = config_dir
+        self._drag: tuple[str, Sequence] | None = None
+        self._saved: tuple | None = self.snapshot([])
+        self._last_autosave = time.monotonic()
+        self.offer: str | None = None  # an autosave to offer back
+        self.message = ""
+
+    # --- edits -------------------------------------------------------------------------------
+
+    def apply(self, sequence: Sequence, label: str) -> None:
+        """Make `sequence` the edit, as one undo step called `label`."""
+        if sequence == self.sequence:
+            return
+        self.undo_stack.append((label, self.sequence))
+        del self.undo_stack[:-HISTORY]
+        self.redo_stack.clear()
+        self.sequence = sequence
+        self._keep_selection()
+
+    def begin_drag(self, label: str) -> None:
+        self._drag = (label, self.sequence)
+
+    def drag_to(self, sequence: Sequence) -> None:
+        """While dragging: the edit follows the handle; nothing is recorded yet."""
+        self.sequence = sequence
+
+    def end_drag(self) -> None:
+        """The drag is over: one undo step from where it began, if anything changed."""
+        if self._drag is None:
+            return
+        label, before = self._drag
+        self._drag = None
+        if before != self.sequence:
+            self.undo_stack.append((label, before))
+            del self.undo_stack[:-HISTORY]
+            self.redo_stack.clear()
+
+    @property
+    def dragging(self) -> bool:
+        return self._drag is not None
+
+    def undo(self) -> str | None:
+        if not self.undo_stack:
+            return None
+        label, before = self.undo_stack.pop()
+        self.redo_stack.append((label, self.sequence))
+        self.sequence = before
+        self._keep_selection()
+        return label
+
+    def redo(self) -> str | None:
+        if not self.redo_stack:
+            return None
+        label, after = self.redo_stack.pop()
+        self.undo_stack.append((label, self.sequence))
+        self.sequence = after
+        self._keep_selection()
+        return label
+
+    def renumber(self, removed: int) -> None:
+        """Bin item `removed` is gone: clip numbers after it move down, here and in the
+        history (a cut of it in an older state becomes a missing cut)."""
+
+        def fix(s: Sequence) -> Sequence:
+            cuts = tuple(
+                replace(c, clip=-1) if c.clip == removed else replace(c, clip=c.clip - 1) if c.clip > removed else c
+                for c in s.cuts
+            )
+            return Sequence(cuts, s.transitions)
+
+        self.sequence = fix(self.sequence)
+        self.undo_stack = [(lb, fix(s)) for lb, s in self.undo_stack]
+        self.redo_stack = [(lb, fix(s)) for lb, s in self.redo_stack]
+        if self._drag is not None:
+            self._drag = (self._drag[0], fix(self._drag[1]))
+
+    def _keep_selection(self) -> None:
+        if self.selection is None:
+            return
+        kind, i = self.selection
+        n = len(self.sequence.cuts) if kind == "cut" else len(self.sequence.transitions)
+        if i >= n:
+            self.selection = (kind, n - 1) if n else None
+
+    # --- rendering ---------------------------------------------------------------------------
+
+    def request_render(self, clips: list) -> None:
+        self.worker.submit(self.sequence, clips, self.database)
+
+    def poll(self) -> Result | None:
+        r = self.worker.take()
+        if r is not None:
+            self.result = r
+        return r
+
+    @property
+    def rendered(self) -> Rendered | None:
+        return self.result.rendered if self.result is not None else None
+
+    # --- the project file --------------------------------------------------------------------
+
+    def snapshot(self, bin_paths: list) -> tuple:
+        return (self.sequence, tuple(bin_paths), self.database_folder)
+
+    def dirty(self, bin_paths: list) -> bool:
+        return self.snapshot(bin_paths) != self._saved
+
+    def mark_saved(self, bin_paths: list) -> None:
+        self._saved = self.snapshot(bin_paths)
+
+    def project(self, bin_items: list) -> tuple[proj.Project | None, str | None]:
+        """The project of the bin and the sequence, or why it cannot be saved: a cut of a
+        clip made in the editor, with no file."""
+        paths: list[str] = []
+        index: dict[int, int] = {}
+        for i, item in enumerate(bin_items):
+            if item.path and not item.derived:
+                index[i] = len(paths)
+                paths.append(os.path.abspath(item.path))
+        cuts = []
+        for k, c in enumerate(self.sequence.cuts):
+            if c.clip not in index:
+                name = bin_items[c.clip].name if 0 <= c.clip < len(bin_items) else "a missing clip"
+                return None, f"cut {k + 1} is of {name}, which has no file: export it (File > Export clip) and use that"
+            cuts.append(replace(c, clip=index[c.clip]))
+        seq = Sequence(tuple(cuts), self.sequence.transitions)
+        return proj.Project(paths, seq, self.database_folder, dict(self.settings)), None
+
+    def autosave_path(self) -> str | None:
+        if self.path is not None:
+            return proj.autosave_path(self.path)
+        if self.config_dir is None:
+            return None
+        return os.path.join(self.config_dir, "untitled.seamproj.autosave")
+
+    def autosave(self, bin_items: list, bin_paths: list, force: bool = False) -> bool:
+        """Write the autosave sidecar when there are unsaved changes and a minute has gone
+        by (or `force`); the project file itself is never touched."""
+        now = time.monotonic()
+        if not self.dirty(bin_paths) or (not force and now - self._last_autosave < AUTOSAVE_S):
+            return False
+        self._last_autosave = now
+        target = self.autosave_path()
+        project, problem = self.project(bin_items)
+        if target is None or project is None:
+            return False
+        try:
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            proj.save(project, target)
+        except OSError as e:
+            self.message = f"autosave failed: {e.strerror or e}"
+            return False
+        return True
+
+    def drop_autosave(self) -> None:
+        target = self.autosave_path()
+        if target and os.path.exists(target):
+            try:
+                os.unlink(target)
+            except OSError:
+                pass
+
+    def newer_autosave(self) -> str | None:
+        """The sidecar to offer back: there, and newer than the project file (or untitled)."""
+        target = self.autosave_path()
+        if not target or not os.path.exists(target):
+            return None
+        if self.path is not None and os.path.exists(self.path):
+            if os.path.getmtime(target) <= os.path.getmtime(self.path):
+                return None
+        return target
+
+
+def clips_of(bin_items: list) -> list:
+    """The bin as the renderer sees it: each item's clip, None where it has none."""
+    return [i.motion if i.ok and isinstance(i.motion, Clip) else None for i in bin_items]

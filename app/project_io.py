@@ -1,0 +1,348 @@
+"""The editor's file work on the edit: New, Open, Save and Save As of a project, its
+autosave and the offer to restore it, Export sequence, choosing the motion database, and
+undo/redo. A mixin of app.main.Editor: it uses the editor's state, jobs and path prompt."""
+
+from __future__ import annotations
+
+import datetime
+import os
+
+from imgui_bundle import imgui
+
+from core import io
+from core import project as proj
+from core.sequence import Renderer, Sequence
+
+from .edit import clips_of
+from .state import BinItem, read_files
+
+PROJECT_FILTERS = ["Seam projects", "*.seamproj", "All files", "*"]
+
+
+class ProjectActions:
+    # provided by app.main.Editor
+    state: object
+    config_dir: str | None
+    params: object
+
+    # --- undo ---------------------------------------------------------------------------------
+
+    def undo(self) -> None:
+        label = self.state.edit.undo()
+        self.state.status = f"Undo {label}" if label else "Nothing to undo"
+        self.state.render_sequence()
+
+    def redo(self) -> None:
+        label = self.state.edit.redo()
+        self.state.status = f"Redo {label}" if label else "Nothing to redo"
+        self.state.render_sequence()
+
+    def delete_selected(self) -> None:
+        st = self.state
+        sel = st.edit.selection
+        if sel is None:
+            return
+        kind, i = sel
+        if kind == "cut" and i < len(st.edit.sequence.cuts):
+            st.edit_sequence(st.edit.sequence.remove(i), "delete cut")
+            st.status = f"Deleted cut {i + 1}"
+        else:
+            st.status = "A transition goes with its cuts: delete one of them, or set the transition to direct"
+
+    # --- the project file ---------------------------------------------------------------------
+
+    def _settings(self) -> dict:
+        st = self.state
+        v = st.view
+        return {
+            "view": {"mode": v.mode, "actor_size": v.actor_size, "floor_size": v.floor_size},
+            "playback": {"speed": st.playback.speed, "loop": st.playback.loop},
+            "compare_direct": st.edit.worker.compare,
+        }
+
+    def _apply_settings(self, settings: dict) -> None:
+        st = self.state
+        view, pb = settings.get("view", {}), settings.get("playback", {})
+        try:
+            if view.get("mode") in ("stick", "points"):
+                st.view.mode = view["mode"]
+            st.view.actor_size = float(view.get("actor_size", st.view.actor_size))
+            st.view.floor_size = float(view.get("floor_size", st.view.floor_size))
+            st.playback.speed = float(pb.get("speed", st.playback.speed))
+            st.playback.loop = bool(pb.get("loop", st.playback.loop))
+            st.edit.worker.compare = bool(settings.get("compare_direct", st.edit.worker.compare))
+        except (TypeError, ValueError, AttributeError):  # someone's hand-edited settings: keep ours
+            pass
+
+    def new_project(self) -> None:
+        st = self.state
+        if st.edit.dirty(st.bin_paths()):  # kept, to be offered back: nothing a person made is lost
+            self.autosave_tick(force=True)
+        self._set_project(None, [], Sequence(), None, {})
+        st.status = "New project"
+
+    def _set_project(self, path, items: list[BinItem], sequence: Sequence, database: str | None, settings) -> None:
+        st = self.state
+        for a in st.actors.values():
+            a.item, a._cached = None, None
+        st.bin = list(items)
+        st.bin_selection = None
+        ed = st.edit
+        ed.path = os.path.abspath(path) if path else None
+        ed.sequence = sequence
+        ed.undo_stack.clear()
+        ed.redo_stack.clear()
+        ed.selection = None
+        ed.marks.clear()
+        ed.result = None
+        st.sequence_on_actors = True
+        st._sequence_start = None
+        self._apply_settings(settings or {})
+        ed.settings = dict(settings or {})
+        if database != ed.database_folder:
+            ed.database, ed.database_folder = None, None
+            if database:
+                self.set_database(database)
+        ed.mark_saved(st.bin_paths())
+        st.render_sequence()
+        shown = [i for i in items if i.ok]
+        if not sequence.cuts:
+            for item, label in zip(shown, ("A", "B")):
+                st.assign(item, label)
+
+    def open_project_dialog(self) -> None:
+        self.ask_path(
+            "Open project", "the path of a .seamproj file", self.open_project, ("open", PROJECT_FILTERS, False)
+        )
+
+    def _read_project(self, path):
+        try:
+            return proj.load(path), None
+        except proj.ProjectError as e:
+            return None, str(e)
+
+    def open_project(self, path: str) -> None:
+        """Open a project: its clips are read off the UI thread; a clip that is not there
+        stays in the bin as missing and its cuts are marked."""
+        p, problem = self._read_project(path)
+        if p is None:
+            self.state.status = f"Could not open the project: {problem}"
+            return
+        self.state.status = f"Opening {os.path.basename(path)}..."
+        self.state.jobs.start(
+            "open project",
+            lambda job: read_files(p.clips, job.step),
+            on_done=lambda items: self._opened_project(path, p, items),
+            on_error=lambda e: setattr(self.state, "status", f"Opening stopped: {e}"),
+        )
+
+    def open_project_now(self, path: str) -> None:
+        p, problem = self._read_project(path)
+        if p is None:
+            self.state.status = f"Could not open the project: {problem}"
+            return
+        self._opened_project(path, p, read_files(p.clips))
+
+    def _opened_project(self, path: str, p: proj.Project, items: list[BinItem]) -> None:
+        self._set_project(path, items, p.sequence, p.database, p.settings)
+        missing = [i.name for i in items if not i.ok]
+        st = self.state
+        st.status = f"Opened {os.path.basename(path)}" + (
+            f": {len(missing)} clip(s) missing ({', '.join(missing)})" if missing else ""
+        )
+        recent = st.edit.newer_autosave()
+        if recent:
+            st.edit.offer = recent
+
+    def offer_untitled_autosave(self) -> None:
+        recent = self.state.edit.newer_autosave()
+        if recent and self.state.edit.path is None:
+            self.state.edit.offer = recent
+
+    def save_project(self) -> None:
+        if self.state.edit.path is None:
+            self.save_project_as()
+        else:
+            self.save_project_to(self.state.edit.path)
+
+    def save_project_as(self) -> None:
+        self.ask_path(
+            "Save project as",
+            "where to save the project (.seamproj)",
+            self.save_project_to,
+            ("save", PROJECT_FILTERS, False),
+        )
+
+    def save_project_to(self, path: str) -> bool:
+        st = self.state
+        if not path:
+            return False
+        if not path.endswith(proj.SUFFIX):
+            path += proj.SUFFIX
+        ed = st.edit
+        ed.settings = self._settings()
+        project, problem = ed.project(st.bin)
+        if project is None:
+            st.status = f"Not saved: {problem}"
+            return False
+        old_sidecar = ed.autosave_path()
+        try:
+            proj.save(project, path)
+        except OSError as e:
+            st.status = f"Not saved: {path}: {e.strerror or e}"
+            return False
+        ed.path = os.path.abspath(path)
+        ed.mark_saved(st.bin_paths())
+        for sidecar in {old_sidecar, ed.autosave_path()}:
+            if sidecar and os.path.exists(sidecar):
+                try:
+                    os.unlink(sidecar)
+                except OSError:
+                    pass
+        st.status = f"Saved {path}"
+        return True
+
+    # --- autosave -----------------------------------------------------------------------------
+
+    def autosave_tick(self, force: bool = False) -> None:
+        st = self.state
+        ed = st.edit
+        ed.settings = self._settings()
+        if ed.autosave(st.bin, st.bin_paths(), force):
+            st.status = f"Autosaved to {ed.autosave_path()}"
+
+    def _autosave_offer(self) -> None:
+        ed = self.state.edit
+        if ed.offer is None:
+            return
+        title = "Restore unsaved work?"
+        if not imgui.is_popup_open(title):
+            imgui.open_popup(title)
+        if imgui.begin_popup_modal(title, None, imgui.WindowFlags_.always_auto_resize)[0]:
+            when = datetime.datetime.fromtimestamp(os.path.getmtime(ed.offer)).strftime("%Y-%m-%d %H:%M")
+            what = os.path.basename(ed.path) if ed.path else "an untitled project"
+            imgui.text(f"Seam kept changes to {what} that were not saved (autosave of {when}).")
+            if imgui.button("Restore"):
+                self.restore_autosave()
+                imgui.close_current_popup()
+            imgui.same_line()
+            if imgui.button("Discard"):
+                try:
+                    os.unlink(ed.offer)
+                except OSError:
+                    pass
+                ed.offer = None
+                imgui.close_current_popup()
+            imgui.end_popup()
+
+    def restore_autosave(self) -> None:
+        st = self.state
+        ed = st.edit
+        sidecar, ed.offer = ed.offer, None
+        if sidecar is None:
+            return
+        p, problem = self._read_project(sidecar)
+        if p is None:
+            st.status = f"The autosave could not be read: {problem}"
+            return
+        path = ed.path
+        items = read_files(p.clips)
+        self._set_project(path, items, p.sequence, p.database, p.settings)
+        ed._saved = None  # what was restored is not saved yet
+        st.status = "Restored the autosave: save to keep it"
+
+    # --- export and the database --------------------------------------------------------------
+
+    def export_sequence_dialog(self) -> None:
+        if not self.state.edit.sequence.cuts:
+            self.state.status = "Nothing to export: the sequence has no cut"
+            return
+        self.ask_path(
+            "Export sequence",
+            "where to write the sequence (.bvh)",
+            self.export_sequence,
+            ("save", ["BVH", "*.bvh"], False),
+        )
+
+    def export_sequence(self, path: str) -> None:
+        """The sequence rendered anew (as `seam render-sequence` renders its project) and
+        written as BVH, off the UI thread, atomically."""
+        st = self.state
+        if not path:
+            return
+        if not path.lower().endswith(".bvh"):
+            path += ".bvh"
+        inputs = {os.path.abspath(p) for p in st.bin_paths() if p}
+        if os.path.abspath(path) in inputs:
+            st.status = f"Not exported: {path} is one of the bin's clips"
+            return
+        seq, clips, db = st.edit.sequence, clips_of(st.bin), st.edit.database
+
+        def work(job):
+            rendered = Renderer(db).render(seq, clips, lambda done, total: job.step(done, total + 1, "blending"))
+            if rendered.clip is None:
+                raise ValueError("no cut of the sequence can be rendered")
+            job.step(1, 1, "writing")
+            io.save(rendered.clip, path)
+            return rendered
+
+        st.jobs.start(
+            "export",
+            work,
+            on_done=lambda r: setattr(st, "status", f"Exported {r.n_frames} frames to {path}"),
+            on_error=lambda e: setattr(st, "status", f"Not exported: {e}"),
+        )
+
+    def choose_database(self) -> None:
+        self.ask_path(
+            "Motion database",
+            "the folder of capture files transitions are searched in",
+            self.set_database,
+            ("folder", None, False),
+        )
+
+    def set_database(self, folder: str) -> None:
+        from core.transition import database
+
+        st = self.state
+        folder = os.path.abspath(folder)
+        if not os.path.isdir(folder):
+            st.status = f"{folder}: no such folder (the motion database)"
+            return
+        for j in st.jobs.running:
+            if j.name == "database":
+                j.cancel()
+
+        def work(job):
+            return database.build([folder], progress=lambda done, total, name: job.step(done, total, name))
+
+        def done(db):
+            if not db.groups:
+                st.status = f"{folder}: no capture file there can be read (the motion database is empty)"
+                return
+            st.edit.database, st.edit.database_folder = db, folder
+            st.status = f"Motion database: {db.n_files} files, {db.n_frames:,} frames"
+            st.render_sequence()
+
+        st.edit.database_folder = folder  # the project keeps it even before it is read
+        st.jobs.start("database", work, on_done=done, on_error=lambda e: setattr(st, "status", f"Database: {e}"))
+
+    # --- the window title ---------------------------------------------------------------------
+
+    def window_title(self) -> str:
+        st = self.state
+        name = os.path.basename(st.edit.path) if st.edit.path else "untitled"
+        return f"Seam - {name}{' *' if st.edit.dirty(st.bin_paths()) else ''}"
+
+    def _update_title(self) -> None:
+        title = self.window_title()
+        if title == self._title:
+            return
+        self._title = title
+        try:
+            import glfw
+            from imgui_bundle import glfw_utils
+
+            glfw.set_window_title(glfw_utils.glfw_window_hello_imgui(), title)
+        except Exception:  # a title is a convenience; never a reason to stop
+            pass
