@@ -31,6 +31,7 @@ class Result:
     direct: Rendered | None
     error: str | None
     seconds: float
+    complete: bool = True  # False: the sequence alone, its curves and direct twin to follow
 
 
 def direct_twin(seq: Sequence, rendered: Rendered) -> Sequence:
@@ -47,9 +48,10 @@ def direct_twin(seq: Sequence, rendered: Rendered) -> Sequence:
 
 
 class RenderWorker:
-    """One thread rendering the newest sequence asked for. A request that arrives while a
-    render runs makes it stop at its next transition (its finished blends stay cached), so
-    a drag never waits behind an older length."""
+    """One thread rendering the newest sequence asked for (requests that came meanwhile are
+    dropped but the last). The rendered sequence is handed back at once; then its curves,
+    its direct twin and their foot-slide analyses, unless a newer request is waiting, as it
+    is while a handle is dragged: A follows the drag at the rate of one blend."""
 
     def __init__(self, analyse=None):
         self.renderer = Renderer()
@@ -86,6 +88,10 @@ class RenderWorker:
         if self._wanted is not None:
             raise Cancelled("a newer sequence")
 
+    def _publish(self, res: Result) -> None:
+        with self._lock:
+            self._result = res
+
     def _loop(self) -> None:
         lower_priority()
         while True:
@@ -97,31 +103,36 @@ class RenderWorker:
                 self._busy = True
             t0 = time.perf_counter()
             try:
-                res = self._render(seq, clips, db, compare, t0)
-            except Cancelled:
-                res = None
+                self._render(seq, clips, db, compare, t0)
+            except Cancelled:  # the extras, dropped for a newer sequence
+                pass
             except Exception as e:  # shown in the Sequence panel; the editor carries on
-                res = Result(seq, None, None, None, f"rendering failed: {type(e).__name__}: {e}", 0.0)
+                self._publish(Result(seq, None, None, None, f"rendering failed: {type(e).__name__}: {e}", 0.0))
             with self._lock:
-                if res is not None:
-                    self._result = res
                 self._busy = False
 
-    def _render(self, seq, clips, db, compare, t0) -> Result:
+    def _render(self, seq, clips, db, compare, t0) -> None:
         self.renderer.set_database(db)
+        self.direct_renderer.set_database(db)
         try:
-            rendered = self.renderer.render(seq, clips, self._newer)
+            rendered = self.renderer.render(seq, clips)
         except SequenceError as e:
-            return Result(seq, None, None, None, str(e), time.perf_counter() - t0)
+            self._publish(Result(seq, None, None, None, str(e), time.perf_counter() - t0))
+            return
+        self._publish(Result(seq, rendered, None, None, None, time.perf_counter() - t0, complete=False))
+        self._newer()
         cv = curves(rendered)
+        self._newer()
         if rendered.clip is not None and self.analyse is not None:
             self.analyse(rendered.clip)
         direct = None
         if compare and rendered.transitions:
+            self._newer()
             direct = self.direct_renderer.render(direct_twin(seq, rendered), clips, self._newer)
             if direct.clip is not None and self.analyse is not None:
+                self._newer()
                 self.analyse(direct.clip)
-        return Result(seq, rendered, cv, direct, None, time.perf_counter() - t0)
+        self._publish(Result(seq, rendered, cv, direct, None, time.perf_counter() - t0))
 
 
 class Edit:

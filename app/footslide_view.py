@@ -52,6 +52,10 @@ class FootSlideView:
             self._cache[clip] = a
         return a
 
+    def cached(self, clip: Clip) -> Analysis | None:
+        """The analysis of `clip` if it was made already (else None: nothing is computed)."""
+        return self._cache.get(clip)
+
     def repaired(self, decoded: Clip) -> Clip | None:
         return self._repaired.get(decoded)
 

@@ -321,6 +321,8 @@ class AppState:
             self._sequence_start = first_cut
             self.assign(self.sequence_item, "A")
         b = self.actors["B"]
+        if not r.complete:  # B keeps the twin it has until the new one comes
+            return
         if r.direct is not None and r.direct.clip is not None and self.edit.worker.compare:
             self.direct_item.motion = r.direct.clip
             if b.item is not self.direct_item:
@@ -398,6 +400,9 @@ class AppState:
         ref = self.slide_reference(actor)
         if ref is None:
             return None
+        if actor.item in (self.sequence_item, self.direct_item):
+            # analysed by the render worker; never on the UI thread while a drag re-renders
+            return self.footslide.cached(actor.motion)
         return self.footslide.analysis(actor.motion, ref)
 
     def preview_errors(self, actor) -> np.ndarray | None:

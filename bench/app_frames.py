@@ -1,10 +1,13 @@
 """Frame time of the real editor playing two actors, against the floor of the stack.
 
-    xvfb-run -a -s "-screen 0 1920x1080x24 -noreset" .venv/bin/python bench/app_frames.py [--frames 300]
+    xvfb-run -a -s "-screen 0 1920x1080x24 -noreset" .venv/bin/python bench/app_frames.py [--frames 300] [--drag]
 
 The editor runs at 1280x720 with fairmotion_01_01 (31 joints) on A and iclonecmu_005_02
 (100 joints) on B, playing. In the same process, the floor: a bare hello_imgui window of
-the same size showing an empty moderngl framebuffer of the viewport's size. Frame time is
+the same size showing an empty moderngl framebuffer of the viewport's size. With --drag, a
+third run: a 3-cut LAFAN1 sequence with search transitions plays on A (its direct twin on B)
+while transition 1's length is dragged a frame every frame, re-blended in the worker as the
+timeline's handle does it. Frame time is
 the wall time between frames; Python time is the time in Seam's callbacks (core and GUI
 code) minus the time in the renderer's GL calls.
 """
@@ -25,19 +28,55 @@ DATA = ROOT.parent / "shared" / "data"
 WARMUP = 30
 
 
-def editor_run(frames: int, size):
+DRAG_TAKES = ("walk4_subject1", "multipleActions1_subject2", "dance2_subject3")
+
+
+def drag_sequence(ed) -> None:
+    """Three LAFAN1 cuts joined by search transitions, on a database of the other takes."""
+    from core.transition import database
+
+    st = ed.state
+    takes = [DATA / "lafan1" / f"{n}.bvh" for n in DRAG_TAKES]
+    ed.open_files_now([t for t in takes if t.exists()])
+    others = [p for p in sorted((DATA / "lafan1").glob("*.bvh")) if p not in takes]
+    st.edit.database = database.build(others)
+    st.edit.database_folder = str(DATA / "lafan1")
+    for item, (a, b) in zip(st.bin, ((200, 1475), (2293, 3000), (400, 1200))):
+        st.edit.marks[id(item)] = [a, b]
+        st.add_cut(item)
+    st.edit.worker.wait(120)
+    st.poll_jobs()
+
+
+def editor_run(frames: int, size, drag: bool = False):
     from app.main import Editor
 
-    ed = Editor(
-        [DATA / "bvh" / "fairmotion_01_01.bvh", DATA / "bvh" / "iclonecmu_005_02.bvh"], size=size, ini_path=None
-    )
+    ed = Editor([], size=size, ini_path=None, config_dir=None, demo_clips=False)
+    if drag:
+        drag_sequence(ed)
+    else:
+        ed.open_files_now([DATA / "bvh" / "fairmotion_01_01.bvh", DATA / "bvh" / "iclonecmu_005_02.bvh"])
     stamps, python, last = [], [], {"py": 0.0, "gl": 0.0}
+    shown = {"results": 0, "base": None}
 
     def on_frame(e):
         st = e.state
         if e.frames == 3:
             st.playback.playing = True
             st.playback.loop = True
+        if drag and e.frames > WARMUP // 2:
+            # a hand dragging transition 1's length up and down a frame at a time, as the
+            # timeline's handle does it
+            if shown["base"] is None:
+                shown["base"] = st.edit.rendered.transitions[0].frames
+                st.edit.begin_drag("transition length")
+            k = e.frames % 40
+            length = shown["base"] + (k if k < 20 else 40 - k)
+            st.edit.drag_to(st.edit.sequence.with_transition(0, length=length))
+            st.render_sequence()
+            if st.edit.result is not shown.get("last"):
+                shown["last"] = st.edit.result
+                shown["results"] += 1
         stamps.append(time.perf_counter())
         py, gl = st.perf["python"], e.renderer.gl_seconds if e.renderer else 0.0
         python.append((py - last["py"]) - (gl - last["gl"]))
@@ -50,7 +89,7 @@ def editor_run(frames: int, size):
     ed.run()
     vp = ed.renderer.size
     dt = np.diff(stamps)[WARMUP:]
-    return dt, np.array(python[WARMUP + 1 :]), vp, ed.state.playback.time
+    return dt, np.array(python[WARMUP + 1 :]), vp, ed.state.playback.time, shown["results"]
 
 
 def floor_run(frames: int, size, fb_size):
@@ -90,27 +129,33 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--size", default="1280x720")
+    ap.add_argument(
+        "--drag",
+        action="store_true",
+        help="also: a 3-cut LAFAN1 search sequence playing while transition 1's length is dragged every frame",
+    )
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     from app.allocator import reuse_freed_memory
 
     reuse_freed_memory()
-    dt, py, fb, played = editor_run(args.frames, size)
+    runs = [("editor, two actors playing", editor_run(args.frames, size))]
+    if args.drag:
+        runs.append(("editor, sequence playing, a length dragged", editor_run(args.frames, size, drag=True)))
+    fb = runs[0][1][2]
     floor = floor_run(args.frames, size, fb)
     ms = lambda x, q=50: float(np.percentile(x, q) * 1000)
-    print(
-        f"{len(dt)} frames at {size[0]}x{size[1]}, viewport framebuffer {fb[0]}x{fb[1]}, "
-        f"{played:.2f} s of motion played"
-    )
-    print("| run | median ms | p95 ms | Python ms/frame (median) | Python p95 |")
-    print("|---|---|---|---|---|")
-    print(f"| editor, two actors playing | {ms(dt):.1f} | {ms(dt, 95):.1f} | {ms(py):.2f} | {ms(py, 95):.2f} |")
-    print(f"| floor: bare window + empty framebuffer | {ms(floor):.1f} | {ms(floor, 95):.1f} | - | - |")
+    print(f"{args.frames} frames at {size[0]}x{size[1]}, viewport framebuffer {fb[0]}x{fb[1]}")
+    print("| run | median ms | p95 ms | Python ms/frame (median) | Python p95 | x floor | re-blends shown |")
+    print("|---|---|---|---|---|---|---|")
+    for name, (dt, py, _, _, shown) in runs:
+        print(
+            f"| {name} | {ms(dt):.1f} | {ms(dt, 95):.1f} | {ms(py):.2f} | {ms(py, 95):.2f} | "
+            f"{ms(dt) / ms(floor):.2f} | {shown if 'dragged' in name else '-'} |"
+        )
+    print(f"| floor: bare window + empty framebuffer | {ms(floor):.1f} | {ms(floor, 95):.1f} | - | - | 1.00 | - |")
     print()
-    print(
-        f"editor / floor (median): {ms(dt) / ms(floor):.2f} (target <= 1.3); "
-        f"Python {ms(py):.2f} ms per frame (target <= 4)"
-    )
+    print("target: every editor run <= 1.3 x the floor (median); Python <= 4 ms per frame")
 
 
 if __name__ == "__main__":
