@@ -79,8 +79,10 @@ def _database(state: AppState, actions) -> None:
         _tip(ed.database_folder or "")
     elif state.jobs.busy("database"):
         imgui.text_disabled("database: reading...")
-    else:
+    elif any(t.mode != "direct" for t in ed.sequence.transitions):
         imgui.text_colored(WARN, "no motion database: search and graph join directly")
+    else:
+        imgui.text_disabled("no motion database (direct transitions need none)")
     imgui.same_line()
     if imgui.small_button("Database..."):
         actions.choose_database()

@@ -27,7 +27,7 @@ def run(editor: Editor, test) -> None:
     testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
-def open_through_menu(ctx, path) -> None:
+def open_through_menu(ctx, path, ed=None) -> None:
     """File > Open...; with no native dialog here, the editor asks for a path."""
     ctx.set_ref("##MainMenuBar")
     ctx.menu_click("File/Open...")
@@ -35,6 +35,17 @@ def open_through_menu(ctx, path) -> None:
     ctx.set_ref("Open file")
     ctx.item_input_value("Path", str(path))  # typed, then Enter: the editor opens it
     ctx.yield_(3)
+    if ed is not None:
+        wait_for_jobs(ctx, ed)
+
+
+def wait_for_jobs(ctx, ed, frames: int = 600) -> None:
+    """Files are read off the UI thread: yield until every job has been handed back."""
+    for _ in range(frames):
+        if not ed.state.jobs.running:
+            break
+        ctx.yield_(1)
+    ctx.yield_(2)
 
 
 def hover_viewport(ctx) -> None:
@@ -77,8 +88,8 @@ def test_open_assign_and_move(shots, monkeypatch):
     seen = {}
 
     def test(ctx):
-        open_through_menu(ctx, FILE_A)
-        open_through_menu(ctx, FILE_B)
+        open_through_menu(ctx, FILE_A, ed)
+        open_through_menu(ctx, FILE_B, ed)
         seen["bin"] = [i.name for i in st.bin]
         # give them to A and B by hand, the other way round from the automatic placement
         ctx.set_ref("Clip Bin")
@@ -157,7 +168,7 @@ def test_scrub_shows_fk_of_that_frame_and_play_advances(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        wait_for_jobs(ctx, ed)
         bar = click_timeline(ctx, 0.37)
         a = st.actors["A"]
         f = a.frame_at(st.playback.time)
@@ -215,9 +226,10 @@ def test_dropped_broken_file_is_reported_and_editor_keeps_running(shots, tmp_pat
     seen = {}
 
     def test(ctx):
-        ctx.yield_(2)
+        wait_for_jobs(ctx, ed)
         ed.on_drop([str(broken).encode()])  # what the window's drop callback calls
         ctx.yield_(3)
+        wait_for_jobs(ctx, ed)
         seen["last"] = st.bin[-1]
         seen["status"] = st.status
         testing.capture(ctx, str(shots / "05_broken_dropped.png"))
@@ -227,6 +239,7 @@ def test_dropped_broken_file_is_reported_and_editor_keeps_running(shots, tmp_pat
         seen["playing"] = st.playback.playing and st.playback.time > 0
         ed.on_drop([str(fixture_file("trc", "walk_mm.trc")).encode()])
         ctx.yield_(3)
+        wait_for_jobs(ctx, ed)
         ctx.set_ref("Clip Bin")
         ctx.item_click(f"**/A##bin{len(st.bin) - 1}")
         ctx.yield_(3)
@@ -288,7 +301,7 @@ def test_compression_preview(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        wait_for_jobs(ctx, ed)
         ctx.set_ref("Compression")
         ctx.item_input_value("**/Max error (cm)", 0.05)
         f0 = ed.frames
@@ -347,7 +360,7 @@ def test_foot_slide_inspection_and_ik_toggle(shots):
         return False
 
     def test(ctx):
-        ctx.yield_(3)
+        wait_for_jobs(ctx, ed)
         ctx.set_ref("Compression")
         ctx.item_input_value("**/Max error (cm)", 1.0)
         ctx.item_click("**/Compress")
@@ -408,7 +421,7 @@ def test_b_shows_over_a_where_they_coincide(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        wait_for_jobs(ctx, ed)
         st.assign(st.bin[0], "A")
         st.assign(st.bin[0], "B")
         a, b = st.actors["A"], st.actors["B"]
