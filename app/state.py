@@ -47,10 +47,12 @@ class BinItem:
         return {
             "format": m.format.upper(),
             "joints": m.n_joints,
+            "points": "markers" if isinstance(m, Markers) else "joints",
             "frames": m.n_frames,
             "fps": m.display_fps,
             "duration": m.duration,
             "unit": m.unit,
+            "notes": list(m.notes),
         }
 
 

@@ -8,6 +8,7 @@ from imgui_bundle import imgui
 from ..state import AppState
 
 ERROR_COLOR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
+NOTE_COLOR = imgui.ImVec4(0.95, 0.8, 0.45, 1.0)
 
 
 def show(state: AppState, actions) -> None:
@@ -30,10 +31,13 @@ def show(state: AppState, actions) -> None:
             if clicked:
                 state.bin_selection = i
             s = item.summary()
-            imgui.text_disabled(
-                f"{s['format']}  {s['joints']} {'markers' if s['format'] == 'TRC' else 'joints'}  {s['frames']} frames"
-            )
+            imgui.text_disabled(f"{s['format']}  {s['joints']} {s['points']}  {s['frames']} frames")
             imgui.text_disabled(f"{s['fps']:g} fps  {s['duration']:.2f} s  unit {s['unit']}")
+            # what the reader forgave or assumed (seam info shows the same notes)
+            imgui.push_text_wrap_pos(0.0)
+            for note in s["notes"]:
+                imgui.text_colored(NOTE_COLOR, f"note: {note}")
+            imgui.pop_text_wrap_pos()
             if imgui.small_button(f"A##bin{i}"):
                 state.assign(item, "A")
             imgui.same_line()

@@ -3,6 +3,11 @@
 The hierarchy is parsed token by token with line numbers; the motion rows, which are
 nearly all of the file, go to numpy's C text reader in one call. Only when that fails
 (or the row count is off) does a line-by-line pass run, to name the offending line.
+
+Sloppy files that Blender or assimp open are opened too, each with a note on the clip: a
+name after `End Site` (Blender ignores it), more rows than `Frames:` (assimp reads the
+declared count), and a hierarchy without motion or with `Frames: 0` (the rest pose, one
+frame: the T-pose files kept for retargeting).
 """
 
 from __future__ import annotations
@@ -11,6 +16,7 @@ import io
 import os
 import re
 import warnings
+from collections import Counter
 
 import numpy as np
 
@@ -88,9 +94,10 @@ class _Tokens:
         return out
 
 
-def _parse_hierarchy(text: str, path, then: str | None):
-    """Joints: names, parents, offsets, channels."""
+def _parse_hierarchy(text: str, path, then: str | None, notes: list[str]):
+    """Joints: names, parents, offsets, channels; what was forgiven goes to `notes`."""
     toks = _Tokens(text, path, then=then)
+    end_names: list[tuple[int, str]] = []  # (line, name) of names written after End Site
     head, line = toks.next("HIERARCHY")
     if head.upper() != "HIERARCHY":
         raise FormatError(path, line, f"expected HIERARCHY, got {head[:40]!r}")
@@ -118,9 +125,16 @@ def _parse_hierarchy(text: str, path, then: str | None):
         while True:
             if kind is not None:
                 if kind.upper() == "END":
-                    site, _ = toks.next("Site")
-                    if site.upper() != "SITE":
-                        raise FormatError(path, line, f"expected 'End Site', got 'End {site}'")
+                    site, sline = toks.next("Site")
+                    if site.upper() != "SITE":  # 'End Site4' too: a name glued on is no name
+                        said = f"expected 'End Site', got 'End {site[:40]}'"
+                        raise FormatError(path, line, f"{said} (a name after End Site needs a space)")
+                    extra = toks.rest_of_line(sline)
+                    if extra and extra[-1] == "{":
+                        toks.i -= 1
+                        extra = extra[:-1]
+                    if extra:  # 'End Site Head_end', 'End Site #5': Blender ignores the name
+                        end_names.append((sline, " ".join(extra)))
                     base = names[parent] + "_End"
                     name, k = base, 1
                     while name in first_seen:
@@ -211,7 +225,14 @@ def _parse_hierarchy(text: str, path, then: str | None):
     if not names:
         tok, line = toks.peek()
         raise FormatError(path, line, "expected ROOT: the hierarchy has no joints")
-    return names, parents, offsets, channels
+    if end_names:
+        first_line, first = end_names[0]
+        notes.append(
+            f"a name after 'End Site' ignored, as Blender does: {len(end_names)} End Site(s), "
+            f"the first at line {first_line} ({first[:30]!r})"
+        )
+    stopped, stop_line = toks.peek()
+    return names, parents, offsets, channels, (stop_line if stopped is not None else None)
 
 
 def _header_value(line: str, key: str, path, n: int) -> str:
@@ -222,7 +243,12 @@ def _header_value(line: str, key: str, path, n: int) -> str:
 
 
 def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
-    """Line-by-line check of the motion rows, to name what the fast reader refused."""
+    """Line-by-line check of the motion rows, to name what the fast reader refused: the
+    first row of another width (and whether every row has it: the writer's bug, or only
+    some: damage), the first value that is no finite number, or too few rows."""
+    C = n_channels
+    widths: Counter = Counter()
+    first_bad: tuple[int, int] | None = None  # (line, width) of the first row of another width
     rows = 0
     n = first_line - 1
     for n, raw in enumerate(bytes(body).decode("latin-1").splitlines(), start=first_line):
@@ -230,12 +256,13 @@ def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
         if not toks:
             continue
         rows += 1
-        if rows > n_frames:
-            raise FormatError(path, n, f"more motion rows than 'Frames: {n_frames}'")
-        if len(toks) != n_channels:
-            raise FormatError(
-                path, n, f"row has {len(toks)} values, expected {n_channels} (the channels of the hierarchy)"
-            )
+        widths[len(toks)] += 1
+        if len(toks) != C:
+            if first_bad is None:
+                first_bad = (n, len(toks))
+            continue
+        if first_bad is not None:
+            continue  # the width problem comes first in the file: that is what is said
         for col, t in enumerate(toks, start=1):
             try:
                 v = float(t)
@@ -243,11 +270,34 @@ def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
                 raise FormatError(path, n, f"value {col} is {t[:30]!r}, expected a number") from None
             if not np.isfinite(v):
                 raise FormatError(path, n, f"value {col} is {t}, expected a finite number")
+    if first_bad is not None:
+        line, w = first_bad
+        k = rows - widths[C]
+        said = f"row has {w} values, expected {C} (the channels of the hierarchy)"
+        if len(widths) == 1:
+            raise FormatError(
+                path,
+                line,
+                f"{said}: every motion row has {w}, so the program that wrote the file wrote rows "
+                "that do not match its hierarchy",
+            )
+        raise FormatError(
+            path,
+            line,
+            f"{said}; {_rows(k)} of the {rows} {'has' if k == 1 else 'have'} another width: the file is damaged",
+        )
     if rows < n_frames:
         raise FormatError(
             path, max(n, first_line), f"'Frames: {n_frames}' but the file has only {rows} motion rows (truncated?)"
         )
     return None
+
+
+def _rows(n: int) -> str:
+    return f"{n} motion row" + ("" if n == 1 else "s")
+
+
+REST_POSE_FRAME_TIME = 1.0 / 30.0  # for a hierarchy without a Frame Time (Blender: the scene's rate)
 
 
 def parse(data: bytes, path="<bytes>") -> Clip:
@@ -260,18 +310,23 @@ def parse(data: bytes, path="<bytes>") -> Clip:
             path, head[: head.index(b"\x00")].count(b"\n") + 1, "binary data where BVH text (HIERARCHY) was expected"
         )
     text = _decode(head)
-    names, parents, offsets, channels = _parse_hierarchy(text, path, "MOTION" if m else None)
+    notes: list[str] = []
+    names, parents, offsets, channels, motion_token = _parse_hierarchy(text, path, "MOTION" if m else None, notes)
+    n_channels = sum(len(c) for c in channels)
     if m is None:
-        raise FormatError(path, text.count("\n") + 1, "expected MOTION after the hierarchy")
+        if motion_token is not None:
+            raise FormatError(path, motion_token, "MOTION must stand on a line of its own, before 'Frames:'")
+        if n_channels == 0:
+            raise FormatError(path, text.count("\n") + 1, "expected MOTION after the hierarchy")
+        notes.append("no MOTION section: the rest pose, as one frame at 30 fps (as Blender imports it)")
+        return _clip(_skeleton(names, parents, offsets, channels), None, REST_POSE_FRAME_TIME, path, notes)
     motion_line = head.count(b"\n") + 1
 
     # Frames: and Frame Time: lines (blank lines allowed between)
     pos = data.index(b"\n", m.start()) + 1 if b"\n" in data[m.start() :] else len(data)
     line_no = motion_line + 1
     header: list[tuple[str, int]] = []
-    while len(header) < 2:
-        if pos >= len(data):
-            raise FormatError(path, line_no - 1, "file ends where 'Frames:' / 'Frame Time:' was expected")
+    while len(header) < 2 and pos < len(data):
         end = data.find(b"\n", pos)
         end = len(data) if end < 0 else end
         raw = data[pos:end].decode("latin-1")
@@ -279,25 +334,58 @@ def parse(data: bytes, path="<bytes>") -> Clip:
             header.append((raw, line_no))
         pos = end + 1
         line_no += 1
+    if not header:
+        raise FormatError(path, line_no - 1, "file ends where 'Frames:' / 'Frame Time:' was expected")
     frames_txt = _header_value(header[0][0], "Frames", path, header[0][1])
     try:
         n_frames = int(frames_txt)
     except ValueError:
         raise FormatError(path, header[0][1], f"expected a whole number of frames, got {frames_txt!r}") from None
-    if n_frames < 1:
-        raise FormatError(path, header[0][1], f"expected at least one frame, got {n_frames}")
-    ft_txt = _header_value(header[1][0], r"Frame\s*Time", path, header[1][1])
-    frame_time = _number(ft_txt, path, header[1][1], "Frame Time")
-    if frame_time <= 0:
-        raise FormatError(path, header[1][1], f"Frame Time must be positive, got {ft_txt}")
+    if n_frames < 0:
+        raise FormatError(path, header[0][1], f"expected a number of frames of 0 or more, got {n_frames}")
+    if len(header) < 2:
+        if n_frames:
+            raise FormatError(path, line_no - 1, "file ends where 'Frames:' / 'Frame Time:' was expected")
+        frame_time = REST_POSE_FRAME_TIME
+    else:
+        ft_txt = _header_value(header[1][0], r"Frame\s*Time", path, header[1][1])
+        frame_time = _number(ft_txt, path, header[1][1], "Frame Time")
+        if frame_time <= 0:
+            raise FormatError(path, header[1][1], f"Frame Time must be positive, got {ft_txt}")
 
-    n_channels = sum(len(c) for c in channels)
     if n_channels == 0:
         raise FormatError(path, motion_line, "the hierarchy has no CHANNELS: nothing to animate")
-    skeleton = Skeleton(names, np.asarray(parents), offsets, channels)
-    rotations, translations = _read_motion(data, pos, line_no, n_frames, skeleton, path)
+    skeleton = _skeleton(names, parents, offsets, channels)
+    if n_frames == 0:
+        rows = sum(1 for raw in data[pos:].splitlines() if raw.strip())
+        notes.append(
+            "'Frames: 0': the rest pose, as one frame (as Blender imports it)"
+            + (f"; the {_rows(rows)} after it are not read" if rows else "")
+        )
+        return _clip(skeleton, None, frame_time, path, notes)
+    motion, extra = _read_motion(data, pos, line_no, n_frames, skeleton, path)
+    if extra:
+        notes.append(
+            f"{_rows(extra)} more than 'Frames: {n_frames}': the declared {n_frames} are read (as assimp does)"
+        )
+    return _clip(skeleton, motion, frame_time, path, notes)
+
+
+def _skeleton(names, parents, offsets, channels) -> Skeleton:
+    return Skeleton(names, np.asarray(parents), offsets, channels)
+
+
+def _clip(skeleton: Skeleton, motion, frame_time: float, path, notes: list[str]) -> Clip:
+    """The clip of the motion read, or of the rest pose (one frame) when `motion` is None."""
+    if motion is None:
+        rotations = np.zeros((1, skeleton.n_joints, 4))
+        rotations[..., 0] = 1.0
+        motion = rotations, skeleton.offsets[None].copy()
+    rotations, translations = motion
     name = os.path.splitext(os.path.basename(os.fspath(path)))[0]
-    clip = Clip(skeleton, rotations, translations, frame_time, name=name, source=os.fspath(path), format="bvh")
+    clip = Clip(
+        skeleton, rotations, translations, frame_time, name=name, source=os.fspath(path), format="bvh", notes=notes
+    )
     clip.unit, clip.meters_per_unit = guess_unit(clip_height(clip))
     return clip
 
@@ -369,7 +457,8 @@ def _read_motion(data: bytes, pos: int, first_line: int, n_frames: int, skeleton
         _diagnose_rows(body, first_line, C, n_frames, path)
     rotations = np.empty((n_frames, J, 4))
     translations = np.empty((n_frames, J, 3))
-    done = 0
+    done = 0  # rows converted
+    extra = 0  # rows after the declared count: checked, not read
     start = 0
     ok = True
     with warnings.catch_warnings():
@@ -385,20 +474,19 @@ def _read_motion(data: bytes, pos: int, first_line: int, n_frames: int, skeleton
                 ok = False
                 break
             n = values.shape[0]
-            if n and (
-                values.shape[1] != C
-                or done + n > n_frames
-                or (not np.isfinite(values.sum()) and not np.isfinite(values).all())
-            ):
+            if n and (values.shape[1] != C or (not np.isfinite(values.sum()) and not np.isfinite(values).all())):
                 ok = False
                 break
-            layout.convert(values, rotations[done : done + n], translations[done : done + n])
-            done += n
+            take = min(n, n_frames - done)
+            if take:
+                layout.convert(values[:take], rotations[done : done + take], translations[done : done + take])
+            done += take
+            extra += n - take
             start = stop
     if not ok or done != n_frames:
         _diagnose_rows(body, first_line, C, n_frames, path)
         raise FormatError(path, first_line, "the motion rows could not be read")  # pragma: no cover
-    return rotations, translations
+    return (rotations, translations), extra
 
 
 def _half_angle_trig(degrees: np.ndarray):

@@ -1,4 +1,7 @@
-"""TRC (Motion Analysis / OpenSim marker trajectories): points without a skeleton."""
+"""TRC (Motion Analysis / OpenSim marker trajectories): points without a skeleton.
+
+The value rows are trusted over the header's NumFrames, as OpenSim does (with a note on
+the markers when they differ)."""
 
 from __future__ import annotations
 
@@ -89,8 +92,6 @@ def parse(data: bytes, path="<bytes>") -> Markers:
         if not line.strip():
             continue
         last = n
-        if len(rows) >= n_frames:
-            raise FormatError(path, n, f"more rows than NumFrames {n_frames}")
         fields = _row_values(line, expected, n, path)
         try:
             frame_no.append(float(fields[0]))
@@ -103,9 +104,12 @@ def parse(data: bytes, path="<bytes>") -> Markers:
             raise FormatError(path, n, f"expected a number, got {bad[:30]!r}") from None
         if any(math.isinf(v) for v in rows[-1]):
             raise FormatError(path, n, "infinite coordinate")
-    if len(rows) < n_frames:
-        raise FormatError(path, last, f"NumFrames says {n_frames} but the file has only {len(rows)} rows")
-    positions = np.asarray(rows, dtype=float).reshape(n_frames, n_markers, 3)
+    if not rows:
+        raise FormatError(path, last, "the file has no value rows: expected 'Frame#<TAB>Time<TAB>x<TAB>y<TAB>z...'")
+    notes = []
+    if len(rows) != n_frames:
+        notes.append(f"NumFrames says {n_frames} but the file has {len(rows)} rows: the rows are read, as OpenSim does")
+    positions = np.asarray(rows, dtype=float).reshape(len(rows), n_markers, 3)
     name = os.path.splitext(os.path.basename(os.fspath(path)))[0]
     return Markers(
         names,
@@ -117,6 +121,7 @@ def parse(data: bytes, path="<bytes>") -> Markers:
         meters_per_unit=mpu,
         frame_numbers=np.asarray(frame_no),
         times=np.asarray(times),
+        notes=notes,
     )
 
 

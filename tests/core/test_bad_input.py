@@ -74,7 +74,8 @@ def test_truncated_motion():
 
 def test_truncated_in_header():
     refuse(GOOD[: GOOD.index("Frame Time")], 17, "Frame Time")
-    refuse(GOOD[: GOOD.index("MOTION")], 16, "MOTION")
+    refuse(GOOD[: GOOD.index("MOTION")] + "MOTION\n", 16, "file ends where 'Frames:'")
+    # with no MOTION at all, the hierarchy is a rest pose (tests/core/test_wild.py)
 
 
 @pytest.mark.parametrize(
@@ -99,15 +100,16 @@ def test_frames_larger_than_rows():
     refuse(GOOD.replace("Frames: 3", "Frames: 1000000000000"), None, "Frames")
 
 
-def test_more_rows_than_frames():
-    refuse(GOOD.replace("Frames: 3", "Frames: 2"), 21, "more motion rows")
+def test_more_rows_than_frames_reads_the_declared_frames():
+    clip = loads(GOOD.replace("Frames: 3", "Frames: 2").encode(), "more.bvh")
+    assert clip.n_frames == 2 and "1 motion row more than 'Frames: 2'" in clip.notes[0]
 
 
 @pytest.mark.parametrize(
     "bad,line,words",
     [
         ("Frames: three", 17, ("whole number",)),
-        ("Frames: 0", 17, ("at least one frame",)),
+        ("Frames: -2", 17, ("0 or more",)),
         ("Frame Time: 0", 18, ("positive",)),
         ("Frame Time: nan", 18, ("finite",)),
     ],
@@ -258,9 +260,9 @@ def _declared_frames(data: bytes, motion) -> int | None:
     ASE's scene range), or None where it does not say."""
     import re
 
-    if motion.format == "bvh":
+    if motion.format == "bvh":  # no MOTION, or Frames: 0: the rest pose, one frame
         m = re.search(rb"Frames:\s*(\d+)", data)
-        return int(m.group(1)) if m else None
+        return max(int(m.group(1)), 1) if m else 1
     if motion.format == "ase":
         from core.io import ase
 

@@ -70,6 +70,15 @@ def test_info_text_and_bad_file(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+def test_info_notes_what_a_sloppy_file_was_forgiven():
+    r = seam("info", fixture_file("wild", "extra_row.bvh"), fixture_file("wild", "fewer_rows.trc"))
+    assert r.returncode == 0, r.stderr
+    notes = [line for line in r.stdout.splitlines() if line.startswith("  note ")]
+    assert len(notes) == 2
+    assert "1 motion row more than 'Frames: 5'" in notes[0] and "NumFrames says 8" in notes[1]
+    assert "  frames     5" in r.stdout
+
+
 def test_convert_ase_to_bvh_keeps_positions(tmp_path):
     src = fixture_file("ase", "biped.ase")
     out = tmp_path / "rom.bvh"

@@ -66,8 +66,6 @@ def test_metres():
     [
         (["1\t0\t1\t2\t3"], None, 7, "expected 8"),  # fewer columns than markers
         (["1\t0\t1\t2\t3\t4\t5\tx"], None, 7, "number"),
-        (["1\t0\t1\t2\t3\t4\t5\t6"], 3, 7, "only 1 rows"),
-        (["1\t0\t1\t2\t3\t4\t5\t6", "2\t0\t1\t2\t3\t4\t5\t6"], 1, 8, "more rows"),
     ],
 )
 def test_bad_rows(rows, frames, line, what):

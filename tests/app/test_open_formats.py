@@ -1,0 +1,47 @@
+"""The editor on files from the wild: what a reader forgave shows in the Clip Bin as a note."""
+
+from __future__ import annotations
+
+from imgui_bundle.immapp import testing
+
+from app.main import Editor
+from app.panels import bin as bin_panel
+from tests.app.conftest import color_pixels, read_png
+from tests.conftest import fixture_file
+
+
+def run(editor: Editor, test) -> None:
+    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
+
+
+def window_crop(ctx, img, name: str):
+    w = ctx.window_info(f"//{name}").window
+    y0, x0 = int(w.pos.y), int(w.pos.x)
+    return img[y0 : y0 + int(w.size.y), x0 : x0 + int(w.size.x)]
+
+
+NOTE_RGB = (bin_panel.NOTE_COLOR.x, bin_panel.NOTE_COLOR.y, bin_panel.NOTE_COLOR.z)
+
+
+def test_a_sloppy_file_opens_with_its_note_in_the_bin(shots):
+    ed = Editor(demo_clips=False, ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def note_pixels(ctx, shot):
+        testing.capture(ctx, str(shots / shot))
+        return color_pixels(window_crop(ctx, read_png(shots / shot), "Clip Bin"), NOTE_RGB)
+
+    def test(ctx):
+        ed.open_files([str(fixture_file("wild", "clean.bvh"))])
+        ctx.yield_(3)
+        seen["clean"] = note_pixels(ctx, "10_bin_clean.png")
+        ed.open_files([str(fixture_file("wild", "end_site_names.bvh"))])
+        ctx.yield_(3)
+        seen["sloppy"] = note_pixels(ctx, "11_bin_note.png")
+        seen["items"] = [(i.name, i.ok, list(i.motion.notes) if i.ok else i.error) for i in st.bin]
+
+    run(ed, test)
+    (clean, ok0, notes0), (sloppy, ok1, notes1) = seen["items"]
+    assert ok0 and ok1 and notes0 == [] and "End Site" in notes1[0]
+    assert seen["clean"] == 0 and seen["sloppy"] > 100, seen
