@@ -14,7 +14,7 @@ from app.allocator import reuse_freed_memory
 
 COMMANDS = {
     "info": "describe capture files (format, joints, frames, fps, unit, height, rotation orders)",
-    "convert": "convert a clip: BVH/ASE -> .bvh, or world joint positions -> .npy / .csv",
+    "convert": "convert a clip: BVH/ASE -> .bvh, or world joint / marker positions (also TRC, C3D) -> .npy / .csv",
     "compress": "compress clips to .seamz (the Seam codec with an error bound, or the seed's codec)",
     "decompress": "decompress a .seamz file to BVH",
     "codec-stats": "size, error and speed of a codec on clips (the benchmark table)",
@@ -27,7 +27,7 @@ COMMANDS = {
 USAGE = """usage: seam [FILES...] [--screenshot OUT.png [--frame N] [--size WxH]]
        seam COMMAND [ARGS...]
 
-Seam: an editor for motion-capture dance clips (BVH, ASE, TRC).
+Seam: an editor for motion-capture dance clips (BVH, ASE, TRC, C3D).
 
 Without a command, the editor opens on FILES (or on built-in demo clips).
 
@@ -136,7 +136,10 @@ def cmd_convert(argv) -> int:
     try:
         if ext == ".bvh":
             if isinstance(motion, Markers):
-                _fail(f"{args.input}: a TRC file has markers, not a skeleton: convert it to .npy or .csv")
+                _fail(
+                    f"{args.input}: a {motion.format.upper()} file has markers, not a skeleton, so no BVH: "
+                    "convert it to .npy or .csv"
+                )
                 return 1
             io.save(motion, args.output)
         elif ext == ".npy":
@@ -243,7 +246,7 @@ def cmd_compress(argv) -> int:
         try:
             clip = io.load(path)
             if isinstance(clip, Markers):
-                raise io.FormatError(path, None, "a TRC file has no skeleton to compress")
+                raise io.FormatError(path, None, f"a {clip.format.upper()} file has markers, no skeleton to compress")
             data = codec.compress(
                 clip,
                 args.codec,
@@ -362,7 +365,7 @@ def cmd_footslide(argv) -> int:
             status = 1
             continue
         if isinstance(clip, Markers):
-            _fail(f"{path}: markers have no feet to find (a TRC file)")
+            _fail(f"{path}: markers have no feet to find (a {clip.format.upper()} file)")
             status = 1
             continue
         c = contact.detect(clip)
@@ -482,7 +485,9 @@ def _load_clip(path, role):
 
     clip = io.load(path)
     if isinstance(clip, Markers):
-        raise io.FormatError(path, None, f"a TRC file has markers, not a skeleton: it cannot be clip {role}")
+        raise io.FormatError(
+            path, None, f"a {clip.format.upper()} file has markers, not a skeleton: it cannot be clip {role}"
+        )
     return clip
 
 

@@ -72,7 +72,7 @@ class Editor:
             self.dialog = pfd.open_file(
                 "Open capture files",
                 os.getcwd(),
-                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC", "All files", "*"],
+                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC *.c3d *.C3D", "All files", "*"],
                 pfd.opt.multiselect,
             )
         else:  # no native dialog on this machine: ask for a path
@@ -158,7 +158,7 @@ class Editor:
             imgui.open_popup("Open file")
             self.path_popup = False
         if imgui.begin_popup_modal("Open file", None, imgui.WindowFlags_.always_auto_resize)[0]:
-            imgui.text("No native file dialog on this machine: type the path of a BVH, ASE or TRC file.")
+            imgui.text("No native file dialog on this machine: type the path of a BVH, ASE, TRC or C3D file.")
             imgui.set_next_item_width(520)
             enter, self.path_text = imgui.input_text("Path", self.path_text, imgui.InputTextFlags_.enter_returns_true)
             if imgui.button("Open") or enter:

@@ -19,7 +19,7 @@ def show(state: AppState, actions) -> None:
         actions.load_demos()
     imgui.separator()
     if not state.bin:
-        imgui.text_disabled("No clips. Open a BVH, ASE or TRC file,\nor drop files on the window.")
+        imgui.text_disabled("No clips. Open a BVH, ASE, TRC or C3D file,\nor drop files on the window.")
         return
     remove = None
     for i, item in enumerate(state.bin):

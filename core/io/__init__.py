@@ -6,17 +6,24 @@ import os
 from collections.abc import Callable
 
 from ..clip import Clip, Markers
-from . import ase, bvh, trc
+from . import ase, bvh, c3d, trc
 from .errors import FormatError
 
 __all__ = ["FormatError", "load", "loads", "save", "sniff"]
 
-READERS: dict[str, Callable[..., Clip | Markers]] = {"bvh": bvh.parse, "ase": ase.parse, "trc": trc.parse}
-EXTENSIONS = {".bvh": "bvh", ".ase": "ase", ".trc": "trc"}
+READERS: dict[str, Callable[..., Clip | Markers]] = {
+    "bvh": bvh.parse,
+    "ase": ase.parse,
+    "trc": trc.parse,
+    "c3d": c3d.parse,
+}
+EXTENSIONS = {".bvh": "bvh", ".ase": "ase", ".trc": "trc", ".c3d": "c3d"}
 
 
 def sniff(data: bytes, path=None) -> str | None:
-    """'bvh', 'ase' or 'trc' from the first bytes, else from the extension, else None."""
+    """'bvh', 'ase', 'trc' or 'c3d' from the first bytes, else from the extension, else None."""
+    if c3d.is_c3d(data):
+        return "c3d"
     head = data[:4096]
     if head[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(head) > 3 and head[1] == 0 and head[3] == 0):
         head = ase.decode(head[: len(head) // 2 * 2]).encode("latin-1", "replace")
@@ -37,10 +44,11 @@ def loads(data: bytes, path="<bytes>") -> Clip | Markers:
     if kind is None:
         if not data.strip():
             raise FormatError(path, 1, "file is empty")
-        if len(data) >= 512 and data[1:2] == b"\x50":
-            raise FormatError(path, 1, "this is a C3D file; Seam reads BVH, ASE and TRC")
         raise FormatError(
-            path, 1, "not a BVH, ASE or TRC file: expected HIERARCHY, *3DSMAX_ASCIIEXPORT or PathFileType at the start"
+            path,
+            1,
+            "not a BVH, ASE, TRC or C3D file: expected HIERARCHY, *3DSMAX_ASCIIEXPORT or PathFileType at the "
+            "start, or a C3D header",
         )
     # The readers say what is wrong with a file as a FormatError themselves; anything else
     # they raise is a bug of theirs and goes up as it is (the editor reports it), not

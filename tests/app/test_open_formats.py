@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from imgui_bundle.immapp import testing
 
 from app.main import Editor
@@ -45,3 +46,39 @@ def test_a_sloppy_file_opens_with_its_note_in_the_bin(shots):
     (clean, ok0, notes0), (sloppy, ok1, notes1) = seen["items"]
     assert ok0 and ok1 and notes0 == [] and "End Site" in notes1[0]
     assert seen["clean"] == 0 and seen["sloppy"] > 100, seen
+
+
+def test_a_c3d_file_plays_as_numbered_points(shots, monkeypatch):
+    from app.panels import viewport
+    from app.state import ACTOR_COLORS
+    from core.clip import Markers
+    from tests.app.test_editor import open_through_menu
+
+    monkeypatch.setattr("shutil.which", lambda name: None)  # no native dialog: the path popup
+    path = fixture_file("c3d", "markers.c3d")
+    ed = Editor(demo_clips=False, ini_path=None)
+    st = ed.state
+    seen = {}
+
+    def test(ctx):
+        open_through_menu(ctx, path)
+        ctx.yield_(3)
+        a = st.actors["A"]
+        seen["motion"] = a.motion
+        figs = viewport.figures(st)
+        seen["fig"] = [(len(f.positions), len(f.bones)) for act, _, f in figs if act.label == "A"][0]
+        testing.capture(ctx, str(shots / "12_c3d_points.png"))
+        img = read_png(shots / "12_c3d_points.png")
+        seen["pixels"] = color_pixels(window_crop(ctx, img, "Viewport"), ACTOR_COLORS["A"])
+        st.playback.time = 12 / a.motion.fps  # a frame where marker 1 (RASI) is invalid
+        ctx.yield_(3)
+        seen["gap"] = a.world_positions(a.frame_at(st.playback.time), 1.0)
+        testing.capture(ctx, str(shots / "13_c3d_gap.png"))
+
+    run(ed, test)
+    m = seen["motion"]
+    assert isinstance(m, Markers) and m.format == "c3d" and m.source == str(path)
+    assert seen["fig"] == (4, 0)  # four points, no bones
+    assert seen["pixels"] > 40, seen["pixels"]
+    gap = seen["gap"]
+    assert np.isnan(gap[1]).all() and np.isfinite(gap[[0, 2, 3]]).all()

@@ -152,7 +152,7 @@ def test_bad_offset():
 
 
 def test_not_a_capture_file():
-    refuse("hello world\n", 1, "not a BVH, ASE or TRC", name="notes.txt")
+    refuse("hello world\n", 1, "not a BVH, ASE, TRC or C3D", name="notes.txt")
     refuse("hello world\n", 1, "expected HIERARCHY, got 'hello'", name="notes.bvh")
 
 
@@ -200,6 +200,8 @@ SMALL = [
     "fixture:ase/biped.ase",
     "fixture:trc/walk_mm.trc",
     "fixture:trc/balance_m.trc",
+    "fixture:c3d/markers.c3d",
+    "fixture:c3d/markers_int.c3d",
     "corpus:bvh/bvhio_example.bvh",
     "corpus:bvh/fairmotion_sinusoidal.bvh",
     "corpus:ase/assimp_anim2.ASE",
