@@ -250,12 +250,13 @@ def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
     widths: Counter = Counter()
     first_bad: tuple[int, int] | None = None  # (line, width) of the first row of another width
     rows = 0
-    n = first_line - 1
+    n = last = first_line - 1
     for n, raw in enumerate(bytes(body).decode("latin-1").splitlines(), start=first_line):
         toks = raw.split()
         if not toks:
             continue
         rows += 1
+        last = n
         widths[len(toks)] += 1
         if len(toks) != C:
             if first_bad is None:
@@ -274,6 +275,10 @@ def _diagnose_rows(body, first_line: int, n_channels: int, n_frames: int, path):
         line, w = first_bad
         k = rows - widths[C]
         said = f"row has {w} values, expected {C} (the channels of the hierarchy)"
+        if k == 1 and w < C and line == last and rows <= n_frames:
+            raise FormatError(
+                path, line, f"{said}: the file ends inside motion row {rows} of the {n_frames} declared (truncated?)"
+            )
         if len(widths) == 1:
             raise FormatError(
                 path,

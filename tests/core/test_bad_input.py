@@ -69,7 +69,7 @@ def test_truncated_hierarchy():
 
 def test_truncated_motion():
     text = GOOD[: GOOD.rindex("30 0 0")]
-    refuse(text, 21, "row has 6 values, expected 9")
+    refuse(text, 21, "row has 6 values, expected 9", "ends inside motion row 3 of the 3 declared (truncated?)")
 
 
 def test_truncated_in_header():
