@@ -222,58 +222,160 @@ def _at(bar, done: float, label: str = "") -> None:
     bar.refresh()
 
 
+def _batch_args(p: argparse.ArgumentParser) -> None:
+    from core.batch import default_workers
+
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help=f"files worked on at once, each in a worker process (default: the machine's cores, {default_workers()})",
+    )
+    g.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="work on the Dask cluster whose scheduler is at ADDRESS (e.g. tcp://host:8786; the 'dask' extra)",
+    )
+
+
+def _workers(args) -> int | None:
+    """--workers, or the machine's cores; None (and a message) when it is not a count."""
+    from core.batch import default_workers
+
+    if args.workers is None:
+        return default_workers()
+    if args.workers < 1:
+        _fail(f"--workers must be 1 or more, got {args.workers}")
+        return None
+    return args.workers
+
+
+def _problem(path, error: BaseException) -> str:
+    """One line for a file whose job failed."""
+    from core import io
+    from core.batch import WorkerDied
+
+    if isinstance(error, io.FormatError):
+        return str(error)
+    if isinstance(error, WorkerDied):
+        return f"{path}: {error}"
+    if isinstance(error, MemoryError):
+        return f"{path}: too large to work on in memory"
+    return f"{path}: failed ({type(error).__name__}: {error}): a bug in Seam, not in the file; please report it"
+
+
+def _size(path) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
+
+
+CLIP_EXTENSIONS = (".bvh", ".ase")  # what a folder given to compress contributes
+
+
+def _compress_jobs(inputs: list[str], output: str) -> tuple[list[tuple[str, str]], list[str]]:
+    """(input, output path) for every file to compress, and the problems found on the way.
+    A folder gives its BVH and ASE files (recursively), written under OUT by their paths
+    relative to it."""
+    from core import io
+
+    named: list[tuple[str, str]] = []
+    problems = []
+    for path in inputs:
+        if os.path.isdir(path):
+            found = io.capture_files(path, CLIP_EXTENSIONS)
+            if not found:
+                problems.append(f"{path}: no BVH or ASE file in this folder")
+            named += [(str(f), os.path.relpath(f, path)) for f in found]
+        else:
+            named.append((path, os.path.basename(path)))
+    many = len(named) > 1 or os.path.isdir(output) or any(os.path.isdir(p) for p in inputs)
+    jobs, taken = [], {}
+    for path, rel in named:
+        out = os.path.join(output, os.path.splitext(rel)[0] + ".seamz") if many else output
+        if out in taken:
+            problems.append(f"{path}: {taken[out]} is written to {out} too; compress them into separate folders")
+            continue
+        taken[out] = path
+        jobs.append((path, out))
+    return jobs, problems
+
+
 def cmd_compress(argv) -> int:
-    from core import codec, io
-    from core.clip import Markers
+    import time
+
+    from core import batch, codec, io
 
     p = argparse.ArgumentParser(prog="seam compress", description=COMMANDS["compress"])
-    p.add_argument("inputs", nargs="+", metavar="IN")
+    p.add_argument("inputs", nargs="+", metavar="IN", help="capture files, or folders (their BVH and ASE files)")
     p.add_argument(
         "-o", "--output", required=True, metavar="OUT", help="a .seamz file for one input, a folder for several"
     )
     _codec_args(p)
+    _batch_args(p)
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
     args = p.parse_args(argv)
-    many = len(args.inputs) > 1 or os.path.isdir(args.output)
-    if many:
-        os.makedirs(args.output, exist_ok=True)
-    bar = _bar(len(args.inputs), "file", args.progress)
-    status = 0
-    for done, path in enumerate(args.inputs):
-        name = os.path.splitext(os.path.basename(path))[0]
-        out = os.path.join(args.output, name + ".seamz") if many else args.output
-        _at(bar, done, os.path.basename(path))
-        try:
-            clip = io.load(path)
-            if isinstance(clip, Markers):
-                raise io.FormatError(path, None, f"a {clip.format.upper()} file has markers, no skeleton to compress")
-            data = codec.compress(
-                clip,
-                args.codec,
-                args.max_error_cm,
-                args.shell_cm,
-                progress=lambda f, d=done, p=path: _at(bar, d + f, os.path.basename(p)),
-            )
-            codec.container.save(out, data)
-        except io.FormatError as e:
-            bar.write(f"seam: {e}", file=sys.stderr)
-            status = 1
-            continue
-        except OSError as e:
-            bar.write(f"seam: {out}: cannot write: {e.strerror or e}", file=sys.stderr)
-            status = 1
-            continue
-        _at(bar, done + 1, os.path.basename(path))
-        if bar.disable:
-            from core.codec import metrics
+    workers = _workers(args)
+    if workers is None:
+        return 2
+    jobs, problems = _compress_jobs(args.inputs, args.output)
+    for line in problems:
+        _fail(line)
+    if not jobs:
+        return 1
+    n = len(jobs)
+    workers = min(workers, n)
+    settings = (args.codec, args.max_error_cm, args.shell_cm)
+    bar = _bar(n, "file", args.progress)
+    done = failed = 0
 
-            size = metrics.size(clip, len(data))
-            print(
-                f"{path} -> {out}: {len(data)} bytes, {size.ratio:.2f}:1, "
-                f"{size.bits_per_joint_sample:.2f} bits per joint-sample"
-            )
+    def job(i: int) -> tuple:
+        path = jobs[i][0]
+        return (io.read_bytes(path), path, *settings)
+
+    def within(i: int, fraction: float) -> None:  # a long file, compressed in this process
+        _at(bar, done + fraction, os.path.basename(jobs[i][0]))
+
+    # in parallel, the largest files first: no worker is left with a long one at the end
+    order = sorted(range(n), key=lambda i: -_size(jobs[i][0])) if workers > 1 or args.dask else None
+    t0 = time.perf_counter()
+    try:
+        for o in batch.run(codec.compress_file, job, n, workers, args.dask, reuse_freed_memory, within, order):
+            path, out = jobs[o.index]
+            done += 1
+            _at(bar, done, os.path.basename(path))
+            if not o.ok:
+                bar.write(f"seam: {_problem(path, o.error)}", file=sys.stderr)
+                failed += 1
+                continue
+            data, size = o.value
+            try:
+                if os.path.dirname(out):
+                    os.makedirs(os.path.dirname(out), exist_ok=True)
+                codec.container.save(out, data)
+            except OSError as e:
+                bar.write(f"seam: {out}: cannot write: {e.strerror or e}", file=sys.stderr)
+                failed += 1
+                continue
+            if bar.disable:
+                print(
+                    f"{path} -> {out}: {len(data)} bytes, {size.ratio:.2f}:1, "
+                    f"{size.bits_per_joint_sample:.2f} bits per joint-sample"
+                )
+    except batch.NoCluster as e:
+        bar.close()
+        _fail(str(e))
+        return 2
     bar.close()
-    return status
+    if n > 1:
+        dt = time.perf_counter() - t0
+        print(
+            f"{n - failed} of {n} files compressed in {dt:.2f} s by {batch.how(workers, args.dask)}"
+            + (f"; {failed} failed" if failed else "")
+        )
+    return 1 if failed or problems else 0
 
 
 def cmd_decompress(argv) -> int:
@@ -415,7 +517,20 @@ def _open_db(args):
         bar.total = max(total, 1)
         _at(bar, done, name)
 
-    db = database.build([args.db], database.Settings(mirror=not args.no_mirror), args.cache, progress)
+    from core import batch
+
+    try:
+        db = database.build(
+            [args.db],
+            database.Settings(mirror=not args.no_mirror),
+            args.cache,
+            progress,
+            workers=getattr(args, "workers_n", 1),
+            dask=getattr(args, "dask", None),
+        )
+    except batch.NoCluster as e:
+        bar.close()
+        return None, str(e)
     bar.close()
     if not db.groups:
         return None, f"{args.db}: no capture file there can be read (the database is empty)"
@@ -430,9 +545,13 @@ def cmd_index(argv) -> int:
     p.add_argument("--cache", metavar="DIR", help="where the cache goes (default: $XDG_CACHE_HOME/seam/db)")
     p.add_argument("--no-mirror", action="store_true", help="do not add the mirror image of each clip")
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
+    _batch_args(p)
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     args.db = args.folder
+    args.workers_n = _workers(args)
+    if args.workers_n is None:
+        return 2
     t0 = time.perf_counter()
     db, problem = _open_db(args)
     if db is None:

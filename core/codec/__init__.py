@@ -34,5 +34,27 @@ def compress(
     return container.dumps(clip, codec, params, payload, planted)
 
 
+def compress_file(
+    data: bytes,
+    path,
+    codec: str = "seam",
+    max_error_cm: float = 0.01,
+    shell_cm: float = 3.0,
+    progress=None,
+):
+    """The .seamz bytes for a capture file's bytes, and their size figures (metrics.Size):
+    one job of `seam compress`, the same wherever it runs. A file that cannot be read, or
+    holds markers, is a FormatError."""
+    from ..clip import Markers
+    from ..io import FormatError, loads
+    from .metrics import size
+
+    clip = loads(data, path)
+    if isinstance(clip, Markers):
+        raise FormatError(path, None, f"a {clip.format.upper()} file has markers, no skeleton to compress")
+    out = compress(clip, codec, max_error_cm, shell_cm, progress=progress)
+    return out, size(clip, len(out))
+
+
 def decompress(data: bytes, path="<bytes>") -> Clip:
     return container.loads(data, path).clip()

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
+from pathlib import Path
 
 from ..clip import Clip, Markers
 from . import ase, bvh, c3d, trc
 from .errors import FormatError
 
-__all__ = ["FormatError", "load", "loads", "save", "sniff"]
+__all__ = ["FormatError", "capture_files", "load", "loads", "save", "sniff"]
 
 READERS: dict[str, Callable[..., Clip | Markers]] = {
     "bvh": bvh.parse,
@@ -71,6 +72,13 @@ def read_bytes(path) -> bytes:
 def load(path) -> Clip | Markers:
     """Read a capture file, choosing the reader from its content."""
     return loads(read_bytes(path), path)
+
+
+def capture_files(folder, extensions: Iterable[str] = tuple(EXTENSIONS)) -> list[Path]:
+    """The files under a folder (recursively) whose extension is one of `extensions`
+    (any case), in a stable order."""
+    want = {e.lower() for e in extensions}
+    return sorted(p for p in Path(folder).rglob("*") if p.is_file() and p.suffix.lower() in want)
 
 
 def save(clip: Clip, path) -> None:

@@ -27,7 +27,7 @@ from scipy.spatial import cKDTree
 
 from .. import contact, fk
 from ..clip import Clip, Markers
-from ..io import FormatError, loads, read_bytes
+from ..io import FormatError, capture_files, loads, read_bytes
 from ..io.atomic import atomic_open
 from ..resample import resample
 from ..skeleton import Skeleton, channel_layout_problem
@@ -530,9 +530,20 @@ class Database:
 
 
 def scan(folder) -> list[Path]:
-    """The capture files under a folder (recursively), in a stable order."""
-    root = Path(folder)
-    return sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in EXTENSIONS)
+    """The clips' files under a folder (recursively), in a stable order."""
+    return capture_files(folder, EXTENSIONS)
+
+
+def file_record(data: bytes, path: str, digest: str, settings: Settings) -> Record | str:
+    """The record of one capture file's bytes, or a note saying why it has none (markers,
+    too short): the per-file work of `build`, the same wherever it runs. A file that cannot
+    be read is a FormatError."""
+    clip = loads(data, path)
+    if isinstance(clip, Markers):
+        return f"{path}: markers, not a skeleton: not in the database"
+    if clip.n_frames < 2:
+        return f"{path}: {clip.n_frames} frame(s): too short to take pieces from"
+    return _record_of(clip, clip.name or Path(path).stem, path, digest, settings)
 
 
 def build(
@@ -541,10 +552,18 @@ def build(
     cache_dir=None,
     progress: Callable[[int, int, str], None] | None = None,
     use_cache: bool = True,
+    workers: int = 1,
+    dask: str | None = None,
 ) -> Database:
     """A database over `sources`: files, folders (their capture files) or Clip objects.
     `progress(done, total, name)` is called as each one is read. Files that cannot be read
-    are skipped with a note; nothing here raises for a bad file."""
+    are skipped with a note; nothing here raises for a bad file.
+
+    Files not in the cache are read by `workers` processes, or on the Dask cluster at
+    `dask` (core.batch); they get the file's bytes and give back its record, and the
+    cache is written here, so the database and its cache are the same whatever read them."""
+    from .. import batch
+
     items: list = []
     for s in sources:
         if isinstance(s, Clip):
@@ -554,51 +573,90 @@ def build(
         else:
             items.append(Path(s))
     cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    notes: list[str] = []
-    records: list[Record] = []
+    n = len(items)
+    found: list[Record | str | None] = [None] * n  # a record, or the note saying why there is none
     hits = 0
-    can_write = use_cache
-    for i, item in enumerate(items):
-        label = item.name if isinstance(item, Clip) else item.name
+    done = 0
+
+    def tick(name: str) -> None:
+        nonlocal done
+        done += 1
         if progress:
-            progress(i, len(items), label)
+            progress(done, n, name)
+
+    def cache_path(digest: str) -> Path:
+        return cache / f"{digest}-{settings.file_key}.npz"
+
+    # here: what the cache holds, and the clips given as objects; the rest is read below
+    todo: list[int] = []
+    fresh: set[int] = set()  # records made now, not read from the cache: they are cached below
+    if progress:
+        progress(0, n, "")
+    for i, item in enumerate(items):
         try:
             if isinstance(item, Clip):
-                digest, data, source = _clip_digest(item), None, item.source or item.name
+                digest, source = _clip_digest(item), item.source or item.name
             else:
-                data = read_bytes(item)
-                digest, source = _content_digest(data), str(item)
-            path = cache / f"{digest}-{settings.file_key}.npz"
-            rec = _load_record(path, digest) if use_cache else None
-            if rec is not None:
-                hits += 1
-                rec.source = source
-                if not isinstance(item, Clip):
-                    rec.name = item.stem
-            else:
-                clip = item if isinstance(item, Clip) else loads(data or b"", item)
-                if isinstance(clip, Markers):
-                    notes.append(f"{source}: markers, not a skeleton: not in the database")
-                    continue
-                if clip.n_frames < 2:
-                    notes.append(f"{source}: {clip.n_frames} frame(s): too short to take pieces from")
-                    continue
-                rec = _record_of(clip, clip.name or Path(source).stem, source, digest, settings)
-                if can_write:
-                    try:
-                        _save_record(path, rec)
-                    except OSError as e:
-                        can_write = False
-                        notes.append(
-                            f"cache folder {cache} cannot be written ({e.strerror or e}): "
-                            f"the database is kept in memory only"
-                        )
+                digest, source = _content_digest(read_bytes(item)), str(item)
         except FormatError as e:
-            notes.append(str(e))
+            found[i] = str(e)
+            tick(item.name)
             continue
-        records.append(rec)
+        rec = _load_record(cache_path(digest), digest) if use_cache else None
+        if rec is not None:
+            hits += 1
+            rec.source = source
+            if not isinstance(item, Clip):
+                rec.name = item.stem
+            found[i] = rec
+            tick(item.name)
+        elif isinstance(item, Clip):
+            if item.n_frames < 2:
+                found[i] = f"{source}: {item.n_frames} frame(s): too short to take pieces from"
+            else:
+                found[i] = _record_of(item, item.name or Path(source).stem, source, digest, settings)
+                fresh.add(i)
+            tick(item.name)
+        else:
+            todo.append(i)
+
+    def job(k: int) -> tuple:
+        path = items[todo[k]]
+        data = read_bytes(path)
+        return data, str(path), _content_digest(data), settings
+
+    # the largest files first: no worker is left with a long one at the end
+    order = sorted(range(len(todo)), key=lambda k: -_file_size(items[todo[k]]))
+    for o in batch.run(file_record, job, len(todo), workers, dask, order=order):
+        i = todo[o.index]
+        if o.error is None:
+            found[i] = o.value
+            fresh.add(i)
+        elif isinstance(o.error, (FormatError, batch.WorkerDied)):
+            found[i] = str(o.error) if isinstance(o.error, FormatError) else f"{items[i]}: {o.error}"
+        else:
+            raise o.error  # a bug in reading a file: it surfaces, it is not the file's fault
+        tick(items[i].name)
+
+    notes: list[str] = []
+    records: list[Record] = []
+    can_write = use_cache
+    for i, got in enumerate(found):
+        if isinstance(got, str):
+            notes.append(got)
+            continue
+        assert got is not None
+        if i in fresh and isinstance(got, Record) and can_write:
+            try:
+                _save_record(cache_path(got.digest), got)
+            except OSError as e:
+                can_write = False
+                notes.append(
+                    f"cache folder {cache} cannot be written ({e.strerror or e}): the database is kept in memory only"
+                )
+        records.append(got)
     if progress:
-        progress(len(items), len(items), "")
+        progress(n, n, "")
     by_key: dict[tuple, list[Record]] = {}
     for r in records:
         by_key.setdefault(skeleton_key(r.skeleton), []).append(r)
@@ -608,3 +666,10 @@ def build(
         notes.extend(g.notes)
         groups[key] = g
     return Database(groups, notes, len(records), hits)
+
+
+def _file_size(path) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
