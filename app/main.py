@@ -110,9 +110,13 @@ class Editor(ProjectActions):
     def open_dialog(self) -> None:
         self.ask_path(
             "Open file",
-            "the path of a BVH, ASE or TRC file",
+            "the path of a BVH, ASE, TRC or C3D file",
             lambda path: self.open_files([path]),
-            native=("open", ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC", "All files", "*"], True),
+            native=(
+                "open",
+                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC *.c3d *.C3D", "All files", "*"],
+                True,
+            ),
         )
 
     def ask_path(self, title: str, hint: str, action, native=None) -> None:

@@ -12,6 +12,7 @@ from .timeline import PAYLOAD
 
 ERROR_COLOR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 MARK_COLOR = imgui.ImVec4(1.0, 1.0, 0.3, 1.0)
+NOTE_COLOR = imgui.ImVec4(0.95, 0.8, 0.45, 1.0)
 
 
 def show(state: AppState, actions) -> None:
@@ -22,7 +23,7 @@ def show(state: AppState, actions) -> None:
         actions.load_demos()
     imgui.separator()
     if not state.bin:
-        imgui.text_disabled("No clips. Open a BVH, ASE or TRC file,\nor drop files on the window.")
+        imgui.text_disabled("No clips. Open a BVH, ASE, TRC or C3D file,\nor drop files on the window.")
         return
     remove = None
     for i, item in enumerate(state.bin):
@@ -42,10 +43,13 @@ def show(state: AppState, actions) -> None:
                 a, b = ("-" if m is None else str(m) for m in marks)
                 imgui.text_colored(MARK_COLOR, f"in {a}  out {b}")
             s = item.summary()
-            imgui.text_disabled(
-                f"{s['format']}  {s['joints']} {'markers' if s['format'] == 'TRC' else 'joints'}  {s['frames']} frames"
-            )
+            imgui.text_disabled(f"{s['format']}  {s['joints']} {s['points']}  {s['frames']} frames")
             imgui.text_disabled(f"{s['fps']:g} fps  {s['duration']:.2f} s  unit {s['unit']}")
+            # what the reader forgave or assumed (seam info shows the same notes)
+            imgui.push_text_wrap_pos(0.0)
+            for note in s["notes"]:
+                imgui.text_colored(NOTE_COLOR, f"note: {note}")
+            imgui.pop_text_wrap_pos()
             if imgui.small_button(f"A##bin{i}"):
                 state.assign(item, "A")
             imgui.same_line()

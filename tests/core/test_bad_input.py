@@ -69,12 +69,13 @@ def test_truncated_hierarchy():
 
 def test_truncated_motion():
     text = GOOD[: GOOD.rindex("30 0 0")]
-    refuse(text, 21, "row has 6 values, expected 9")
+    refuse(text, 21, "row has 6 values, expected 9", "ends inside motion row 3 of the 3 declared (truncated?)")
 
 
 def test_truncated_in_header():
     refuse(GOOD[: GOOD.index("Frame Time")], 17, "Frame Time")
-    refuse(GOOD[: GOOD.index("MOTION")], 16, "MOTION")
+    refuse(GOOD[: GOOD.index("MOTION")] + "MOTION\n", 16, "file ends where 'Frames:'")
+    # with no MOTION at all, the hierarchy is a rest pose (tests/core/test_wild.py)
 
 
 @pytest.mark.parametrize(
@@ -99,15 +100,16 @@ def test_frames_larger_than_rows():
     refuse(GOOD.replace("Frames: 3", "Frames: 1000000000000"), None, "Frames")
 
 
-def test_more_rows_than_frames():
-    refuse(GOOD.replace("Frames: 3", "Frames: 2"), 21, "more motion rows")
+def test_more_rows_than_frames_reads_the_declared_frames():
+    clip = loads(GOOD.replace("Frames: 3", "Frames: 2").encode(), "more.bvh")
+    assert clip.n_frames == 2 and "1 motion row more than 'Frames: 2'" in clip.notes[0]
 
 
 @pytest.mark.parametrize(
     "bad,line,words",
     [
         ("Frames: three", 17, ("whole number",)),
-        ("Frames: 0", 17, ("at least one frame",)),
+        ("Frames: -2", 17, ("0 or more",)),
         ("Frame Time: 0", 18, ("positive",)),
         ("Frame Time: nan", 18, ("finite",)),
     ],
@@ -150,7 +152,7 @@ def test_bad_offset():
 
 
 def test_not_a_capture_file():
-    refuse("hello world\n", 1, "not a BVH, ASE or TRC", name="notes.txt")
+    refuse("hello world\n", 1, "not a BVH, ASE, TRC or C3D", name="notes.txt")
     refuse("hello world\n", 1, "expected HIERARCHY, got 'hello'", name="notes.bvh")
 
 
@@ -198,6 +200,8 @@ SMALL = [
     "fixture:ase/biped.ase",
     "fixture:trc/walk_mm.trc",
     "fixture:trc/balance_m.trc",
+    "fixture:c3d/markers.c3d",
+    "fixture:c3d/markers_int.c3d",
     "corpus:bvh/bvhio_example.bvh",
     "corpus:bvh/fairmotion_sinusoidal.bvh",
     "corpus:ase/assimp_anim2.ASE",
@@ -258,9 +262,9 @@ def _declared_frames(data: bytes, motion) -> int | None:
     ASE's scene range), or None where it does not say."""
     import re
 
-    if motion.format == "bvh":
+    if motion.format == "bvh":  # no MOTION, or Frames: 0: the rest pose, one frame
         m = re.search(rb"Frames:\s*(\d+)", data)
-        return int(m.group(1)) if m else None
+        return max(int(m.group(1)), 1) if m else 1
     if motion.format == "ase":
         from core.io import ase
 
