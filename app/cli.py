@@ -508,6 +508,19 @@ def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
 
 
+def _length(text: str) -> tuple[int | None, str | None]:
+    """--length: frames (at least 1) or auto (None); or why not."""
+    if text == "auto":
+        return None, None
+    try:
+        length = int(text)
+    except ValueError:
+        return None, f"--length must be a number of frames or 'auto', got {text!r}"
+    if length < 1:
+        return None, f"--length must be at least 1 frame, got {length}"
+    return length, None
+
+
 def _open_db(args):
     """The database of --db, or None and a message when it cannot be used."""
     from core.transition import database
@@ -701,17 +714,10 @@ def cmd_transition(argv) -> int:
         if os.path.abspath(args.output) == os.path.abspath(path):
             _fail(f"{args.output}: refusing to write over an input")
             return 2
-    if args.length == "auto":
-        length = None
-    else:
-        try:
-            length = int(args.length)
-        except ValueError:
-            _fail(f"--length must be a number of frames or 'auto', got {args.length!r}")
-            return 2
-        if length < 1:
-            _fail(f"--length must be at least 1 frame, got {length}")
-            return 2
+    length, problem = _length(args.length)
+    if problem:
+        _fail(problem)
+        return 2
     if args.mode != "direct" and not args.db:
         _fail(f"--mode {args.mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
         return 2

@@ -7,7 +7,7 @@ import argparse
 import json
 import os
 
-from app.cli import COMMANDS, _at, _bar, _fail
+from app.cli import COMMANDS, _at, _bar, _fail, _length, _open_db
 
 
 def parse_piece(text: str) -> tuple[str, int | None, int | None]:
@@ -46,23 +46,10 @@ def _read_clips(paths: list[str], where: str):
 
 
 def _database(folder: str | None, progress: bool):
-    from core.transition import database
-
+    """The motion database of `folder` (None: none), or a message when it cannot be used."""
     if folder is None:
         return None, None
-    if not os.path.isdir(folder):
-        return None, f"{folder}: no such folder (the motion database)"
-    bar = _bar(1, "file", progress)
-
-    def step(done, total, name):
-        bar.total = max(total, 1)
-        _at(bar, done, name)
-
-    db = database.build([folder], progress=step)
-    bar.close()
-    if not db.groups:
-        return None, f"{folder}: no capture file there can be read (the motion database is empty)"
-    return db, None
+    return _open_db(argparse.Namespace(db=folder, progress=progress, no_mirror=False, cache=None))
 
 
 def _render_and_write(project, clips, db, output: str, as_json: bool, progress: bool) -> int:
@@ -133,17 +120,10 @@ def cmd_sequence(argv) -> int:
     if mode != "direct" and not args.db:
         _fail(f"--mode {mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
         return 2
-    if args.length == "auto":
-        length = None
-    else:
-        try:
-            length = int(args.length)
-        except ValueError:
-            _fail(f"--length must be a number of frames or 'auto', got {args.length!r}")
-            return 2
-        if length < 1:
-            _fail(f"--length must be at least 1 frame, got {length}")
-            return 2
+    length, problem = _length(args.length)
+    if problem:
+        _fail(problem)
+        return 2
     try:
         pieces = [parse_piece(s) for s in args.pieces]
     except ValueError as e:

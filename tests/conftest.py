@@ -10,6 +10,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -100,6 +102,31 @@ def through_bvh(clip, folder: Path):
     out = Path(folder) / f"{clip.name or 'clip'}.again.bvh"
     bvh.write(clip, out)
     return load(out)
+
+
+def seam(*args, cache=None, timeout: float = 600):
+    """`seam ARGS...` as a person runs it: a subprocess of this checkout's Python. `cache`:
+    where the motion database's cache goes (XDG_CACHE_HOME), away from the user's."""
+    env = dict(os.environ)
+    if cache is not None:
+        env["XDG_CACHE_HOME"] = str(cache)
+    return subprocess.run(
+        [sys.executable, "-m", "app.cli", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+    )
+
+
+def one_line(r, status: int) -> str:
+    """The command failed with `status` and said why in one line, without a traceback."""
+    assert r.returncode == status, (r.returncode, r.stdout, r.stderr)
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("seam: "), r.stderr
+    assert "Traceback" not in r.stderr
+    return err[0]
 
 
 def pytest_report_header(config):

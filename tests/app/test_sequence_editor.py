@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -20,7 +18,7 @@ from app.panels import timeline
 from core import project as proj
 from core.io import load
 from tests.app.conftest import read_png
-from tests.conftest import ROOT, fixture_file
+from tests.conftest import ROOT, fixture_file, seam
 from tests.core.transition_fixtures import write_demo_folder
 
 
@@ -47,20 +45,6 @@ def menu_path(ctx, menu: str, title: str, path) -> None:
     ctx.set_ref(title)
     ctx.item_input_value("Path", str(path))
     ctx.yield_(3)
-
-
-def seam(*args, cache=None):
-    env = dict(os.environ)
-    if cache is not None:
-        env["XDG_CACHE_HOME"] = str(cache)
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env=env,
-    )
 
 
 @pytest.fixture

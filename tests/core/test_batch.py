@@ -15,14 +15,7 @@ import pytest
 
 from core import batch
 from core.transition import database
-from tests.conftest import FIXTURES, ROOT, data_file
-
-
-def seam(*args, timeout=600):
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=timeout
-    )
-
+from tests.conftest import FIXTURES, ROOT, data_file, seam
 
 # --- core.batch.run ---------------------------------------------------------------------
 

@@ -10,13 +10,7 @@ import pytest
 
 from core import fk
 from core.io import load
-from tests.conftest import ROOT, data_file, demo_file, fixture_file
-
-
-def seam(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600
-    )
+from tests.conftest import ROOT, data_file, demo_file, fixture_file, seam
 
 
 def test_help_lists_every_command():

@@ -7,8 +7,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -16,30 +14,8 @@ import pytest
 from core import project as proj
 from core.io import load
 from core.sequence import Cut, Sequence, Transition
-from tests.conftest import ROOT
+from tests.conftest import ROOT, one_line, seam
 from tests.core.transition_fixtures import write_demo_folder
-
-
-def seam(*args, cache=None):
-    env = dict(os.environ)
-    if cache is not None:
-        env["XDG_CACHE_HOME"] = str(cache)
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env=env,
-    )
-
-
-def one_line(r, status):
-    assert r.returncode == status, (r.returncode, r.stdout, r.stderr)
-    err = r.stderr.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("seam: "), r.stderr
-    assert "Traceback" not in r.stderr
-    return err[0]
 
 
 def sample_project(folder):

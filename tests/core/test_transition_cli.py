@@ -3,22 +3,14 @@ subprocess on files the project writes, every bad input one line and a status, n
 half-written."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from core import fk
 from core.io import bvh, load
-from tests.conftest import ROOT
+from tests.conftest import one_line, seam
 from tests.core.transition_fixtures import CHAIN_BVH, write_demo_folder
-
-
-def seam(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600
-    )
 
 
 @pytest.fixture(scope="module")
@@ -26,14 +18,6 @@ def files(tmp_path_factory):
     root = tmp_path_factory.mktemp("cli")
     a, b = write_demo_folder(root / "db")
     return root, a, b
-
-
-def one_line(r, status):
-    assert r.returncode == status, (r.returncode, r.stdout, r.stderr)
-    err = r.stderr.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("seam: "), r.stderr
-    assert "Traceback" not in r.stderr
-    return err[0]
 
 
 def test_help_lists_the_transition_commands():
