@@ -101,6 +101,18 @@ def positions(clip: Clip) -> np.ndarray:
     return world(clip)[1]
 
 
+def joint_path(clip: Clip, j: int) -> np.ndarray:
+    """World positions (F, 3) of joint j at every frame, through its chain only: the trail
+    of one joint over a long take costs its few ancestors, not the whole skeleton."""
+    chain = clip.skeleton.chain(j)
+    q = clip.rotations[:, chain[0]]
+    p = clip.translations[:, chain[0]].copy()
+    for k in chain[1:]:
+        p = p + quat.mul_vec(q, clip.translations[:, k])
+        q = quat.mul(q, clip.rotations[:, k])
+    return p
+
+
 def frame_positions(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray) -> np.ndarray:
     """World positions (J, 3) of one pose: local rotations (J, 4), translations (J, 3)."""
     mats = quat.to_matrix(rotations)

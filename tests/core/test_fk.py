@@ -106,3 +106,14 @@ def test_any_leading_shape_and_several_roots():
     assert wr.shape == rot.shape and wp.shape == tr.shape
     np.testing.assert_allclose(wp[..., 2, :], tr[..., 2, :])
     np.testing.assert_allclose(wp[..., 3, :], tr[..., 2, :] + quat.mul_vec(rot[..., 2, :], tr[..., 3, :]))
+
+
+@pytest.mark.parametrize("path", FIX_BVH + [fixture_file("ase", "biped.ase")], ids=ids(FIX_BVH) + ["biped.ase"])
+def test_joint_path_is_that_joint_of_the_full_fk(path):
+    """One joint's trail through its chain only, against the FK of the whole skeleton (and
+    so against the matrix oracle above), for every joint, several roots included."""
+    clip = load(path)
+    expected = fk.positions(clip)
+    scale = np.abs(expected).max()
+    for j in range(clip.n_joints):
+        np.testing.assert_allclose(fk.joint_path(clip, j), expected[:, j], rtol=0, atol=1e-9 * scale)
