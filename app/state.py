@@ -8,20 +8,24 @@ from __future__ import annotations
 
 import math
 import os
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from core import fk
+from core import fk, quat
 from core.clip import Clip, Markers
 from core.io import FormatError, load
 
+from . import follow
 from .compression import CompressionPreview
+from .follow import Follow
 from .footslide_view import FootSlideView
 from .render.camera import Camera
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
 SPEED_RANGE = (0.1, 4.0)
+MAX_MESSAGES = 30  # the status bar's history
 SIZE_RANGE = (0.25, 3.0)
 FLOOR_RANGE = (2.0, 40.0)
 
@@ -120,6 +124,29 @@ def placement(motion) -> np.ndarray:
 
 
 @dataclass
+class Message:
+    """A line of the status bar's history; an error stays marked until it is read."""
+
+    text: str
+    level: str = "info"  # or "error"
+    read: bool = False
+
+
+@dataclass
+class Pick:
+    """A joint under inspection: its actor, its index, and the clip it was picked on (the
+    pick lets go when the actor shows another clip)."""
+
+    label: str
+    joint: int
+    motion: object
+
+
+def joint_names(motion) -> list[str]:
+    return list(motion.names) if isinstance(motion, Markers) else list(motion.skeleton.names)
+
+
+@dataclass
 class Playback:
     time: float = 0.0
     playing: bool = False
@@ -132,8 +159,14 @@ class ViewSettings:
     mode: str = "stick"  # or "points" (joint numbers shown)
     actor_size: float = 1.0
     floor_size: float = 10.0
+    show_floor: bool = True
     camera: Camera = field(default_factory=Camera)
+    follow: Follow = field(default_factory=Follow)
     aspect: float = 16 / 9  # of the viewport, as last drawn
+    idling: bool = True  # (View > Developer) redraw only on input while nothing plays
+    help_open: bool = False  # the keyboard shortcuts over the window (F1)
+    trail: bool = True  # the inspected joint's path, a second either side of now
+    trail_seconds: float = 1.0
 
 
 class AppState:
@@ -146,13 +179,39 @@ class AppState:
         self.bin_selection: int | None = None
         self.playback = Playback()
         self.view = ViewSettings()
-        self.status = "Ready"
+        self.messages: list[Message] = []
         self.pending_files: list[str] = []
         self.frame_camera_pending = True
         self.perf = {"python": 0.0, "gl": 0.0}
         self.compression = CompressionPreview()
         self._shown_result = None
         self.footslide = FootSlideView()
+        self.picked: Pick | None = None
+        self._path: tuple | None = None  # (clip, joint, its path): the trail's cache
+
+    # --- the status bar ------------------------------------------------------------------
+
+    @property
+    def status(self) -> str:
+        """The latest message (setting it adds one to the history)."""
+        return self.messages[-1].text if self.messages else "Ready"
+
+    @status.setter
+    def status(self, text: str) -> None:
+        self.tell(text)
+
+    def tell(self, text: str, level: str = "info") -> None:
+        if self.messages and self.messages[-1].text == text and self.messages[-1].level == level:
+            return
+        self.messages.append(Message(text, level, read=level != "error"))
+        del self.messages[:-MAX_MESSAGES]
+
+    def unread_errors(self) -> list[Message]:
+        return [m for m in self.messages if not m.read]
+
+    def mark_read(self) -> None:
+        for m in self.messages:
+            m.read = True
 
     # --- the bin -------------------------------------------------------------------------
 
@@ -167,13 +226,22 @@ class AppState:
                 self.status = f"Opened {name}"
             except FormatError as e:
                 item = BinItem(name, path, error=str(e))
-                self.status = f"Could not open {name}: {e.message}"
+                self.tell(f"Could not open {name}: {e.message}", "error")
             except Exception as e:  # the editor must survive anything a file does to a reader
                 item = BinItem(name, path, error=f"{path}: {type(e).__name__}: {e}")
-                self.status = f"Could not open {name}"
+                self.tell(f"Could not open {name}: {type(e).__name__}: {e}", "error")
             self.bin.append(item)
             items.append(item)
         return items
+
+    def retry(self, item: BinItem) -> bool:
+        """Read a failed entry's file again, in place (it may have been fixed or put back)."""
+        if item.ok or item.path is None:
+            return item.ok
+        again = self.open_files([item.path])[0]
+        self.bin.remove(again)
+        item.motion, item.error = again.motion, again.error
+        return item.ok
 
     def add_motion(self, motion, name: str | None = None) -> BinItem:
         item = BinItem(name or motion.name, motion.source, motion=motion)
@@ -182,7 +250,7 @@ class AppState:
 
     def assign(self, item: BinItem, label: str) -> None:
         if not item.ok:
-            self.status = f"{item.name} did not load: it cannot be shown"
+            self.tell(f"{item.name} did not load: it cannot be shown", "error")
             return
         actor = self.actors[label]
         actor.item = item
@@ -311,6 +379,13 @@ class AppState:
         n = actor.motion.n_frames
         self.playback.time = min(max(frame, 0), n - 1) / actor.motion.fps
 
+    def go_to_start(self) -> None:
+        self.playback.time = 0.0
+
+    def go_to_end(self) -> None:
+        self.playback.playing = False
+        self.playback.time = self.end_time
+
     def step(self, frames: int) -> None:
         ref = self.reference_actor()
         if ref is not None:
@@ -325,22 +400,87 @@ class AppState:
             if on:
                 self.actors[label].offset += (dx, dz)
 
-    def scene_bounds(self, samples: int = 24):
-        """World-space box around every active actor over its clip (a few frames)."""
-        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-        for a in self.active_actors():
-            n = a.motion.n_frames
-            for f in np.unique(np.linspace(0, n - 1, min(n, samples)).astype(int)):
-                p = a.world_positions(int(f), self.view.actor_size)
-                p = p[np.isfinite(p).all(axis=1)]
-                if len(p):
-                    lo = np.minimum(lo, p.min(0))
-                    hi = np.maximum(hi, p.max(0))
-        if not np.isfinite(lo).all():
-            return np.array([-1.0, 0.0, -1.0]), np.array([1.0, 1.8, 1.0])
-        return lo, hi
+    def followed_actors(self) -> list[Actor]:
+        """The actors the camera frames: the selected ones with a clip, else every one."""
+        act = self.active_actors()
+        return [a for a in act if self.selected.get(a.label)] or act
+
+    def pose_points(self, actors: list[Actor] | None = None) -> np.ndarray:
+        """(N, 3) world positions of the actors' current poses (the followed ones by default)."""
+        actors = self.followed_actors() if actors is None else actors
+        pts = [a.world_positions(a.frame_at(self.playback.time), self.view.actor_size) for a in actors]
+        return np.concatenate(pts) if pts else np.zeros((0, 3))
 
     def frame_camera(self, aspect: float | None = None) -> None:
-        lo, hi = self.scene_bounds()
-        self.view.camera.frame_box(lo, hi, aspect or self.view.aspect)
+        """F: frame the followed actors' current pose now, and follow them again."""
+        follow.frame(self.view.follow, self.view.camera, self.pose_points(), aspect or self.view.aspect)
         self.frame_camera_pending = False
+
+    # --- joint inspection ----------------------------------------------------------------
+
+    def pick(self, label: str | None, joint: int | None = None) -> None:
+        """Inspect `joint` of actor `label`; None lets go."""
+        a = self.actors.get(label) if label else None
+        if a is None or a.motion is None or joint is None:
+            self.picked = None
+            return
+        self.picked = Pick(label, int(joint), a.motion)
+        self.status = f"Inspecting {joint_names(a.motion)[joint]} ({joint}) of {label}"
+
+    def current_pick(self) -> Pick | None:
+        p = self.picked
+        if p is not None and self.actors[p.label].motion is not p.motion:
+            self.picked = p = None
+        return p
+
+    def joint_info(self) -> dict | None:
+        """What the Inspector shows of the inspected joint at the current frame."""
+        p = self.current_pick()
+        if p is None:
+            return None
+        a = self.actors[p.label]
+        m, j = a.motion, p.joint
+        f = a.frame_at(self.playback.time)
+        names = joint_names(m)
+        info = {
+            "label": p.label,
+            "joint": j,
+            "name": names[j],
+            "frame": f,
+            "world_m": a.world_positions(f, self.view.actor_size)[j].copy(),
+            "file": a.local_positions(f)[j].copy(),
+            "unit": m.unit,
+            "parent": None,
+            "rotation": None,
+            "order": None,
+            "quaternion": None,
+            "end_site": False,
+        }
+        if isinstance(m, Clip):
+            sk = m.skeleton
+            par = int(sk.parents[j])
+            info["parent"] = f"{sk.names[par]} ({par})" if par >= 0 else "none (a root)"
+            info["end_site"] = j in set(sk.end_sites.tolist())
+            order = sk.rotation_order(j)
+            q = m.rotations[f, j]
+            info["quaternion"] = q.copy()
+            if order is not None:
+                info["order"] = order
+                info["rotation"] = quat.to_euler(q, order, degrees=True)
+        return info
+
+    def joint_trail(self) -> tuple[np.ndarray, int] | None:
+        """World positions (n, 3) of the inspected joint from a trail's length before now to
+        as long after, and the index of now in them."""
+        p = self.current_pick()
+        if p is None:
+            return None
+        a = self.actors[p.label]
+        m = a.motion
+        if self._path is None or self._path[0]() is not m or self._path[1] != p.joint:
+            path = m.positions[:, p.joint] if isinstance(m, Markers) else fk.joint_path(m, p.joint)
+            self._path = (weakref.ref(m), p.joint, path)  # weakly: a removed clip goes
+        f = a.frame_at(self.playback.time)
+        w = max(1, int(round(self.view.trail_seconds * m.fps)))
+        lo, hi = max(0, f - w), min(m.n_frames, f + w + 1)
+        return a.to_world(self._path[2][lo:hi].copy(), self.view.actor_size), f - lo

@@ -284,5 +284,23 @@ def box_turn(fps: float = 60.0) -> Demo:
     return make("demo_box_turn", steps, f + int(0.5 * fps), fps, arms=0.6, phase=1.0)
 
 
+def walk(n_steps: int = 120, fps: float = 60.0, stride: float = 34.0, weave_deg: float = 35.0) -> Demo:
+    """A long travelling take: `n_steps` walking steps of `stride` cm (each foot passes the
+    other by that much), weaving left and right of a straight line by up to `weave_deg`
+    degrees, one step every 0.45 s. 120 steps: 54 s, about 40 m."""
+    beat, swing = int(fps * 0.45), int(fps * 0.3)
+    f = int(0.4 * fps)
+    steps, x, z = [], 0.0, 0.0
+    for k in range(n_steps):
+        yaw = weave_deg * np.sin(2 * np.pi * k / 40)
+        fwd = np.array([np.sin(np.radians(yaw)), np.cos(np.radians(yaw))])
+        left = np.array([fwd[1], -fwd[0]])
+        x, z = x + stride * fwd[0], z + stride * fwd[1]
+        side = 10.0 if k % 2 == 0 else -10.0
+        steps.append(Step("L" if k % 2 == 0 else "R", f, f + swing, x + side * left[0], z + side * left[1], yaw))
+        f += beat
+    return make("demo_walk", steps, f + int(0.5 * fps), fps)
+
+
 def demos(fps: float = 60.0) -> list[Demo]:
     return [step_touch(fps), box_turn(fps)]

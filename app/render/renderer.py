@@ -87,12 +87,15 @@ class Renderer:
         self.fbo = self.ctx.framebuffer([self.texture], self._depth)
         self.size = (width, height)
 
-    def _grid_vao(self, floor_size: float):
-        key = round(floor_size, 3)
+    def _grid_vao(self, floor_size: float, center: np.ndarray):
+        """The floor grid, `floor_size` across, around `center` (x, z) in whole metres: the
+        lines stay where they are in the world while the grid goes where the camera looks."""
+        cx, cz = (float(np.round(v)) for v in center)
+        key = (round(floor_size, 3), cx, cz)
         if self._grid_key == key:
             return self._grid
         if self._grid is not None:
-            for obj in self._grid[1:]:
+            for obj in self._grid:
                 obj.release()
         half = floor_size / 2
         step = 0.5 if floor_size <= 20 else 1.0
@@ -101,12 +104,15 @@ class Renderer:
         for t in ticks:
             major = abs(t - round(t)) < 1e-9
             c = (0.42, 0.44, 0.48, 0.9) if major else (0.30, 0.32, 0.35, 0.7)
-            cx = (0.75, 0.30, 0.30, 1.0) if abs(t) < 1e-9 else c
-            cz = (0.30, 0.45, 0.80, 1.0) if abs(t) < 1e-9 else c
-            lines += [(-half, 0, t, *cx), (half, 0, t, *cx), (t, 0, -half, *cz), (t, 0, half, *cz)]
+            # the world's axes in colour, where the grid reaches them: X red, Z blue
+            cx_col = (0.75, 0.30, 0.30, 1.0) if abs(cz + t) < 1e-9 else c
+            cz_col = (0.30, 0.45, 0.80, 1.0) if abs(cx + t) < 1e-9 else c
+            x0, x1, z0, z1 = cx - half, cx + half, cz - half, cz + half
+            lines += [(x0, 0, cz + t, *cx_col), (x1, 0, cz + t, *cx_col)]
+            lines += [(cx + t, 0, z0, *cz_col), (cx + t, 0, z1, *cz_col)]
         lbuf = self.ctx.buffer(np.array(lines, "f4").tobytes())
         lvao = self.ctx.vertex_array(self.line_prog, [(lbuf, "3f 4f", "in_position", "in_color")])
-        self._grid = (lvao, lbuf, lvao)
+        self._grid = (lvao, lbuf)
         self._grid_key = key
         return self._grid
 
@@ -174,10 +180,16 @@ class Renderer:
         return cat(joints), cat(bones)
 
     def render(
-        self, camera: Camera, figures: list[Figure], floor_size: float, overlay: np.ndarray | None = None
+        self,
+        camera: Camera,
+        figures: list[Figure],
+        floor_size: float,
+        overlay: np.ndarray | None = None,
+        floor: bool = True,
     ) -> int:
         """Draw into the framebuffer; returns the texture's GL name for imgui.image.
-        `overlay`: line segments (2n, 7) of position and colour (contacts, slide trails)."""
+        `overlay`: line segments (2n, 7) of position and colour (contacts, slide trails);
+        `floor`: draw the grid (around the camera's target)."""
         joints, bones = self.instances(figures)
         t0 = time.perf_counter()
         w, h = self.size
@@ -187,8 +199,8 @@ class Renderer:
         self.fbo.clear(*BACKGROUND, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.PROGRAM_POINT_SIZE)
         self.line_prog["u_view_projection"].write(vp)
-        grid = self._grid_vao(floor_size)
-        grid[0].render(moderngl.LINES)  # no filled ground: in software a full-frame fill costs like the figures
+        if floor:  # no filled ground: in software a full-frame fill costs like the figures
+            self._grid_vao(floor_size, camera.target[[0, 2]])[0].render(moderngl.LINES)
         self._draw_bones(camera, bones)
         self._draw_sprites(camera, joints, h)
         if overlay is not None and len(overlay):

@@ -1,0 +1,75 @@
+"""Driving the editor as a person would, through the ImGui Test Engine: the gestures the
+editor tests share."""
+
+from __future__ import annotations
+
+import numpy as np
+from imgui_bundle import imgui
+from imgui_bundle.immapp import testing
+
+from app.main import Editor
+from tests.app.conftest import read_png
+
+
+def run(editor: Editor, test) -> None:
+    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
+
+
+def viewport_center(ctx, fy: float = 0.6) -> imgui.ImVec2:
+    w = ctx.window_info("//Viewport").window
+    return imgui.ImVec2(w.pos.x + w.size.x * 0.5, w.pos.y + w.size.y * fy)
+
+
+def hover_viewport(ctx) -> imgui.ImVec2:
+    ctx.set_ref("Viewport")
+    ctx.window_focus("")
+    c = viewport_center(ctx)
+    ctx.mouse_move_to_pos(c)
+    ctx.yield_(2)
+    return c
+
+
+def drag(ctx, start: imgui.ImVec2, dx: float, dy: float, button: int = 1, shift: bool = False) -> None:
+    ctx.mouse_move_to_pos(start)
+    if shift:
+        ctx.key_down(imgui.Key.mod_shift)
+    ctx.mouse_down(button)
+    ctx.mouse_move_to_pos(imgui.ImVec2(start.x + dx, start.y + dy))
+    ctx.mouse_up(button)
+    if shift:
+        ctx.key_up(imgui.Key.mod_shift)
+    ctx.yield_(2)
+
+
+def hold(ctx, key, frames=20) -> None:
+    ctx.key_down(key)
+    ctx.yield_(frames)
+    ctx.key_up(key)
+    ctx.yield_(1)
+
+
+def viewport_pixels(ctx, ed: Editor) -> np.ndarray:
+    ed.request_pixels()
+    ctx.yield_(2)
+    return ed.pixels
+
+
+def capture_window(ctx, path, window: str = "Viewport") -> np.ndarray:
+    """A screenshot of the whole editor at `path`, and the crop of one window of it."""
+    testing.capture(ctx, str(path))
+    img = read_png(path)
+    w = ctx.window_info(f"//{window}").window
+    y0, x0 = int(w.pos.y), int(w.pos.x)
+    return img[y0 : y0 + int(w.size.y), x0 : x0 + int(w.size.x)]
+
+
+def projected_box(ed: Editor, actor) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel box (lo, hi) of `actor`'s pose as the viewport drew it last, and the view's size."""
+    st = ed.state
+    pos = actor.world_positions(actor.frame_at(st.playback.time), st.view.actor_size)
+    pos = pos[np.isfinite(pos).all(axis=1)]
+    w, h = ed.renderer.size
+    px, front = st.view.camera.project(pos, w, h)
+    if not front.all():
+        return np.array([-1e9, -1e9]), np.array([1e9, 1e9])
+    return np.r_[px.min(0)], np.r_[px.max(0)]
