@@ -1,8 +1,8 @@
 """The editor: runner params, the docking layout and the frame loop's phases.
 
-Phases each frame, in order: files (command line, drops, dialog answers), keys that act
-everywhere (space), advance time, then the panels; the viewport samples the pose (FK of
-the current frame only), moves the camera and renders.
+Phases each frame, in order: files (command line, drops, dialog answers), advance time,
+keys that act everywhere (transport, open, help), then the panels; the viewport samples
+the pose (FK of the current frame only), moves the camera and renders.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from core.io import FormatError
 from .panels import bin as bin_panel
 from .panels import compression as compression_panel
 from .panels import footslide as footslide_panel
-from .panels import inspector, timeline, viewport
+from .panels import inspector, menus, shortcuts, status, timeline, transport, viewport
 from .render import png
 from .render.renderer import Renderer
 from .state import AppState
@@ -139,19 +139,24 @@ class Editor:
             if chosen:
                 self.open_files(chosen)
         st.advance(imgui.get_io().delta_time if self.frames else 0.0)
-        self.params.fps_idling.enable_idling = not st.playback.playing
+        moving = st.playback.playing or st.view.follow.moving
+        self.params.fps_idling.enable_idling = st.view.idling and not moving
         self.frames += 1
         if self.on_frame is not None:
             self.on_frame(self)
 
     def _global_keys(self) -> None:
+        """Keys that act whatever has focus, except while a text field is typed in or a
+        widget is held; the viewport's own keys (camera, actors) stay in the viewport."""
         io = imgui.get_io()
         if not io.want_text_input and not imgui.is_any_item_active():
-            if imgui.is_key_pressed(imgui.Key.space, False):
-                self.state.playback.playing = not self.state.playback.playing
+            transport.handle_keys(self.state)
             if io.key_ctrl and imgui.is_key_pressed(imgui.Key.o, False):
                 self.open_dialog()
+            if imgui.is_key_pressed(imgui.Key.f1, False) or (io.key_shift and imgui.is_key_pressed(imgui.Key.slash)):
+                self.state.view.help_open = not self.state.view.help_open
         self._path_dialog()
+        shortcuts.show(self.state)
 
     def _path_dialog(self) -> None:
         if self.path_popup:
@@ -179,18 +184,11 @@ class Editor:
             if imgui.menu_item("Quit", "", False)[0]:
                 self.params.app_shall_exit = True
             imgui.end_menu()
-        hello_imgui.show_view_menu(self.params)
+        menus.view_menu(self.state, self.params)
         if imgui.begin_menu("Playback"):
-            pb = self.state.playback
-            if imgui.menu_item("Play / Pause", "Space", pb.playing)[0]:
-                pb.playing = not pb.playing
-            if imgui.menu_item("Loop", "", pb.loop)[0]:
-                pb.loop = not pb.loop
-            if imgui.menu_item("Frame the actors", "F", False)[0]:
-                self.state.frame_camera()
-            if imgui.menu_item("Numbered points", "N", self.state.view.mode == "points")[0]:
-                self.state.view.mode = "points" if self.state.view.mode == "stick" else "stick"
+            transport.menu(self.state)
             imgui.end_menu()
+        menus.help_menu(self.state)
 
     def request_pixels(self) -> None:
         """Ask for the viewport's pixels; read on the render thread after the next frame
@@ -205,7 +203,7 @@ class Editor:
             self._want_pixels = False
 
     def _status(self) -> None:
-        imgui.text(self.state.status)
+        status.show(self.state)
 
     # --- layout --------------------------------------------------------------------------
 
@@ -218,9 +216,10 @@ class Editor:
         )
         p.imgui_window_params.show_menu_bar = True
         p.imgui_window_params.show_menu_app = False
-        p.imgui_window_params.show_menu_view = False  # shown after File, in _menus
+        p.imgui_window_params.show_menu_view = False  # ours, after File, in _menus
         p.imgui_window_params.show_status_bar = True
-        p.imgui_window_params.show_status_fps = True
+        p.imgui_window_params.show_status_fps = False  # View > Developer
+        p.imgui_window_params.remember_status_bar_settings = False
         p.imgui_window_params.remember_theme = False
         p.fps_idling.fps_idle = 10.0
         if ini_path is None:
@@ -245,10 +244,12 @@ class Editor:
 
         p.docking_params.docking_splits = [
             split("TimelineSpace", imgui.Dir.down, 0.16),
-            split("BinSpace", imgui.Dir.left, 0.20),
-            split("InspectorSpace", imgui.Dir.right, 0.24),
+            split("BinSpace", imgui.Dir.left, 0.17),
+            split("InspectorSpace", imgui.Dir.right, 0.34),
             split("CompressionSpace", imgui.Dir.down, 0.5, initial="InspectorSpace"),
         ]
+        # one close button per panel (its tab's), not a second one at the dock node's right
+        p.docking_params.main_dock_space_node_flags |= imgui.internal.DockNodeFlagsPrivate_.no_close_button
         st = self.state
 
         def window(label, dock, fn):

@@ -1,52 +1,111 @@
-"""Clip Bin: the loaded clips with their metadata; show one on A or B; remove it.
-A file that failed to load stays listed with its error."""
+"""Clip Bin: the loaded clips with their metadata; show one on A or B; remove it. A file
+that failed to load stays listed with its error, to be read again (Retry) or removed.
+Long names are shortened in the middle; the full path is in the tooltip."""
 
 from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from ..state import AppState
+from ..state import AppState, BinItem
+from .tips import tip
 
 ERROR_COLOR = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
+UNIT_TEXT = {
+    "mm": "millimetres",
+    "cm": "centimetres",
+    "m": "metres",
+    "inch": "inches",
+    "CMU": "the CMU conversions' unit, 1/0.45 inch",
+}
+
+
+def elide_middle(text: str, width: float) -> str:
+    """`text`, with its middle replaced by "..." if it is wider than `width` pixels."""
+    if imgui.calc_text_size(text).x <= width:
+        return text
+    lo, hi = 0, len(text)
+    while lo < hi:  # the most characters kept that fit
+        mid = (lo + hi + 1) // 2
+        head = (mid + 1) // 2
+        cut = text[:head] + "..." + text[len(text) - (mid - head) :]
+        if imgui.calc_text_size(cut).x <= width:
+            lo = mid
+        else:
+            hi = mid - 1
+    head = (lo + 1) // 2
+    return text[:head] + "..." + text[len(text) - (lo - head) :]
+
+
+def _summary(item: BinItem) -> tuple[str, str, str]:
+    s = item.summary()
+    m = item.motion
+    if s["format"] == "TRC":
+        count = f"{s['joints']} markers"
+        detail = f"{s['joints']} markers, no skeleton"
+    else:
+        ends = len(m.skeleton.end_sites)
+        count = f"{s['joints']} joints"
+        detail = f"{s['joints']} joints: {s['joints'] - ends} with channels and {ends} End Sites"
+    line1 = f"{s['format']}  {count}  {s['frames']} frames"
+    line2 = f"{s['fps']:g} fps  {s['duration']:.2f} s  unit {s['unit']}"
+    full = (
+        f"{item.path or item.name + ' (made in the editor)'}\n{detail}; {s['frames']} frames at "
+        f"{s['fps']:g} fps, {s['duration']:.2f} s\nunit {s['unit']}: {UNIT_TEXT.get(s['unit'], s['unit'])}, "
+        f"{m.cm_per_unit:.4g} cm"
+    )
+    return line1, line2, full
 
 
 def show(state: AppState, actions) -> None:
     if imgui.button("Open..."):
         actions.open_dialog()
+    tip("Open BVH, ASE or TRC files (or drop them on the window)", "open")
     imgui.same_line()
     if imgui.button("Demo clips"):
         actions.load_demos()
+    tip("Add the two demo clips Seam makes itself, and show them on A and B")
     imgui.separator()
     if not state.bin:
         imgui.text_disabled("No clips. Open a BVH, ASE or TRC file,\nor drop files on the window.")
         return
     remove = None
+    avail = imgui.get_content_region_avail().x
     for i, item in enumerate(state.bin):
         imgui.push_id(f"bin{i}")
         shown = [k for k, a in state.actors.items() if a.item is item]
-        label = f"{item.name}" + (f"  [{'/'.join(shown)}]" if shown else "")
+        tag = f"  [{'/'.join(shown)}]" if shown else ""
+        name = elide_middle(item.name, avail - imgui.calc_text_size(tag).x - 4) + tag
         if item.ok:
-            clicked, _ = imgui.selectable(f"{label}##sel", state.bin_selection == i)
+            line1, line2, full = _summary(item)
+            clicked, _ = imgui.selectable(f"{name}##sel", state.bin_selection == i)
             if clicked:
                 state.bin_selection = i
-            s = item.summary()
-            imgui.text_disabled(
-                f"{s['format']}  {s['joints']} {'markers' if s['format'] == 'TRC' else 'joints'}  {s['frames']} frames"
-            )
-            imgui.text_disabled(f"{s['fps']:g} fps  {s['duration']:.2f} s  unit {s['unit']}")
+            tip(full)
+            imgui.text_disabled(line1)
+            tip(full)
+            imgui.text_disabled(line2)
+            tip(full)
             if imgui.small_button(f"A##bin{i}"):
                 state.assign(item, "A")
+            tip(f"Show {item.name} on actor A (orange)")
             imgui.same_line()
             if imgui.small_button(f"B##bin{i}"):
                 state.assign(item, "B")
+            tip(f"Show {item.name} on actor B (blue)")
             imgui.same_line()
         else:
-            imgui.text_colored(ERROR_COLOR, f"{item.name}: not loaded")
+            imgui.text_colored(ERROR_COLOR, elide_middle(f"{item.name}: not loaded", avail))
+            tip(item.path or item.name)
             imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(ERROR_COLOR, item.error or "")
             imgui.pop_text_wrap_pos()
+            if imgui.small_button(f"Retry##bin{i}"):
+                state.retry(item)
+            tip("Read the file again (after putting it right, or back)")
+            imgui.same_line()
         if imgui.small_button(f"Remove##bin{i}"):
             remove = item
+        tip(f"Remove {item.name} from the bin (and from the actor showing it); the file stays")
         imgui.separator()
         imgui.pop_id()
     if remove is not None:
