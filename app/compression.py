@@ -1,5 +1,6 @@
-"""Compression preview: encode a bin clip in a worker thread, then show the decoded clip on
-actor B (over or beside the original on A), its joints coloured by their error.
+"""Compression preview: encode a bin clip in a worker thread; each result becomes a bin
+item of its own (so results can be compared) that actor B shows when asked, over or
+beside the original on A, its joints coloured by their error.
 
 Plain state and a thread; no GL, no imgui. The numbers shown are those of
 core.codec.metrics, the same the benchmark prints."""
@@ -28,6 +29,16 @@ class PreviewResult:
     encode_s: float
     plants: list  # where the original's feet were planted (kept in the .seamz file)
 
+    def joint_errors(self, frame: int) -> np.ndarray:
+        """Per-joint error (cm) of the decoded clip at `frame`."""
+        e = self.error.per_joint_frame
+        return e[min(max(frame, 0), len(e) - 1)]
+
+    @property
+    def legend_scale(self) -> float:
+        """The error (cm) shown red: the bound, else the measured maximum."""
+        return self.bound_cm or max(self.error.max, 1e-6)
+
 
 class CompressionPreview:
     def __init__(self):
@@ -38,9 +49,25 @@ class CompressionPreview:
         self.item = None  # the bin item being (or last) compressed
         self.progress = 0.0
         self.running = False
-        self.result: PreviewResult | None = None
         self.message = ""
+        self.current = None  # the result's bin item whose figures the panel shows
+        self.auto_show = True  # a new result goes on B: the first time, and while B shows one
+        self._finished: PreviewResult | None = None  # the worker's result, taken once
+        self._failed: str | None = None
         self._thread: threading.Thread | None = None
+
+    @property
+    def result(self) -> PreviewResult | None:
+        """The result the panel shows (None when its bin item is gone)."""
+        return self.current.preview if self.current is not None else None
+
+    def take(self) -> tuple[PreviewResult | None, str | None]:
+        """The finished job's result, or its failure, once."""
+        if self.running:
+            return None, None
+        r, f = self._finished, self._failed
+        self._finished = self._failed = None
+        return r, f
 
     def start(self, item) -> bool:
         """Encode `item`'s clip in a worker thread; False if a job is already running."""
@@ -58,7 +85,7 @@ class CompressionPreview:
                 decoded = packed.clip()
                 decoded.name = f"{clip.name} [{name}{f' {bound:g} cm' if name == 'seam' else ''}]"
                 err = metrics.error(clip, decoded, shell)
-                self.result = PreviewResult(
+                self._finished = PreviewResult(
                     clip,
                     decoded,
                     err,
@@ -70,8 +97,8 @@ class CompressionPreview:
                 )
                 self.message = f"{len(data)} bytes in {encode_s:.1f} s"
             except Exception as e:  # the editor shows it; it never takes the editor down
-                self.result = None
                 self.message = f"compression failed: {type(e).__name__}: {e}"
+                self._failed = f"Compressing {clip.name} failed: {type(e).__name__}: {e}"
             finally:
                 self.progress = 1.0
                 self.running = False
@@ -86,13 +113,6 @@ class CompressionPreview:
     def wait(self, timeout: float | None = None) -> None:
         if self._thread is not None:
             self._thread.join(timeout)
-
-    def joint_errors(self, frame: int) -> np.ndarray | None:
-        """Per-joint error (cm) of the decoded clip at `frame`, when there is a result."""
-        if self.result is None:
-            return None
-        e = self.result.error.per_joint_frame
-        return e[min(max(frame, 0), len(e) - 1)]
 
 
 def error_colors(errors: np.ndarray, scale_cm: float) -> np.ndarray:

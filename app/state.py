@@ -39,6 +39,7 @@ class BinItem:
     motion: Clip | Markers | None = None
     error: str | None = None
     derived: bool = False  # made in the editor (a decoded preview), not read from a file
+    preview: object = None  # a compression result (app.compression.PreviewResult)
 
     @property
     def ok(self) -> bool:
@@ -184,7 +185,7 @@ class AppState:
         self.frame_camera_pending = True
         self.perf = {"python": 0.0, "gl": 0.0}
         self.compression = CompressionPreview()
-        self._shown_result = None
+        self.preview_restore: dict | None = None  # what a preview took over on A and B
         self.footslide = FootSlideView()
         self.picked: Pick | None = None
         self._path: tuple | None = None  # (clip, joint, its path): the trail's cache
@@ -260,48 +261,116 @@ class AppState:
         self.status = f"{item.name} on {label}"
 
     def remove(self, item: BinItem) -> None:
+        """Out of the bin and off the actors; a preview's IK version goes with it, and B gets
+        back what it showed before the preview."""
+        gone = [item]
+        if item.preview is not None:
+            fixed = self.footslide.repaired(item.preview.decoded)
+            gone += [i for i in self.bin if fixed is not None and i.motion is fixed]
+            if any(self.result_for(self.actors[k]) is item.preview for k in self.actors):
+                self.hide_preview()
         for actor in self.actors.values():
-            if actor.item is item:
+            if actor.item in gone:
                 actor.item = None
                 actor._cached = None
-        self.bin = [i for i in self.bin if i is not item]
+        self.bin = [i for i in self.bin if all(i is not g for g in gone)]
+        if self.compression.current in gone:
+            self.compression.current = None
         self.bin_selection = None
         self.status = f"Removed {item.name}"
 
+    # --- compression previews ------------------------------------------------------------
+
     def poll_jobs(self) -> None:
-        """A finished compression: its decoded clip goes into the bin and onto actor B, the
-        original onto A (B overlaid on A, or beside it)."""
+        """A finished compression becomes a bin item of its own, shown on B if wanted."""
         cp = self.compression
-        r = cp.result
-        if r is not None and r is not self._shown_result and not cp.running:
-            self._show_result(r)
+        r, failed = cp.take()
+        if failed:
+            self.tell(failed, "error")
+        if r is not None:
+            self._add_result(r)
         self._sync_ik()
 
-    def _show_result(self, r) -> None:
+    def _add_result(self, r) -> None:
         cp = self.compression
-        self._shown_result = r
-        self.bin = [i for i in self.bin if not i.derived]  # the previous preview's clips
-        item = BinItem(r.decoded.name, None, motion=r.decoded, derived=True)
+        names = {i.name for i in self.bin}
+        name, k = r.decoded.name, 2
+        while name in names:  # the same settings twice: both results stay, told apart
+            name, k = f"{r.decoded.name} #{k}", k + 1
+        r.decoded.name = name
+        item = BinItem(name, None, motion=r.decoded, derived=True, preview=r)
         self.bin.append(item)
-        if self.actors["A"].motion is not r.source:
-            self.assign(cp.item, "A")
-        self.assign(item, "B")
-        a, b = self.actors["A"], self.actors["B"]
-        b.origin = a.origin.copy()
-        if cp.overlay:
-            b.offset = a.offset.copy()
+        cp.current = item
         self.status = (
-            f"{r.codec}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
+            f"{name}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
             f"joint-sample, max error {r.error.max:.4f} cm"
         )
+        if cp.auto_show:
+            self.show_preview(item)
 
-        self._sync_ik()
+    def previews(self) -> list[BinItem]:
+        """The compression results in the bin, oldest first."""
+        return [i for i in self.bin if i.preview is not None]
+
+    def result_for(self, actor):
+        """The compression result `actor` shows (decoded, or its IK version), if any."""
+        m = actor.motion
+        if m is None:
+            return None
+        for i in self.bin:
+            r = i.preview
+            if r is not None and (m is r.decoded or m is self.footslide.repaired(r.decoded)):
+                return r
+        return None
+
+    def show_preview(self, item: BinItem) -> None:
+        """Put a result on B over (or beside) its original on A; what A and B showed, and
+        where, comes back with hide_preview."""
+        r = item.preview
+        a, b = self.actors["A"], self.actors["B"]
+        if self.preview_restore is None:
+            self.preview_restore = {"B": (b.item, b.origin.copy(), b.offset.copy()), "A": None}
+        if a.motion is not r.source:
+            source = next((i for i in self.bin if i.motion is r.source), None)
+            if source is not None:
+                if self.preview_restore["A"] is None:
+                    self.preview_restore["A"] = (a.item, a.origin.copy(), a.offset.copy(), source)
+                self.assign(source, "A")
+        self.assign(item, "B")
+        b.origin = a.origin.copy()
+        if self.compression.overlay:
+            b.offset = a.offset.copy()
+        self.compression.current = item
+        self.compression.auto_show = True
+        before = self.preview_restore["B"][0]
+        self.status = f"B shows {item.name}" + (
+            f" (for now: {before.name} comes back on B when you hide it)" if before is not None else ""
+        )
+
+    def hide_preview(self) -> None:
+        """B (and A, if the preview changed it) back to the clip and place it had before."""
+        restore, self.preview_restore = self.preview_restore, None
+        self.compression.auto_show = False
+        if restore is None:
+            return
+        a, b = self.actors["A"], self.actors["B"]
+        back = []
+        if self.result_for(b) is not None:
+            back.append((b, restore["B"]))
+        if restore["A"] is not None and a.item is restore["A"][3]:
+            back.append((a, restore["A"][:3]))
+        for actor, (item, origin, offset) in back:
+            actor.item = item if item is not None and any(i is item for i in self.bin) else None
+            actor.origin, actor.offset, actor._cached = origin, offset, None
+        b_item = self.actors["B"].item
+        self.status = f"Preview hidden: B shows {b_item.name} again" if b_item else "Preview hidden"
 
     def _sync_ik(self) -> None:
         """Actor B shows the decoded preview, or its IK-corrected version when asked for."""
-        r, fs = self.compression.result, self.footslide
+        fs = self.footslide
         b = self.actors["B"]
-        if r is None or b.motion is None or not any(b.motion is m for m in (r.decoded, fs.repaired(r.decoded))):
+        r = self.result_for(b)
+        if r is None:
             return
         want = fs.repaired(r.decoded) if fs.ik_on_b else r.decoded
         if fs.ik_on_b and want is None:
@@ -319,12 +388,8 @@ class AppState:
 
     def slide_reference(self, actor) -> Clip | None:
         """The clip whose contacts measure `actor`'s slide: the original, for a decoded preview."""
-        r = self.compression.result
-        if (
-            r is not None
-            and actor.motion is not None
-            and any(actor.motion is m for m in (r.decoded, self.footslide.repaired(r.decoded)))
-        ):
+        r = self.result_for(actor)
+        if r is not None:
             return r.source
         return actor.motion if isinstance(actor.motion, Clip) else None
 
@@ -334,12 +399,15 @@ class AppState:
             return None
         return self.footslide.analysis(actor.motion, ref)
 
+    def shown_result(self, actor):
+        """The result whose decoded clip (not its IK version) `actor` shows, if any."""
+        r = self.result_for(actor)
+        return r if r is not None and actor.motion is r.decoded else None
+
     def preview_errors(self, actor) -> np.ndarray | None:
-        """Per-joint errors (cm) to colour `actor` by, if it shows the decoded preview."""
-        r = self.compression.result
-        if r is None or actor.motion is not r.decoded:
-            return None
-        return self.compression.joint_errors(actor.frame_at(self.playback.time))
+        """Per-joint errors (cm) to colour `actor` by, if it shows a decoded preview."""
+        r = self.shown_result(actor)
+        return None if r is None else r.joint_errors(actor.frame_at(self.playback.time))
 
     # --- playback ------------------------------------------------------------------------
 

@@ -52,7 +52,7 @@ def figures(state: AppState) -> list[tuple]:
         )
         errors = state.preview_errors(a)
         if errors is not None:  # the decoded preview: joints coloured by their error now
-            fig.joint_colors = error_colors(errors, legend_scale(state))
+            fig.joint_colors = error_colors(errors, state.shown_result(a).legend_scale)
             fig.joint_radius *= 1.35  # the error colours must read
         out.append((a, pos, fig))
     return out
@@ -227,8 +227,9 @@ def show(state: AppState, renderer: Renderer) -> None:
         marks.labels(dl, state, figs, origin, w, h)
     marks.picked_ring(dl, state, origin, w, h)
     marks.offscreen_arrows(dl, state, origin, w, h)
-    if any(state.preview_errors(a) is not None for a, _, _ in figs):
-        marks.legend(dl, legend_scale(state), origin, w, h)
+    shown = [r for r in (state.shown_result(a) for a, _, _ in figs) if r is not None]
+    if shown:
+        marks.legend(dl, shown[0].legend_scale, origin, w, h)
     dl.pop_clip_rect()
     if under is not None and not imgui.is_item_active():
         marks.joint_tooltip(state, *under)
@@ -246,12 +247,6 @@ def _joint_under(state: AppState, figs, x: float, y: float, w: int, h: int):
         return None
     k = int(owner[i])
     return figs[k][0].label, int(i - start[k])
-
-
-def legend_scale(state: AppState) -> float:
-    """The error (cm) shown red: the preview's bound, else its measured maximum."""
-    r = state.compression.result
-    return r.bound_cm or max(r.error.max, 1e-6)
 
 
 def _overlay(state: AppState) -> np.ndarray | None:

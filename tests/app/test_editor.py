@@ -290,7 +290,7 @@ def test_compression_preview(shots):
     def test(ctx):
         ctx.yield_(3)
         ctx.set_ref("Compression")
-        ctx.item_input_value("**/Max error (cm)", 0.05)
+        ctx.item_input_value("**/cm##bound", 0.05)
         f0 = ed.frames
         ctx.item_click("**/Compress")
         ctx.yield_(2)
@@ -349,7 +349,7 @@ def test_foot_slide_inspection_and_ik_toggle(shots):
     def test(ctx):
         ctx.yield_(3)
         ctx.set_ref("Compression")
-        ctx.item_input_value("**/Max error (cm)", 1.0)
+        ctx.item_input_value("**/cm##bound", 1.0)
         ctx.item_click("**/Compress")
         seen["compressed"] = wait(ctx, lambda: st.compression.result is not None and not st.compression.running)
         ctx.yield_(3)
