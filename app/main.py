@@ -246,7 +246,7 @@ class Editor:
             split("TimelineSpace", imgui.Dir.down, 0.16),
             split("BinSpace", imgui.Dir.left, 0.17),
             split("InspectorSpace", imgui.Dir.right, 0.34),
-            split("CompressionSpace", imgui.Dir.down, 0.5, initial="InspectorSpace"),
+            split("CompressionSpace", imgui.Dir.down, 0.55, initial="InspectorSpace"),
         ]
         # one close button per panel (its tab's), not a second one at the dock node's right
         p.docking_params.main_dock_space_node_flags |= imgui.internal.DockNodeFlagsPrivate_.no_close_button
