@@ -13,6 +13,9 @@ from ..compression import error_colors
 from ..state import AppState, joint_names
 from .tips import show as show_tip
 
+# the labels drawn in the last frame, (text, x, y, width, height) in view pixels, for tests
+drawn_labels: list[tuple[str, float, float, float, float]] = []
+
 
 def _lighter(color, k: float = 0.5) -> int:
     c = (1 - k) * np.asarray(color) + k
@@ -23,6 +26,7 @@ def labels(dl, state: AppState, figs, origin, w: int, h: int) -> None:
     """Joint numbers (numbered points) and marker names (TRC), nearest the eye first; a
     label that would cover one already drawn is left out (hover a point for its name)."""
     cam = state.view.camera
+    drawn_labels.clear()
     taken: set[tuple[int, int]] = set()
     line = imgui.get_text_line_height()
     cell = max(line, 8.0)
@@ -52,6 +56,7 @@ def labels(dl, state: AppState, figs, origin, w: int, h: int) -> None:
                 continue
             taken |= cells
             dl.add_text(imgui.ImVec2(origin.x + x, origin.y + y), col, text)
+            drawn_labels.append((text, x, y, width, line))
 
 
 def picked_ring(dl, state: AppState, origin, w: int, h: int) -> None:

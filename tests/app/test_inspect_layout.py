@@ -10,6 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from app.main import Editor
 from app.panels import tips, viewport
+from app.panels import viewport_marks as marks
 from core import fk
 from tests.app.drive import hover_viewport, run
 from tests.app.test_previews import compress, wait
@@ -53,6 +54,8 @@ def test_click_a_joint_to_inspect_it(shots):
         ctx.yield_(3)
         st.set_frame(200)
         hover_viewport(ctx)
+        ctx.key_press(imgui.Key.f)  # framed now: the camera stands still while the mouse aims
+        ctx.yield_(2)
         a = st.actors["A"]
         j = a.motion.skeleton.index("LeftForeArm")
         at = joint_on_screen(ctx, ed, "A", j)
@@ -68,6 +71,7 @@ def test_click_a_joint_to_inspect_it(shots):
         ctx.yield_(2)
         k = a.motion.skeleton.index("RightFoot")
         seen["points_hover"] = hover_tip(ctx, joint_on_screen(ctx, ed, "A", k))
+        seen["labels"] = list(marks.drawn_labels)
         testing.capture(ctx, str(shots / "51_numbered_points_hover.png"))
         ctx.key_press(imgui.Key.escape)
         ctx.yield_(2)
@@ -84,6 +88,7 @@ def test_click_a_joint_to_inspect_it(shots):
         m = st.actors["A"].motion
         seen["markers"] = list(m.names)
         seen["marker_hover"] = hover_tip(ctx, joint_on_screen(ctx, ed, "A", 0))
+        seen["marker_labels"] = [t for t, *_ in marks.drawn_labels]
         testing.capture(ctx, str(shots / "52_trc_marker_names.png"))
 
     run(ed, test)
@@ -111,6 +116,12 @@ def test_click_a_joint_to_inspect_it(shots):
     v = seen["trail"][:, :3]  # segments: a second before and after frame 200, at 60 fps
     np.testing.assert_allclose(np.r_[v[0::2], v[-1:]], world(every[f - 60 : f + 61, j]), atol=1e-9)
     assert "RightFoot" in seen["points_hover"]
+    labels = seen["labels"]  # numbered points: many numbers, none drawn over another
+    assert len(labels) >= 12, labels
+    for k, (_, x, y, w, h) in enumerate(labels):
+        for _, x2, y2, w2, h2 in labels[k + 1 :]:
+            assert x + w <= x2 or x2 + w2 <= x or y + h <= y2 or y2 + h2 <= y, (labels[k], (x2, y2, w2, h2))
+    assert set(seen["marker_labels"]) <= set(seen["markers"]) and seen["marker_labels"]  # names, not numbers
     assert seen["let_go"] is None and seen["empty_click"] is None
     assert seen["markers"][0] in seen["marker_hover"], (seen["markers"][:3], seen["marker_hover"])
 
@@ -128,6 +139,8 @@ def busiest(ctx, ed) -> None:
     ctx.yield_(3)
     st.set_frame(250)
     hover_viewport(ctx)
+    ctx.key_press(imgui.Key.f)
+    ctx.yield_(2)
     j = st.actors["A"].motion.skeleton.index("RightHandIndex1_End")
     ctx.mouse_move_to_pos(joint_on_screen(ctx, ed, "A", j))
     ctx.mouse_click(0)
