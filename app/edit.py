@@ -256,6 +256,10 @@ class Edit:
         return (self.sequence, tuple(bin_paths), self.database_folder)
 
     def dirty(self, bin_paths: list) -> bool:
+        """Unsaved changes: the project differs from what was saved or opened. Clips opened
+        to look at, with no sequence and no project file, are nothing to save."""
+        if self.path is None and not self.sequence.cuts:
+            return False
         return self.snapshot(bin_paths) != self._saved
 
     def mark_saved(self, bin_paths: list) -> None:

@@ -1,8 +1,8 @@
 """The editor: runner params, the docking layout and the frame loop's phases.
 
-Phases each frame, in order: files (command line, drops, dialog answers), keys that act
-everywhere (space), advance time, then the panels; the viewport samples the pose (FK of
-the current frame only), moves the camera and renders.
+Phases each frame, in order: files (command line, drops, dialog answers), advance time,
+keys that act everywhere (transport, open, help), then the panels; the viewport samples
+the pose (FK of the current frame only), moves the camera and renders.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from core.io import FormatError
 from .panels import bin as bin_panel
 from .panels import compression as compression_panel
 from .panels import footslide as footslide_panel
-from .panels import inspector, timeline, viewport
+from .panels import inspector, menus, shortcuts, status, timeline, transport, viewport
 from .panels import sequence as sequence_panel
 from .project_io import ProjectActions
 from .render import png
@@ -46,7 +46,10 @@ class Editor(ProjectActions):
         config_dir: str | None = "user",
         project: str | None = None,
     ):
-        self.config_dir = user_config_dir() if config_dir == "user" else config_dir
+        # scripted runs (tests, screenshots: no ini file) keep no untitled autosave of their own
+        if config_dir == "user":
+            config_dir = user_config_dir() if ini_path is not None else None
+        self.config_dir = config_dir
         self.state = AppState(self.config_dir)
         self.renderer: Renderer | None = None
         self.dialog = None
@@ -56,6 +59,7 @@ class Editor(ProjectActions):
         self.path_text = ""
         self._title = ""
         self.panel_errors: list[str] = []
+        self._had_cuts = False
         self.frames = 0
         self._drop_callback = None
         self.on_frame = None  # hook for scripted runs (screenshots, benches)
@@ -221,18 +225,24 @@ class Editor(ProjectActions):
                     action(path)
         self.autosave_tick()
         self._update_title()
+        has_cuts = bool(st.edit.sequence.cuts)
+        if has_cuts and not self._had_cuts and self.frames:  # a sequence begins: its inspector to the front
+            self.params.docking_params.focus_dockable_window("Sequence")
+        self._had_cuts = has_cuts
         st.advance(imgui.get_io().delta_time if self.frames else 0.0)
-        self.params.fps_idling.enable_idling = not st.playback.playing
+        moving = st.playback.playing or st.view.follow.moving
+        self.params.fps_idling.enable_idling = st.view.idling and not moving
         self.frames += 1
         if self.on_frame is not None:
             self.on_frame(self)
 
     def _global_keys(self) -> None:
+        """Keys that act whatever has focus, except while a text field is typed in or a
+        widget is held; the viewport's own keys (camera, actors) stay in the viewport."""
         io = imgui.get_io()
         K = imgui.Key
         if not io.want_text_input and not imgui.is_any_item_active():
-            if imgui.is_key_pressed(K.space, False):
-                self.state.playback.playing = not self.state.playback.playing
+            transport.handle_keys(self.state)
             if io.key_ctrl:
                 if imgui.is_key_pressed(K.o, False):
                     self.open_project_dialog() if io.key_shift else self.open_dialog()
@@ -253,8 +263,11 @@ class Editor(ProjectActions):
                     self.state.mark(1)
                 if imgui.is_key_pressed(K.delete, False) and self.state.edit.selection is not None:
                     self.delete_selected()
+            if imgui.is_key_pressed(K.f1, False) or (io.key_shift and imgui.is_key_pressed(K.slash)):
+                self.state.view.help_open = not self.state.view.help_open
         self._path_prompt()
         self._autosave_offer()
+        shortcuts.show(self.state)
 
     def _path_prompt(self) -> None:
         if self.prompt is None:
@@ -313,18 +326,11 @@ class Editor(ProjectActions):
             if imgui.menu_item("Delete", "Delete", False, ed.selection is not None)[0]:
                 self.delete_selected()
             imgui.end_menu()
-        hello_imgui.show_view_menu(self.params)
+        menus.view_menu(self.state, self.params)
         if imgui.begin_menu("Playback"):
-            pb = self.state.playback
-            if imgui.menu_item("Play / Pause", "Space", pb.playing)[0]:
-                pb.playing = not pb.playing
-            if imgui.menu_item("Loop", "", pb.loop)[0]:
-                pb.loop = not pb.loop
-            if imgui.menu_item("Frame the actors", "F", False)[0]:
-                self.state.frame_camera()
-            if imgui.menu_item("Numbered points", "N", self.state.view.mode == "points")[0]:
-                self.state.view.mode = "points" if self.state.view.mode == "stick" else "stick"
+            transport.menu(self.state)
             imgui.end_menu()
+        menus.help_menu(self.state)
 
     def request_pixels(self) -> None:
         """Ask for the viewport's pixels; read on the render thread after the next frame
@@ -339,14 +345,7 @@ class Editor(ProjectActions):
             self._want_pixels = False
 
     def _status(self) -> None:
-        jobs = self.state.jobs.running
-        for k, job in enumerate(jobs):
-            imgui.progress_bar(job.progress, imgui.ImVec2(140, 0), job.label or job.name)
-            imgui.same_line()
-            if imgui.small_button(f"Cancel##job{k}"):
-                job.cancel()
-            imgui.same_line()
-        imgui.text(self.state.status)
+        status.show(self.state)
 
     # --- layout --------------------------------------------------------------------------
 
@@ -359,9 +358,10 @@ class Editor(ProjectActions):
         )
         p.imgui_window_params.show_menu_bar = True
         p.imgui_window_params.show_menu_app = False
-        p.imgui_window_params.show_menu_view = False  # shown after File, in _menus
+        p.imgui_window_params.show_menu_view = False  # ours, after File, in _menus
         p.imgui_window_params.show_status_bar = True
-        p.imgui_window_params.show_status_fps = True
+        p.imgui_window_params.show_status_fps = False  # View > Developer
+        p.imgui_window_params.remember_status_bar_settings = False
         p.imgui_window_params.remember_theme = False
         p.fps_idling.fps_idle = 10.0
         if ini_path is None:
@@ -386,10 +386,12 @@ class Editor(ProjectActions):
 
         p.docking_params.docking_splits = [
             split("TimelineSpace", imgui.Dir.down, 0.25),
-            split("BinSpace", imgui.Dir.left, 0.18),
-            split("InspectorSpace", imgui.Dir.right, 0.30),
-            split("CompressionSpace", imgui.Dir.down, 0.35, initial="InspectorSpace"),
+            split("BinSpace", imgui.Dir.left, 0.17),
+            split("InspectorSpace", imgui.Dir.right, 0.34),
+            split("CompressionSpace", imgui.Dir.down, 0.55, initial="InspectorSpace"),
         ]
+        # one close button per panel (its tab's), not a second one at the dock node's right
+        p.docking_params.main_dock_space_node_flags |= imgui.internal.DockNodeFlagsPrivate_.no_close_button
         st = self.state
 
         def window(label, dock, fn):
@@ -405,10 +407,10 @@ class Editor(ProjectActions):
             window("Clip Bin", "BinSpace", lambda: bin_panel.show(st, self)),
             window("Viewport", "MainDockSpace", self._viewport),
             window("Timeline", "TimelineSpace", lambda: timeline.show(st)),
-            window("Sequence", "InspectorSpace", lambda: sequence_panel.show(st, self)),
             window("Inspector", "InspectorSpace", lambda: inspector.show(st)),
             window("Compression", "CompressionSpace", lambda: compression_panel.show(st)),
             window("Foot slide", "CompressionSpace", lambda: footslide_panel.show(st)),
+            window("Sequence", "CompressionSpace", lambda: sequence_panel.show(st, self)),
         ]
         return p
 

@@ -8,22 +8,26 @@ from __future__ import annotations
 
 import math
 import os
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from core import fk
+from core import fk, quat
 from core.clip import Clip, Markers
 from core.io import FormatError, load
 
+from . import follow
 from .compression import CompressionPreview
 from .edit import Edit, clips_of
+from .follow import Follow
 from .footslide_view import FootSlideView
 from .jobs import Jobs
 from .render.camera import Camera
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
 SPEED_RANGE = (0.1, 4.0)
+MAX_MESSAGES = 30  # the status bar's history
 SIZE_RANGE = (0.25, 3.0)
 FLOOR_RANGE = (2.0, 40.0)
 
@@ -37,6 +41,7 @@ class BinItem:
     motion: Clip | Markers | None = None
     error: str | None = None
     derived: bool = False  # made in the editor (a decoded preview), not read from a file
+    preview: object = None  # a compression result (app.compression.PreviewResult)
 
     @property
     def ok(self) -> bool:
@@ -159,6 +164,29 @@ class TimelineView:
 
 
 @dataclass
+class Message:
+    """A line of the status bar's history; an error stays marked until it is read."""
+
+    text: str
+    level: str = "info"  # or "error"
+    read: bool = False
+
+
+@dataclass
+class Pick:
+    """A joint under inspection: its actor, its index, and the clip it was picked on (the
+    pick lets go when the actor shows another clip)."""
+
+    label: str
+    joint: int
+    motion: object
+
+
+def joint_names(motion) -> list[str]:
+    return list(motion.names) if isinstance(motion, Markers) else list(motion.skeleton.names)
+
+
+@dataclass
 class Playback:
     time: float = 0.0
     playing: bool = False
@@ -171,8 +199,14 @@ class ViewSettings:
     mode: str = "stick"  # or "points" (joint numbers shown)
     actor_size: float = 1.0
     floor_size: float = 10.0
+    show_floor: bool = True
     camera: Camera = field(default_factory=Camera)
+    follow: Follow = field(default_factory=Follow)
     aspect: float = 16 / 9  # of the viewport, as last drawn
+    idling: bool = True  # (View > Developer) redraw only on input while nothing plays
+    help_open: bool = False  # the keyboard shortcuts over the window (F1)
+    trail: bool = True  # the inspected joint's path, a second either side of now
+    trail_seconds: float = 1.0
 
 
 class AppState:
@@ -185,12 +219,12 @@ class AppState:
         self.bin_selection: int | None = None
         self.playback = Playback()
         self.view = ViewSettings()
-        self.status = "Ready"
+        self.messages: list[Message] = []
         self.pending_files: list[str] = []
         self.frame_camera_pending = True
         self.perf = {"python": 0.0, "gl": 0.0}
         self.compression = CompressionPreview()
-        self._shown_result = None
+        self.preview_restore: dict | None = None  # what a preview took over on A and B
         self.footslide = FootSlideView()
         self.jobs = Jobs()
         self.edit = Edit(config_dir, analyse=lambda clip: self.footslide.analysis(clip))
@@ -200,6 +234,32 @@ class AppState:
         self.direct_item = BinItem("Sequence, joined directly", None, derived=True)
         self.sequence_on_actors = True  # A (and B, comparing) show the sequence once it has cuts
         self._sequence_start = None  # the first cut A was placed for
+        self.picked: Pick | None = None
+        self._path: tuple | None = None  # (clip, joint, its path): the trail's cache
+
+    # --- the status bar ------------------------------------------------------------------
+
+    @property
+    def status(self) -> str:
+        """The latest message (setting it adds one to the history)."""
+        return self.messages[-1].text if self.messages else "Ready"
+
+    @status.setter
+    def status(self, text: str) -> None:
+        self.tell(text)
+
+    def tell(self, text: str, level: str = "info") -> None:
+        if self.messages and self.messages[-1].text == text and self.messages[-1].level == level:
+            return
+        self.messages.append(Message(text, level, read=level != "error"))
+        del self.messages[:-MAX_MESSAGES]
+
+    def unread_errors(self) -> list[Message]:
+        return [m for m in self.messages if not m.read]
+
+    def mark_read(self) -> None:
+        for m in self.messages:
+            m.read = True
 
     # --- the bin -------------------------------------------------------------------------
 
@@ -210,8 +270,24 @@ class AppState:
     def add_items(self, items: list[BinItem]) -> list[BinItem]:
         for item in items:
             self.bin.append(item)
-            self.status = f"Opened {item.name}" if item.ok else f"Could not open {item.name}: {item.error}"
+            if item.ok:
+                self.status = f"Opened {item.name}"
+            else:
+                self.tell(f"Could not open {item.name}: {item.error}", "error")
         return items
+
+    def retry(self, item: BinItem) -> bool:
+        """Read a failed entry's file again, in place (it may have been fixed or put back)."""
+        if item.ok or item.path is None:
+            return item.ok
+        again = read_file(item.path)
+        item.motion, item.error = again.motion, again.error
+        if item.ok:
+            self.status = f"Opened {item.name}"
+            self.render_sequence()  # a cut of it that was missing is there now
+        else:
+            self.tell(f"Could not open {item.name}: {item.error}", "error")
+        return item.ok
 
     def add_motion(self, motion, name: str | None = None) -> BinItem:
         item = BinItem(name or motion.name, motion.source, motion=motion)
@@ -222,7 +298,7 @@ class AppState:
         if label == "A" and item is not self.sequence_item:
             self.sequence_on_actors = False  # A shows this clip until the sequence is asked back
         if not item.ok:
-            self.status = f"{item.name} did not load: it cannot be shown"
+            self.tell(f"{item.name} did not load: it cannot be shown", "error")
             return
         actor = self.actors[label]
         actor.item = item
@@ -232,20 +308,33 @@ class AppState:
         self.status = f"{item.name} on {label}"
 
     def remove(self, item: BinItem) -> None:
-        index = next((k for k, i in enumerate(self.bin) if i is item), None)
-        if index is None:
+        """Out of the bin and off the actors; a preview's IK version goes with it, and B gets
+        back what it showed before the preview. A clip the sequence cuts stays (the cuts
+        name it): delete those cuts first."""
+        gone = [item]
+        if item.preview is not None:
+            fixed = self.footslide.repaired(item.preview.decoded)
+            gone += [i for i in self.bin if fixed is not None and i.motion is fixed]
+        indices = sorted((k for k, i in enumerate(self.bin) if any(i is g for g in gone)), reverse=True)
+        if not indices:
             return
-        used = [k + 1 for k, c in enumerate(self.edit.sequence.cuts) if c.clip == index]
+        used = [k + 1 for k, c in enumerate(self.edit.sequence.cuts) if c.clip in indices]
         if used:
             self.status = f"{item.name} is in the sequence (cut {', '.join(map(str, used))}): delete those cuts first"
             return
+        if item.preview is not None and any(self.result_for(self.actors[k]) is item.preview for k in self.actors):
+            self.hide_preview()
         for actor in self.actors.values():
-            if actor.item is item:
+            if actor.item in gone:
                 actor.item = None
                 actor._cached = None
-        self.bin = [i for i in self.bin if i is not item]
-        self.edit.renumber(index)
-        self.edit.marks.pop(id(item), None)
+        self.bin = [i for i in self.bin if all(i is not g for g in gone)]
+        for index in indices:  # clip numbers after a removed one move down
+            self.edit.renumber(index)
+        for g in gone:
+            self.edit.marks.pop(id(g), None)
+        if self.compression.current in gone:
+            self.compression.current = None
         self.bin_selection = None
         self.status = f"Removed {item.name}"
 
@@ -325,7 +414,8 @@ class AppState:
         b = self.actors["B"]
         if not r.complete:  # B keeps the twin it has until the new one comes
             return
-        if r.direct is not None and r.direct.clip is not None and self.edit.worker.compare:
+        b_free = b.item is None or b.item is self.direct_item  # a clip or preview put on B stays
+        if r.direct is not None and r.direct.clip is not None and self.edit.worker.compare and b_free:
             self.direct_item.motion = r.direct.clip
             if b.item is not self.direct_item:
                 b.item = self.direct_item
@@ -334,44 +424,102 @@ class AppState:
         elif b.item is self.direct_item:
             b.item, b._cached = None, None
 
+    # --- compression previews ------------------------------------------------------------
+
     def poll_jobs(self) -> None:
-        """Finished work handed back: jobs, the sequence's latest render, and a finished
-        compression (its decoded clip goes into the bin and onto actor B, the original onto
-        A, B overlaid on A or beside it)."""
+        """Finished work handed back: jobs, the sequence's latest render (A plays it), and a
+        finished compression, which becomes a bin item of its own, shown on B if wanted."""
         self.jobs.poll()
         if self.edit.poll() is not None:
             self._show_sequence()
         cp = self.compression
-        r = cp.result
-        if r is not None and r is not self._shown_result and not cp.running:
-            self._show_result(r)
+        r, failed = cp.take()
+        if failed:
+            self.tell(failed, "error")
+        if r is not None:
+            self._add_result(r)
         self._sync_ik()
 
-    def _show_result(self, r) -> None:
+    def _add_result(self, r) -> None:
         cp = self.compression
-        self._shown_result = r
-        self.bin = [i for i in self.bin if not i.derived]  # the previous preview's clips
-        item = BinItem(r.decoded.name, None, motion=r.decoded, derived=True)
+        names = {i.name for i in self.bin}
+        name, k = r.decoded.name, 2
+        while name in names:  # the same settings twice: both results stay, told apart
+            name, k = f"{r.decoded.name} #{k}", k + 1
+        r.decoded.name = name
+        item = BinItem(name, None, motion=r.decoded, derived=True, preview=r)
         self.bin.append(item)
-        if self.actors["A"].motion is not r.source:
-            self.assign(cp.item, "A")
-        self.assign(item, "B")
-        a, b = self.actors["A"], self.actors["B"]
-        b.origin = a.origin.copy()
-        if cp.overlay:
-            b.offset = a.offset.copy()
+        cp.current = item
         self.status = (
-            f"{r.codec}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
+            f"{name}: {r.size.ratio:.2f}:1, {r.size.bits_per_joint_sample:.2f} bits per "
             f"joint-sample, max error {r.error.max:.4f} cm"
         )
+        if cp.auto_show:
+            self.show_preview(item)
 
-        self._sync_ik()
+    def previews(self) -> list[BinItem]:
+        """The compression results in the bin, oldest first."""
+        return [i for i in self.bin if i.preview is not None]
+
+    def result_for(self, actor):
+        """The compression result `actor` shows (decoded, or its IK version), if any."""
+        m = actor.motion
+        if m is None:
+            return None
+        for i in self.bin:
+            r = i.preview
+            if r is not None and (m is r.decoded or m is self.footslide.repaired(r.decoded)):
+                return r
+        return None
+
+    def show_preview(self, item: BinItem) -> None:
+        """Put a result on B over (or beside) its original on A; what A and B showed, and
+        where, comes back with hide_preview."""
+        r = item.preview
+        a, b = self.actors["A"], self.actors["B"]
+        if self.preview_restore is None:
+            self.preview_restore = {"B": (b.item, b.origin.copy(), b.offset.copy()), "A": None}
+        if a.motion is not r.source:
+            source = next((i for i in self.bin if i.motion is r.source), None)
+            if source is not None:
+                if self.preview_restore["A"] is None:
+                    self.preview_restore["A"] = (a.item, a.origin.copy(), a.offset.copy(), source)
+                self.assign(source, "A")
+        self.assign(item, "B")
+        b.origin = a.origin.copy()
+        if self.compression.overlay:
+            b.offset = a.offset.copy()
+        self.compression.current = item
+        self.compression.auto_show = True
+        before = self.preview_restore["B"][0]
+        self.status = f"B shows {item.name}" + (
+            f" (for now: {before.name} comes back on B when you hide it)" if before is not None else ""
+        )
+
+    def hide_preview(self) -> None:
+        """B (and A, if the preview changed it) back to the clip and place it had before."""
+        restore, self.preview_restore = self.preview_restore, None
+        self.compression.auto_show = False
+        if restore is None:
+            return
+        a, b = self.actors["A"], self.actors["B"]
+        back = []
+        if self.result_for(b) is not None:
+            back.append((b, restore["B"]))
+        if restore["A"] is not None and a.item is restore["A"][3]:
+            back.append((a, restore["A"][:3]))
+        for actor, (item, origin, offset) in back:
+            actor.item = item if item is not None and any(i is item for i in self.bin) else None
+            actor.origin, actor.offset, actor._cached = origin, offset, None
+        b_item = self.actors["B"].item
+        self.status = f"Preview hidden: B shows {b_item.name} again" if b_item else "Preview hidden"
 
     def _sync_ik(self) -> None:
         """Actor B shows the decoded preview, or its IK-corrected version when asked for."""
-        r, fs = self.compression.result, self.footslide
+        fs = self.footslide
         b = self.actors["B"]
-        if r is None or b.motion is None or not any(b.motion is m for m in (r.decoded, fs.repaired(r.decoded))):
+        r = self.result_for(b)
+        if r is None:
             return
         want = fs.repaired(r.decoded) if fs.ik_on_b else r.decoded
         if fs.ik_on_b and want is None:
@@ -389,12 +537,8 @@ class AppState:
 
     def slide_reference(self, actor) -> Clip | None:
         """The clip whose contacts measure `actor`'s slide: the original, for a decoded preview."""
-        r = self.compression.result
-        if (
-            r is not None
-            and actor.motion is not None
-            and any(actor.motion is m for m in (r.decoded, self.footslide.repaired(r.decoded)))
-        ):
+        r = self.result_for(actor)
+        if r is not None:
             return r.source
         return actor.motion if isinstance(actor.motion, Clip) else None
 
@@ -407,12 +551,15 @@ class AppState:
             return self.footslide.cached(actor.motion)
         return self.footslide.analysis(actor.motion, ref)
 
+    def shown_result(self, actor):
+        """The result whose decoded clip (not its IK version) `actor` shows, if any."""
+        r = self.result_for(actor)
+        return r if r is not None and actor.motion is r.decoded else None
+
     def preview_errors(self, actor) -> np.ndarray | None:
-        """Per-joint errors (cm) to colour `actor` by, if it shows the decoded preview."""
-        r = self.compression.result
-        if r is None or actor.motion is not r.decoded:
-            return None
-        return self.compression.joint_errors(actor.frame_at(self.playback.time))
+        """Per-joint errors (cm) to colour `actor` by, if it shows a decoded preview."""
+        r = self.shown_result(actor)
+        return None if r is None else r.joint_errors(actor.frame_at(self.playback.time))
 
     # --- playback ------------------------------------------------------------------------
 
@@ -452,6 +599,13 @@ class AppState:
         n = actor.motion.n_frames
         self.playback.time = min(max(frame, 0), n - 1) / actor.motion.fps
 
+    def go_to_start(self) -> None:
+        self.playback.time = 0.0
+
+    def go_to_end(self) -> None:
+        self.playback.playing = False
+        self.playback.time = self.end_time
+
     def step(self, frames: int) -> None:
         ref = self.reference_actor()
         if ref is not None:
@@ -466,22 +620,87 @@ class AppState:
             if on:
                 self.actors[label].offset += (dx, dz)
 
-    def scene_bounds(self, samples: int = 24):
-        """World-space box around every active actor over its clip (a few frames)."""
-        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-        for a in self.active_actors():
-            n = a.motion.n_frames
-            for f in np.unique(np.linspace(0, n - 1, min(n, samples)).astype(int)):
-                p = a.world_positions(int(f), self.view.actor_size)
-                p = p[np.isfinite(p).all(axis=1)]
-                if len(p):
-                    lo = np.minimum(lo, p.min(0))
-                    hi = np.maximum(hi, p.max(0))
-        if not np.isfinite(lo).all():
-            return np.array([-1.0, 0.0, -1.0]), np.array([1.0, 1.8, 1.0])
-        return lo, hi
+    def followed_actors(self) -> list[Actor]:
+        """The actors the camera frames: the selected ones with a clip, else every one."""
+        act = self.active_actors()
+        return [a for a in act if self.selected.get(a.label)] or act
+
+    def pose_points(self, actors: list[Actor] | None = None) -> np.ndarray:
+        """(N, 3) world positions of the actors' current poses (the followed ones by default)."""
+        actors = self.followed_actors() if actors is None else actors
+        pts = [a.world_positions(a.frame_at(self.playback.time), self.view.actor_size) for a in actors]
+        return np.concatenate(pts) if pts else np.zeros((0, 3))
 
     def frame_camera(self, aspect: float | None = None) -> None:
-        lo, hi = self.scene_bounds()
-        self.view.camera.frame_box(lo, hi, aspect or self.view.aspect)
+        """F: frame the followed actors' current pose now, and follow them again."""
+        follow.frame(self.view.follow, self.view.camera, self.pose_points(), aspect or self.view.aspect)
         self.frame_camera_pending = False
+
+    # --- joint inspection ----------------------------------------------------------------
+
+    def pick(self, label: str | None, joint: int | None = None) -> None:
+        """Inspect `joint` of actor `label`; None lets go."""
+        a = self.actors.get(label) if label else None
+        if a is None or a.motion is None or joint is None:
+            self.picked = None
+            return
+        self.picked = Pick(label, int(joint), a.motion)
+        self.status = f"Inspecting {joint_names(a.motion)[joint]} ({joint}) of {label}"
+
+    def current_pick(self) -> Pick | None:
+        p = self.picked
+        if p is not None and self.actors[p.label].motion is not p.motion:
+            self.picked = p = None
+        return p
+
+    def joint_info(self) -> dict | None:
+        """What the Inspector shows of the inspected joint at the current frame."""
+        p = self.current_pick()
+        if p is None:
+            return None
+        a = self.actors[p.label]
+        m, j = a.motion, p.joint
+        f = a.frame_at(self.playback.time)
+        names = joint_names(m)
+        info = {
+            "label": p.label,
+            "joint": j,
+            "name": names[j],
+            "frame": f,
+            "world_m": a.world_positions(f, self.view.actor_size)[j].copy(),
+            "file": a.local_positions(f)[j].copy(),
+            "unit": m.unit,
+            "parent": None,
+            "rotation": None,
+            "order": None,
+            "quaternion": None,
+            "end_site": False,
+        }
+        if isinstance(m, Clip):
+            sk = m.skeleton
+            par = int(sk.parents[j])
+            info["parent"] = f"{sk.names[par]} ({par})" if par >= 0 else "none (a root)"
+            info["end_site"] = j in set(sk.end_sites.tolist())
+            order = sk.rotation_order(j)
+            q = m.rotations[f, j]
+            info["quaternion"] = q.copy()
+            if order is not None:
+                info["order"] = order
+                info["rotation"] = quat.to_euler(q, order, degrees=True)
+        return info
+
+    def joint_trail(self) -> tuple[np.ndarray, int] | None:
+        """World positions (n, 3) of the inspected joint from a trail's length before now to
+        as long after, and the index of now in them."""
+        p = self.current_pick()
+        if p is None:
+            return None
+        a = self.actors[p.label]
+        m = a.motion
+        if self._path is None or self._path[0]() is not m or self._path[1] != p.joint:
+            path = m.positions[:, p.joint] if isinstance(m, Markers) else fk.joint_path(m, p.joint)
+            self._path = (weakref.ref(m), p.joint, path)  # weakly: a removed clip goes
+        f = a.frame_at(self.playback.time)
+        w = max(1, int(round(self.view.trail_seconds * m.fps)))
+        lo, hi = max(0, f - w), min(m.n_frames, f + w + 1)
+        return a.to_world(self._path[2][lo:hi].copy(), self.view.actor_size), f - lo

@@ -52,6 +52,9 @@ def show(state: AppState, actions) -> None:
     _tip("Actor B plays the same sequence with every transition a direct interpolation of the same length")
     if changed:
         ed.worker.compare = compare
+        b = state.actors["B"]
+        if compare and b.item is not state.direct_item:  # B is given back to the comparison
+            b.item, b._cached = None, None
         state.render_sequence()
     if state.actors["A"].item is not state.sequence_item:
         imgui.same_line()

@@ -18,6 +18,8 @@ from core.sequence import Cut
 
 from ..edit import clips_of
 from ..state import SPEED_RANGE, AppState
+from .tips import show as show_tip
+from .tips import tip
 
 RULER_H, BAR_H, TRACK_H, RANGE_H = 20, 13, 38, 12
 HANDLE_W = 7  # pixels of a block's handle
@@ -123,24 +125,31 @@ class _Axis:
 def _transport(state: AppState) -> None:
     pb = state.playback
     if imgui.button("|<"):
-        pb.time = 0.0
+        state.go_to_start()
+    tip("Go to the first frame", "start")
     imgui.same_line()
     if imgui.button("-1"):
         state.step(-1)
+    tip("One frame back", "step_back")
     imgui.same_line()
     if imgui.button("Pause###play" if pb.playing else "Play###play", imgui.ImVec2(60, 0)):
         pb.playing = not pb.playing
+    tip("Play both actors in sync, or pause", "play")
     imgui.same_line()
     if imgui.button("+1"):
         state.step(1)
+    tip("One frame forward", "step_forward")
     imgui.same_line()
     if imgui.button(">|"):
-        pb.time = state.end_time
+        state.go_to_end()
+    tip("Go to the last frame of the longest clip", "end")
     imgui.same_line()
     _, pb.loop = imgui.checkbox("Loop", pb.loop)
+    tip("Start again from the first frame at the end")
     imgui.same_line()
     imgui.set_next_item_width(110)
     changed, v = imgui.slider_float("Speed", pb.speed, *SPEED_RANGE, "%.2fx")
+    tip("Playback speed (Ctrl+click to type it)")
     if changed:
         pb.speed = v
     imgui.same_line()
@@ -148,8 +157,7 @@ def _transport(state: AppState) -> None:
     imgui.set_next_item_width(90)
     f = ref.frame_at(pb.time) if ref is not None else 0
     changed, v = imgui.input_int("##frame", f, 1, 10, imgui.InputTextFlags_.enter_returns_true)
-    if imgui.is_item_hovered():
-        imgui.set_tooltip("The current frame (of the selected actor's clip): type a frame and press Enter")
+    tip("The current frame (of the selected actor's clip): type a frame and press Enter")
     if changed and ref is not None:
         state.set_frame(v, ref)
         pb.playing = False
@@ -219,7 +227,7 @@ def _range_bar(state: AppState, x0: float, y: float, width: float, total: float)
         imgui.invisible_button(name, imgui.ImVec2(HANDLE_W, RANGE_H))
         if imgui.is_item_hovered():
             imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
-            imgui.set_tooltip("Drag to zoom the timeline (the mouse wheel zooms too)")
+        tip("Drag to zoom the timeline (the mouse wheel zooms too)")
         if imgui.is_item_active():
             d = imgui.get_io().mouse_delta.x * per_px
             lo, hi = tv.start, tv.start + span
@@ -230,8 +238,7 @@ def _range_bar(state: AppState, x0: float, y: float, width: float, total: float)
             tv.start, tv.span = lo, (None if hi - lo >= total - 1e-9 else hi - lo)
     imgui.set_cursor_screen_pos(imgui.ImVec2(a + HANDLE_W / 2, y))
     imgui.invisible_button("range_middle", imgui.ImVec2(max(b - a - HANDLE_W, 1), RANGE_H))
-    if imgui.is_item_hovered():
-        imgui.set_tooltip("Drag to scroll the timeline (Shift+wheel scrolls too)")
+    tip("Drag to scroll the timeline (Shift+wheel scrolls too)")
     if imgui.is_item_active():
         tv.start = float(np.clip(tv.start + imgui.get_io().mouse_delta.x * per_px, 0.0, max(0.0, total - span)))
 
@@ -255,8 +262,7 @@ def show(state: AppState) -> None:
     # ruler and actor bars: click or drag to scrub
     imgui.invisible_button("scrub", imgui.ImVec2(width, scrub_h))
     scrub_hover = imgui.is_item_hovered()
-    if scrub_hover:
-        imgui.set_tooltip("Click or drag to go to a frame; wheel zooms, Shift+wheel scrolls")
+    tip("Click or drag to go to a frame; wheel zooms, Shift+wheel scrolls")
     if imgui.is_item_active() and ref is not None:
         t = float(np.clip(axis.t(imgui.get_io().mouse_pos.x), 0.0, total))
         state.set_frame(int(round(t * ref.motion.fps)), ref)
@@ -377,8 +383,7 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         imgui.invisible_button(f"{b.kind}{b.index}", imgui.ImVec2(max(min(e, x0 + width) - max(a, x0), 1), TRACK_H))
         if imgui.is_item_clicked():
             ed.selection = (b.kind, b.index)
-        if imgui.is_item_hovered():
-            imgui.set_tooltip(_block_tip(state, b))
+        tip(_block_tip(state, b))
     for b in bl:
         a, e = axis.x(b.start), axis.x(b.end)
         if b.kind == "cut" and not b.missing:
@@ -447,14 +452,14 @@ def _handle(state: AppState, b: Block, which: str, x: float, y: float, axis: _Ax
             if (cur.start if which == "in" else cur.end) != v:
                 ed.drag_to(seq0.with_cut(b.index, **({"start": v} if which == "in" else {"end": v})))
                 state.render_sequence()
-        imgui.set_tooltip(_drag_tip(state, b, which))
+        show_tip(_drag_tip(state, b, which))
     elif hovered:
-        tip = {
+        text = {
             "in": "Drag to trim the cut's start (Ctrl: snap to a foot landing or lifting)",
             "out": "Drag to trim the cut's end (Ctrl: snap to a foot landing or lifting)",
             "length": "Drag to make the transition longer or shorter; the viewport shows it as you drag",
         }[which]
-        imgui.set_tooltip(tip)
+        show_tip(text)
     if imgui.is_item_deactivated():
         ed.end_drag()
         state.timeline.drag = None

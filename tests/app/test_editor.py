@@ -303,7 +303,7 @@ def test_compression_preview(shots):
     def test(ctx):
         wait_for_jobs(ctx, ed)
         ctx.set_ref("Compression")
-        ctx.item_input_value("**/Max error (cm)", 0.05)
+        ctx.item_input_value("**/cm##bound", 0.05)
         f0 = ed.frames
         ctx.item_click("**/Compress")
         ctx.yield_(2)
@@ -362,7 +362,7 @@ def test_foot_slide_inspection_and_ik_toggle(shots):
     def test(ctx):
         wait_for_jobs(ctx, ed)
         ctx.set_ref("Compression")
-        ctx.item_input_value("**/Max error (cm)", 1.0)
+        ctx.item_input_value("**/cm##bound", 1.0)
         ctx.item_click("**/Compress")
         seen["compressed"] = wait(ctx, lambda: st.compression.result is not None and not st.compression.running)
         ctx.yield_(3)
