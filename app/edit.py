@@ -13,10 +13,14 @@ from dataclasses import dataclass, replace
 from core import project as proj
 from core.clip import Clip
 from core.sequence import Curves, Rendered, Renderer, Sequence, SequenceError, Transition, curves
+from core.transition import join
 
 from .jobs import Cancelled, lower_priority
 
 HISTORY = 200  # undo steps kept
+# while a handle is dragged, a search transition averages this many of its best pieces (the
+# final render on release averages join.AVERAGE): a re-blend then keeps up with the drag
+DRAFT_AVERAGE = 5
 AUTOSAVE_S = 60.0  # seconds between autosaves while there are unsaved changes
 
 
@@ -32,6 +36,7 @@ class Result:
     error: str | None
     seconds: float
     complete: bool = True  # False: the sequence alone, its curves and direct twin to follow
+    draft: bool = False  # made while dragging, with DRAFT_AVERAGE pieces
 
 
 def direct_twin(seq: Sequence, rendered: Rendered) -> Sequence:
@@ -64,9 +69,10 @@ class RenderWorker:
         self.compare = True
         threading.Thread(target=self._loop, name="seam-render", daemon=True).start()
 
-    def submit(self, sequence: Sequence, clips: list, database) -> None:
+    def submit(self, sequence: Sequence, clips: list, database, draft: bool = False) -> None:
+        """Render `sequence` next; `draft`: while dragging (fewer pieces averaged, no extras)."""
         with self._lock:
-            self._wanted = (sequence, list(clips), database, self.compare)
+            self._wanted = (sequence, list(clips), database, self.compare, draft)
             self._lock.notify()
 
     @property
@@ -98,12 +104,12 @@ class RenderWorker:
             with self._lock:
                 while self._wanted is None:
                     self._lock.wait()
-                seq, clips, db, compare = self._wanted
+                seq, clips, db, compare, draft = self._wanted
                 self._wanted = None
                 self._busy = True
             t0 = time.perf_counter()
             try:
-                self._render(seq, clips, db, compare, t0)
+                self._render(seq, clips, db, compare, t0, draft)
             except Cancelled:  # the extras, dropped for a newer sequence
                 pass
             except Exception as e:  # shown in the Sequence panel; the editor carries on
@@ -111,15 +117,18 @@ class RenderWorker:
             with self._lock:
                 self._busy = False
 
-    def _render(self, seq, clips, db, compare, t0) -> None:
+    def _render(self, seq, clips, db, compare, t0, draft: bool = False) -> None:
         self.renderer.set_database(db)
         self.direct_renderer.set_database(db)
+        self.renderer.average = DRAFT_AVERAGE if draft else join.AVERAGE
         try:
             rendered = self.renderer.render(seq, clips)
         except SequenceError as e:
             self._publish(Result(seq, None, None, None, str(e), time.perf_counter() - t0))
             return
-        self._publish(Result(seq, rendered, None, None, None, time.perf_counter() - t0, complete=False))
+        self._publish(Result(seq, rendered, None, None, None, time.perf_counter() - t0, complete=False, draft=draft))
+        if draft:  # the extras come with the final render, on release
+            return
         self._newer()
         cv = curves(rendered)
         self._newer()
@@ -238,7 +247,7 @@ class Edit:
     # --- rendering ---------------------------------------------------------------------------
 
     def request_render(self, clips: list) -> None:
-        self.worker.submit(self.sequence, clips, self.database)
+        self.worker.submit(self.sequence, clips, self.database, draft=self.dragging)
 
     def poll(self) -> Result | None:
         r = self.worker.take()

@@ -3,7 +3,8 @@
 - re-blend: a transition's length changed by one frame (a drag), its pieces already found,
   on the demo phrases (31 joints with channels, database = the phrases) and on LAFAN1
   (22 joints, database = every LAFAN1 take but the two joined, with mirrors): the chosen
-  piece alone, the default average of the best pieces, and 5 of them;
+  piece alone, the default average of the best pieces, and the fewer the editor averages
+  while a handle is dragged (app.edit.DRAFT_AVERAGE; all of them on release);
 - search + blend: a new cut point, searched on the LAFAN1 database (>= 100,000 frames);
 - a 10-cut sequence rendered from nothing (direct and search), and again after one cut moved.
 
@@ -25,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from app.allocator import reuse_freed_memory  # noqa: E402
+from app.edit import DRAFT_AVERAGE  # noqa: E402
 from core import demo, io  # noqa: E402
 from core.sequence import Cut, Renderer, Sequence, Transition  # noqa: E402
 from core.transition import database, join  # noqa: E402
@@ -78,7 +80,7 @@ def main(argv=None) -> int:
     for pick, average, what in (
         (0, 1, "the chosen piece"),
         (None, join.AVERAGE, f"{join.AVERAGE} pieces averaged"),
-        (None, 5, "5 pieces averaged"),
+        (None, DRAFT_AVERAGE, f"{DRAFT_AVERAGE} averaged (the editor while dragging)"),
     ):
         ms = reblend_ms(demo_clips, demo_db, a, b, args.runs, pick, average)
         rows.append((f"re-blend, length +1, {what}", "demo, 31 joints, 60 frames", ms, TARGETS["reblend"]))
@@ -99,7 +101,7 @@ def main(argv=None) -> int:
         for pick, average, what in (
             (0, 1, "the chosen piece"),
             (None, join.AVERAGE, f"{join.AVERAGE} pieces averaged"),
-            (None, 5, "5 pieces averaged"),
+            (None, DRAFT_AVERAGE, f"{DRAFT_AVERAGE} averaged (the editor while dragging)"),
         ):
             ms = reblend_ms(clips, ldb, a, b, args.runs, pick, average)
             rows.append((f"re-blend, length +1, {what}", "LAFAN1, 22 joints, 60 frames", ms, TARGETS["reblend"]))

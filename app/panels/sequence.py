@@ -12,6 +12,7 @@ from imgui_bundle import imgui, implot
 from core.sequence import MODES
 from core.transition.blend import SHAPES
 
+from ..edit import DRAFT_AVERAGE
 from ..state import AppState
 
 WARN = imgui.ImVec4(1.0, 0.55, 0.35, 1.0)
@@ -193,6 +194,8 @@ def _transition(state: AppState, i: int) -> None:
         return
     if not up_to_date:
         imgui.text_disabled("(updating)")
+    elif ed.result.draft:
+        imgui.text_disabled(f"(while dragging: the best {DRAFT_AVERAGE} pieces averaged; all on release)")
     if span.mode != t.mode:
         imgui.text_colored(WARN, f"joined {span.mode}ly" if span.mode == "direct" else f"used {span.mode}")
     for n in span.notes:

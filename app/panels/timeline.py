@@ -307,6 +307,7 @@ def show(state: AppState) -> None:
     if state.edit.dragging and not imgui.is_mouse_down(0):  # released where no handle was drawn
         state.edit.end_drag()
         state.timeline.drag = None
+        state.render_sequence()
 
     # the playhead over everything
     if ref is not None:
@@ -464,6 +465,7 @@ def _handle(state: AppState, b: Block, which: str, x: float, y: float, axis: _Ax
         ed.end_drag()
         state.timeline.drag = None
         state.status = _drag_tip(state, b, which)
+        state.render_sequence()  # the final render, every piece averaged
 
 
 def _drag_tip(state: AppState, b: Block, which: str) -> str:

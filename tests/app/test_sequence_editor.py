@@ -72,6 +72,9 @@ def drag_handle(ctx, ed, name: str, dx: float, steps: int = 8) -> dict:
             m = ed.state.actors["A"].motion
             if m is not None:
                 seen["frames"].add(m.n_frames)
+            r = ed.state.edit.result
+            if r is not None and r.rendered is not None and r.sequence == ed.state.edit.sequence:
+                seen.setdefault("drafts", set()).add(r.draft)
     for _ in range(200):  # the last length's re-blend, still holding the button
         ctx.yield_(1)
         if not ed.state.edit.worker.busy:
@@ -82,6 +85,8 @@ def drag_handle(ctx, ed, name: str, dx: float, steps: int = 8) -> dict:
     seen["dragging"] = ed.state.edit.dragging
     ctx.mouse_up(0)
     ctx.yield_(2)
+    settle(ctx, ed)
+    seen["final_draft"] = ed.state.edit.result.draft
     return seen
 
 
@@ -217,7 +222,7 @@ def test_search_transition_tuned_without_searching_again(shots, takes, monkeypat
         ctx.set_ref("Timeline")
         ctx.item_click("transition0")
         ctx.yield_(2)
-        drag_handle(ctx, ed, "transition0_length", 40)
+        seen["drag"] = drag_handle(ctx, ed, "transition0_length", 40)
         settle(ctx, ed)
         seen["searches_after"] = w.searches_made
         t = st.edit.sequence.transitions[0]
@@ -238,6 +243,7 @@ def test_search_transition_tuned_without_searching_again(shots, takes, monkeypat
     run(ed, test)
     assert seen["db"] and seen["mode"] == "search"
     assert seen["searches_after"] == seen["searches"]  # the length tuned, the pieces kept
+    assert seen["drag"]["drafts"] == {True} and seen["drag"]["final_draft"] is False  # all pieces on release
     assert seen["t"][0] is not None and seen["t"][1] is None  # searched for auto, tuned since
     assert seen["pick"] == 1 and seen["chosen"] == seen["second"]
     r = seam("render-sequence", root / "search.seamproj", "-o", root / "cli.bvh", cache=tmp_path / "cache")
