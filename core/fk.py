@@ -43,8 +43,10 @@ def _rotate_add_cm(q: np.ndarray, v: np.ndarray, base: np.ndarray) -> np.ndarray
     return out
 
 
-def forward(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray):
+def forward(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray, joints=None):
     """World rotations (..., J, 4) and positions (..., J, 3) of local motion (..., J, 4/3).
+    `joints`: only those (and their ancestors) are computed, the same numbers as for all;
+    the other rows are NaN (IK and blending want a few joints of a few frames, often).
 
     Frames go in blocks, each turned component-major (J, 4, n) so that every operation
     runs on contiguous rows that stay in cache; within a block the loop is over depth
@@ -55,9 +57,9 @@ def forward(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray)
     rot = rotations.reshape(-1, J, 4)
     tr = np.broadcast_to(translations, lead + (J, 3)).reshape(-1, J, 3)
     N = rot.shape[0]
-    wrot = np.empty((N, J, 4))
-    wpos = np.empty((N, J, 3))
-    plan = _plan(skeleton)
+    plan = _plan(skeleton) if joints is None else _plan_for(skeleton, tuple(sorted({int(j) for j in joints})))
+    wrot = np.empty((N, J, 4)) if joints is None else np.full((N, J, 4), np.nan)
+    wpos = np.empty((N, J, 3)) if joints is None else np.full((N, J, 3), np.nan)
     widest = max((len(lv) for lv, _ in plan), default=1)
     block = int(np.clip(4096 // widest, 64, 2048))  # keep temporaries small (< 128 KiB)
     for f0 in range(0, N, block):
@@ -74,13 +76,51 @@ def forward(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray)
             prot = WR[p]
             WR[level] = _mul_cm(prot, R[level])
             WP[level] = _rotate_add_cm(prot, T[level], WP[p])
-        wrot[f0:f1] = WR.transpose(2, 0, 1)
-        wpos[f0:f1] = WP.transpose(2, 0, 1)
+        if joints is None:
+            wrot[f0:f1] = WR.transpose(2, 0, 1)
+            wpos[f0:f1] = WP.transpose(2, 0, 1)
+        else:
+            done = np.concatenate([lv for lv, _ in plan]) if plan else np.zeros(0, np.int64)
+            wrot[f0:f1, done] = WR[done].transpose(2, 0, 1)
+            wpos[f0:f1, done] = WP[done].transpose(2, 0, 1)
     return wrot.reshape(lead + (J, 4)), wpos.reshape(lead + (J, 3))
 
 
+def _plan_for(skeleton: Skeleton, joints: tuple[int, ...]) -> list:
+    """_plan() kept to `joints` and their ancestors."""
+    key = (id(skeleton), joints)
+    hit = _PLANS.get(key)
+    if hit is not None and hit[0] is skeleton:
+        return hit[1]
+    need = np.zeros(skeleton.n_joints, bool)
+    for j in joints:
+        need[skeleton.chain(j)] = True
+    plan = []
+    for level, p in _plan(skeleton):
+        keep = need[level]
+        if keep.any():
+            plan.append((level[keep], None if p is None else p[keep]))
+    _PLANS[key] = (skeleton, plan)
+    return plan
+
+
+_PLANS: dict = {}  # id(skeleton) (or it and the joints wanted) -> (skeleton, plan)
+
+
 def _plan(skeleton: Skeleton) -> list[tuple[np.ndarray, np.ndarray | None]]:
-    """(joints, their parents) per depth level; roots as their own step (parents None)."""
+    """(joints, their parents) per depth level; roots as their own step (parents None).
+    Made once per skeleton (FK of a few frames runs often: IK, blending)."""
+    hit = _PLANS.get(id(skeleton))
+    if hit is not None and hit[0] is skeleton:
+        return hit[1]
+    plan = _make_plan(skeleton)
+    if len(_PLANS) > 256:  # skeletons come and go with the clips read; keep the recent ones
+        _PLANS.clear()
+    _PLANS[id(skeleton)] = (skeleton, plan)
+    return plan
+
+
+def _make_plan(skeleton: Skeleton) -> list[tuple[np.ndarray, np.ndarray | None]]:
     out: list[tuple[np.ndarray, np.ndarray | None]] = []
     for level in skeleton.levels:
         p = skeleton.parents[level]

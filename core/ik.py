@@ -52,11 +52,11 @@ def _knee_step(wr_a, wp_a, target, c):
     d = np.clip(np.linalg.norm(target - H, axis=-1), np.abs(a - b) + 1e-9, a + b - 1e-9)
     cos0 = np.clip(np.sum(u * v, -1) / np.maximum(a * b, 1e-300), -1, 1)
     cos1 = np.clip((a * a + b * b - d * d) / np.maximum(2 * a * b, 1e-300), -1, 1)
-    n = np.cross(u, v)
+    n = quat.cross(u, v)
     nn = np.linalg.norm(n, axis=-1)
     straight = nn <= 1e-9 * np.maximum(a * b, 1e-300)
     if straight.any():  # a straight knee has no bend plane: bend towards the target's side
-        alt = np.cross(u, target - H)
+        alt = quat.cross(u, target - H)
         alt = np.where(
             (np.linalg.norm(alt, axis=-1) > 1e-12)[:, None], alt, quat.mul_vec(wr_a[:, c], np.array([1.0, 0, 0]))
         )
@@ -136,7 +136,7 @@ def solve_targets(
     chain = leg_chain(sk, effector, chain_length)
     frames = np.asarray(frames, int)
     top_parent = int(sk.parents[chain[0]])
-    wrot, wpos = fk.forward(sk, clip.rotations[frames], clip.translations[frames])
+    wrot, wpos = fk.forward(sk, clip.rotations[frames], clip.translations[frames], [max(top_parent, 0)])
     if top_parent >= 0:
         pr, pp = wrot[:, top_parent], wpos[:, top_parent]
     else:
@@ -211,7 +211,7 @@ def lock(
         frames = np.asarray(frames, int)
         if not len(frames):
             continue
-        pos = fk.forward(sk, out.rotations, out.translations)[1][:, j]
+        pos = fk.forward(sk, out.rotations, out.translations, [j])[1][:, j]
         goal = pos.copy()
         weight = np.zeros(clip.n_frames)
         goal[frames] = tgt

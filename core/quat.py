@@ -52,12 +52,25 @@ def mul_inv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return mul(a, inv(b))
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of vectors (..., 3), broadcast; what np.cross computes, without its axis
+    handling, which costs more than the products on the small arrays of IK and FK."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = ay * bz - az * by
+    out[..., 1] = az * bx - ax * bz
+    out[..., 2] = ax * by - ay * bx
+    return out
+
+
 def mul_vec(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate vectors v (..., 3) by q."""
     w = q[..., :1]
     u = q[..., 1:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    t = 2.0 * cross(u, v)
+    return v + w * t + cross(u, t)
 
 
 def log(q: np.ndarray) -> np.ndarray:
@@ -201,13 +214,13 @@ def between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     h = u + v
     n = np.linalg.norm(h, axis=-1, keepdims=True)
     h = h / np.maximum(n, _EPS)
-    q = np.concatenate([np.sum(u * h, axis=-1, keepdims=True), np.cross(u, h)], axis=-1)
+    q = np.concatenate([np.sum(u * h, axis=-1, keepdims=True), cross(u, h)], axis=-1)
     # antiparallel: any axis orthogonal to u
     anti = n[..., 0] < 1e-12
     if np.any(anti):
-        ortho = np.cross(u, np.array([1.0, 0.0, 0.0]))
+        ortho = cross(u, np.array([1.0, 0.0, 0.0]))
         small = np.linalg.norm(ortho, axis=-1, keepdims=True) < 1e-6
-        ortho = np.where(small, np.cross(u, np.array([0.0, 1.0, 0.0])), ortho)
+        ortho = np.where(small, cross(u, np.array([0.0, 1.0, 0.0])), ortho)
         q = np.where(anti[..., None], np.concatenate([np.zeros(q.shape[:-1] + (1,)), ortho], axis=-1), q)
     return normalize(q)
 

@@ -158,9 +158,10 @@ def place_motion(rotations: np.ndarray, translations: np.ndarray, roots, move: A
     return rot, tr
 
 
-def _positions_cm(clip: Clip, frames) -> np.ndarray:
+def _positions_cm(clip: Clip, frames, joints=None) -> np.ndarray:
+    """World positions (n, J, 3) in cm of those frames (of `joints` only, the rest NaN)."""
     frames = np.asarray(frames)
-    return fk.forward(clip.skeleton, clip.rotations[frames], clip.translations[frames])[1] * clip.cm_per_unit
+    return fk.forward(clip.skeleton, clip.rotations[frames], clip.translations[frames], joints)[1] * clip.cm_per_unit
 
 
 def window(clip: Clip, frame: int, k: int, before: bool, fps: float | None = None) -> np.ndarray:
@@ -257,8 +258,9 @@ def _leg_schedule(
     its foot is planted before (at A's end) and after (at B's start) that window."""
     sched = {}
     legs, down_a, down_b = ends.legs, ends.down_a, ends.down_b
-    pa = _positions_cm(a, [a_out])[0]
-    pb = _positions_cm(b, [b_in])[0]
+    feet = list(legs.foot.values())
+    pa = _positions_cm(a, [a_out], feet)[0]
+    pb = _positions_cm(b, [b_in], feet)[0]
     travel = {s: float(np.linalg.norm((pa[legs.foot[s]] - pb[legs.foot[s]])[[0, 2]])) for s in legs.foot}
     for s in legs.foot:
         sched[s] = [(0.0, 1.0), down_a[s], down_b[s]]
@@ -787,7 +789,8 @@ def lock_feet(
     reach a toe). Returns the clip and, per foot and toe joint, the frames (F,) it is held."""
     a0, a1 = max(lo - 1, 0), min(hi + 1, clip.n_frames)
     sub = clip.slice(a0, a1)
-    wrot, pos = fk.world(sub)
+    used = [j for side in legs.foot for j in legs.effectors(side) + [int(legs.joints[side][0])]]
+    wrot, pos = fk.forward(sub.skeleton, sub.rotations, sub.translations, used)
     inner = slice(lo - a0, hi - a0)
     cm_ = clip.cm_per_unit
     targets = {}
@@ -832,7 +835,8 @@ def lock_feet(
         sub, _ = ik.lock(sub, targets, ramp=0, chain_length=3)  # the offsets ramp already
     # the feet face the world as foot_turns says (a held foot does not roll); the legs above
     # them took the ankles where they go
-    new_rot = fk.world(sub)[0]
+    parents = [int(clip.skeleton.parents[foot]) for foot in turned]
+    new_rot = fk.forward(sub.skeleton, sub.rotations, sub.translations, parents)[0]
     rot = sub.rotations.copy()
     for foot, w in turned.items():
         p = int(clip.skeleton.parents[foot])

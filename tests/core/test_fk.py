@@ -117,3 +117,22 @@ def test_joint_path_is_that_joint_of_the_full_fk(path):
     scale = np.abs(expected).max()
     for j in range(clip.n_joints):
         np.testing.assert_allclose(fk.joint_path(clip, j), expected[:, j], rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("name", ["demo_step_touch", "demo_box_turn"])
+def test_fk_of_some_joints_is_fk_of_all_on_those(name):
+    """forward(joints=...) computes those joints and their ancestors only: the same numbers
+    as for every joint there, NaN elsewhere, and nothing for no joint."""
+    from core import demo
+
+    clip = next(d.clip for d in demo.demos() if d.clip.name == name)
+    sk = clip.skeleton
+    rot, pos = fk.forward(sk, clip.rotations, clip.translations)
+    for joints in ([4], [9, 20], list(sk.end_sites[:3]), [0]):
+        r2, p2 = fk.forward(sk, clip.rotations, clip.translations, joints)
+        need = sorted({a for j in joints for a in sk.chain(int(j))})
+        assert np.array_equal(r2[:, need], rot[:, need]) and np.array_equal(p2[:, need], pos[:, need])
+        rest = [j for j in range(sk.n_joints) if j not in need]
+        assert np.isnan(p2[:, rest]).all()
+    r3, p3 = fk.forward(sk, clip.rotations[:4], clip.translations[:4], [])
+    assert r3.shape == (4, sk.n_joints, 4) and np.isnan(p3).all()

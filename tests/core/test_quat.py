@@ -141,3 +141,9 @@ def test_any_leading_shape():
     assert quat.mul_vec(q, np.ones((3, 4, 2, 3))).shape == (3, 4, 2, 3)
     assert quat.to_euler(q, "ZXY").shape == (3, 4, 2, 3)
     assert quat.from_euler(np.zeros((3, 4, 2, 3)), "ZXY").shape == (3, 4, 2, 4)
+
+
+@given(arrays(np.float64, (6, 3), elements=finite), arrays(np.float64, (6, 3), elements=finite))
+def test_cross_is_numpys(a, b):
+    assert np.array_equal(quat.cross(a, b), np.cross(a, b))
+    assert np.array_equal(quat.cross(a[:1], b), np.cross(a[:1], b))  # broadcast
