@@ -141,13 +141,13 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             db = database.build(folders, cache_dir=fresh)
             for g in db.groups.values():
-                g.tree("out"), g.tree("pose")
+                g.table("out"), g.table("pose")
             times.append(time.perf_counter() - t0)
         src = sum(sum(not e.mirrored for e in g.entries) for g in db.groups.values())
         n_src = sum(sum(e.n for e in g.entries if not e.mirrored) for g in db.groups.values())
         print(
             f"database: {src} clips, {n_src} frames read ({db.n_frames} with mirrors); first build "
-            f"{t_first:.2f} s = {t_first / n_src * 1e5:.2f} s per 100k frames; from the cache (trees "
+            f"{t_first:.2f} s = {t_first / n_src * 1e5:.2f} s per 100k frames; from the cache (feature tables "
             f"included) median {np.median(times):.2f} s = {np.median(times) / n_src * 1e5:.2f} s per 100k"
         )
         _ = cache

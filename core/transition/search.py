@@ -6,7 +6,7 @@ the window starting at C's end) + a length term (a piece longer or shorter than 
 time-warped to fit) and, when B cannot move (in-betweening: the target frame is fixed),
 how far C's end lands from B once C's start is aligned onto A, and how much more C turns
 than the short way from A's heading to B's (a piece turning the long way round is not
-what anyone meant). Candidates come from the k-d tree of pose features on both sides;
+what anyone meant). Candidates are the frames nearest by pose features on both sides;
 the distance is exact on each of them.
 """
 
@@ -126,7 +126,7 @@ def _wrap(a):
 
 
 class Searcher:
-    """Answers queries on one group; the per-group work (trees, turning sums) is done once."""
+    """Answers queries on one group; the per-group work (feature tables, turning sums) is done once."""
 
     def __init__(self, group: Group):
         self.g = group
@@ -150,9 +150,7 @@ class Searcher:
     def _starts_by_features(self, q: Query, m: int) -> np.ndarray:
         g = self.g
         feat = g.query_features(q.a_window, g.fps, "out")[-1]
-        _, idx = g.tree("out").query(feat, k=min(4 * m, g.n_frames))
-        idx = np.atleast_1d(idx)
-        idx = idx[idx < g.n_frames]
+        idx = g.nearest("out", feat, 4 * m)
         ka, kb = len(q.a_window), len(q.b_window)
         ok = self._fits(idx, ka, True)
         rest = g.clip_len[g.clip_of[idx]] - g.frame_of[idx] - 1  # frames after the start
@@ -165,9 +163,7 @@ class Searcher:
         # one target frame has no velocity: its pose alone is looked up
         side = "pose" if kb == 1 else "in"
         feat = g.query_features(q.b_window, g.fps, side)[0]
-        _, idx = g.tree(side).query(feat, k=min(4 * m, g.n_frames))
-        idx = np.atleast_1d(idx)
-        idx = idx[idx < g.n_frames]
+        idx = g.nearest(side, feat, 4 * m)
         ok = self._fits(idx, kb, False) & (g.frame_of[idx] >= q.lengths[0] + len(q.a_window) - 1)
         return idx[ok][:m]
 

@@ -121,3 +121,25 @@ def test_a_database_of_clips_in_memory_is_cached_by_their_content(tmp_path):
     assert database.build(clips, cache_dir=tmp_path).from_cache == 2
     moved = clips[0].with_motion(clips[0].rotations, clips[0].translations + 1.0)
     assert database.build([moved, clips[1]], cache_dir=tmp_path).from_cache == 1
+
+
+def test_nearest_frames_are_a_kd_trees(folder, tmp_path):
+    """Group.nearest (one matrix-vector product) finds what scipy's k-d tree finds, nearest
+    first, for queries near and far from the frames (the demo phrases repeat themselves:
+    frames at the same distance may come in either order)."""
+    from scipy.spatial import cKDTree
+
+    g = next(iter(database.build([folder], cache_dir=tmp_path).groups.values()))
+    rng = np.random.default_rng(1)
+    for side in ("out", "in", "pose"):
+        f = g.feature(side)
+        tree = cKDTree(f)
+        for scale in (0.01, 1.0, 10.0):
+            q = f[rng.integers(0, len(f))] + rng.normal(0, scale, f.shape[1])
+            for k in (1, 40, len(f)):
+                dist, _ = tree.query(q, k=k)
+                got = g.nearest(side, q, k)
+                assert len(got) == k
+                mine = np.linalg.norm(f[got] - q, axis=1)  # the k nearest distances, nearest first
+                assert np.allclose(mine, np.atleast_1d(dist), rtol=1e-9, atol=1e-9), (side, scale, k)
+                assert len(set(got.tolist())) == k
