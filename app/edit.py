@@ -21,6 +21,9 @@ HISTORY = 200  # undo steps kept
 # while a handle is dragged, a search transition averages this many of its best pieces (the
 # final render on release averages join.AVERAGE): a re-blend then keeps up with the drag
 DRAFT_AVERAGE = 5
+# and re-blends at most this often (s): the UI thread and the software rasteriser share two
+# cores with the worker, and a length that changes every frame need not be blended every frame
+DRAFT_INTERVAL_S = 1 / 30
 AUTOSAVE_S = 60.0  # seconds between autosaves while there are unsaved changes
 
 
@@ -66,6 +69,7 @@ class RenderWorker:
         self._wanted: tuple | None = None
         self._result: Result | None = None
         self._busy = False
+        self._last = 0.0  # when the last render began
         self.compare = True
         threading.Thread(target=self._loop, name="seam-render", daemon=True).start()
 
@@ -104,10 +108,14 @@ class RenderWorker:
             with self._lock:
                 while self._wanted is None:
                     self._lock.wait()
+                due = self._last + DRAFT_INTERVAL_S
+                while self._wanted[4] and time.perf_counter() < due:  # a draft: newer lengths come meanwhile
+                    self._busy = True
+                    self._lock.wait(due - time.perf_counter())
                 seq, clips, db, compare, draft = self._wanted
                 self._wanted = None
                 self._busy = True
-            t0 = time.perf_counter()
+            t0 = self._last = time.perf_counter()
             try:
                 self._render(seq, clips, db, compare, t0, draft)
             except Cancelled:  # the extras, dropped for a newer sequence

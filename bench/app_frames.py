@@ -48,11 +48,11 @@ def drag_sequence(ed) -> None:
     st.poll_jobs()
 
 
-def editor_run(frames: int, size, drag: bool = False):
+def editor_run(frames: int, size, drag: bool = False, sequence: bool = False):
     from app.main import Editor
 
     ed = Editor([], size=size, ini_path=None, config_dir=None, demo_clips=False)
-    if drag:
+    if drag or sequence:
         drag_sequence(ed)
     else:
         ed.open_files_now([DATA / "bvh" / "fairmotion_01_01.bvh", DATA / "bvh" / "iclonecmu_005_02.bvh"])
@@ -134,13 +134,17 @@ def main():
         action="store_true",
         help="also: a 3-cut LAFAN1 search sequence playing while transition 1's length is dragged every frame",
     )
+    ap.add_argument("--switch", type=float, default=None, help="sys.setswitchinterval (s), to try")
     args = ap.parse_args()
+    if args.switch:
+        sys.setswitchinterval(args.switch)
     size = tuple(int(v) for v in args.size.split("x"))
     from app.allocator import reuse_freed_memory
 
     reuse_freed_memory()
     runs = [("editor, two actors playing", editor_run(args.frames, size))]
     if args.drag:
+        runs.append(("editor, the sequence playing", editor_run(args.frames, size, sequence=True)))
         runs.append(("editor, sequence playing, a length dragged", editor_run(args.frames, size, drag=True)))
     fb = runs[0][1][2]
     floor = floor_run(args.frames, size, fb)

@@ -304,7 +304,7 @@ def show(state: AppState) -> None:
     imgui.set_cursor_screen_pos(imgui.ImVec2(pos.x, track_y))
     _track(state, axis, track_y, width, total)
 
-    if state.edit.dragging and not imgui.is_mouse_down(0):  # released where no handle was drawn
+    if state.timeline.drag is not None and not imgui.is_mouse_down(0):  # released where no handle was drawn
         state.edit.end_drag()
         state.timeline.drag = None
         state.render_sequence()
