@@ -414,7 +414,9 @@ class AppState:
         b = self.actors["B"]
         if not r.complete:  # B keeps the twin it has until the new one comes
             return
-        b_free = b.item is None or b.item is self.direct_item  # a clip or preview put on B stays
+        # a compression preview on B stays; a clip there gives way while comparing (the bin's
+        # B button turns comparing off)
+        b_free = self.result_for(b) is None
         if r.direct is not None and r.direct.clip is not None and self.edit.worker.compare and b_free:
             self.direct_item.motion = r.direct.clip
             if b.item is not self.direct_item:

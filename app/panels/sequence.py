@@ -79,14 +79,14 @@ def _database(state: AppState, actions) -> None:
     ed = state.edit
     if ed.database is not None:
         n = ed.database.n_frames
-        imgui.text_disabled(f"database: {len(ed.database.groups)} skeleton(s), {n:,} frames")
+        imgui.text_disabled(f"database: {n:,} frames")
         _tip(ed.database_folder or "")
     elif state.jobs.busy("database"):
         imgui.text_disabled("database: reading...")
     elif any(t.mode != "direct" for t in ed.sequence.transitions):
-        imgui.text_colored(WARN, "no motion database: search and graph join directly")
+        imgui.text_colored(WARN, "no database: search joins directly")
     else:
-        imgui.text_disabled("no motion database (direct transitions need none)")
+        imgui.text_disabled("no database (direct needs none)")
     imgui.same_line()
     if imgui.small_button("Database..."):
         actions.choose_database()
