@@ -28,6 +28,7 @@ class PreviewResult:
     bound_cm: float | None
     encode_s: float
     plants: list  # where the original's feet were planted (kept in the .seamz file)
+    data: bytes = b""  # the .seamz file's bytes (Save .seamz writes them)
 
     def joint_errors(self, frame: int) -> np.ndarray:
         """Per-joint error (cm) of the decoded clip at `frame`."""
@@ -94,6 +95,7 @@ class CompressionPreview:
                     bound if name == "seam" else None,
                     encode_s,
                     packed.plants,
+                    data,
                 )
                 self.message = f"{len(data)} bytes in {encode_s:.1f} s"
             except Exception as e:  # the editor shows it; it never takes the editor down

@@ -24,6 +24,7 @@ from .panels import compression as compression_panel
 from .panels import footslide as footslide_panel
 from .panels import inspector, menus, shortcuts, status, timeline, transport, viewport
 from .panels import sequence as sequence_panel
+from .panels.tips import tip
 from .project_io import ProjectActions
 from .render import png
 from .render.renderer import Renderer
@@ -60,6 +61,8 @@ class Editor(ProjectActions):
         self._title = ""
         self.panel_errors: list[str] = []
         self._had_cuts = False
+        self._pixels_to: str | None = None  # where the next viewport frame is saved as PNG
+        self.recent = self.read_recent()
         self.frames = 0
         self._drop_callback = None
         self.on_frame = None  # hook for scripted runs (screenshots, benches)
@@ -102,6 +105,7 @@ class Editor(ProjectActions):
 
     def _opened(self, items) -> None:
         self.state.add_items(items)
+        self.remember([i.path for i in items if i.ok and i.path])
         for item in items:
             if not item.ok:
                 continue
@@ -305,9 +309,23 @@ class Editor(ProjectActions):
                 self.save_project()
             if imgui.menu_item("Save project as...", "Ctrl+Shift+S", False)[0]:
                 self.save_project_as()
+            if imgui.begin_menu("Open recent", bool(self.recent)):
+                for k, path in enumerate(self.recent):
+                    if imgui.menu_item(f"{os.path.basename(path)}###recent{k}", "", False)[0]:
+                        if path.endswith(proj.SUFFIX):
+                            self.open_project(path)
+                        else:
+                            self.open_files([path])
+                    tip(path)
+                imgui.end_menu()
             imgui.separator()
             if imgui.menu_item("Export sequence (BVH)...", "Ctrl+E", False, bool(self.state.edit.sequence.cuts))[0]:
                 self.export_sequence_dialog()
+            item = self.state.selected_item()
+            if imgui.menu_item("Export clip (BVH)...", "", False, item is not None and item.can_export)[0]:
+                self.export_clip_dialog(item)
+            if imgui.menu_item("Save screenshot (PNG)...", "", False)[0]:
+                self.screenshot_dialog()
             if imgui.menu_item("Motion database...", "", False)[0]:
                 self.choose_database()
             imgui.separator()
@@ -343,6 +361,9 @@ class Editor(ProjectActions):
         if getattr(self, "_want_pixels", False):
             self.pixels = self.renderer.read_pixels()
             self._want_pixels = False
+            if self._pixels_to is not None:  # File > Save screenshot: the frame just drawn
+                path, self._pixels_to = self._pixels_to, None
+                self.write_screenshot(path, self.pixels)
 
     def _status(self) -> None:
         status.show(self.state)
@@ -408,7 +429,7 @@ class Editor(ProjectActions):
             window("Viewport", "MainDockSpace", self._viewport),
             window("Timeline", "TimelineSpace", lambda: timeline.show(st)),
             window("Inspector", "InspectorSpace", lambda: inspector.show(st)),
-            window("Compression", "CompressionSpace", lambda: compression_panel.show(st)),
+            window("Compression", "CompressionSpace", lambda: compression_panel.show(st, self)),
             window("Foot slide", "CompressionSpace", lambda: footslide_panel.show(st)),
             window("Sequence", "CompressionSpace", lambda: sequence_panel.show(st, self)),
         ]

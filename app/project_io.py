@@ -5,6 +5,7 @@ undo/redo. A mixin of app.main.Editor: it uses the editor's state, jobs and path
 from __future__ import annotations
 
 import datetime
+import json
 import os
 
 from imgui_bundle import imgui
@@ -17,6 +18,7 @@ from .edit import clips_of
 from .state import BinItem, read_files
 
 PROJECT_FILTERS = ["Seam projects", "*.seamproj", "All files", "*"]
+RECENT = 10  # files in File > Open recent
 
 
 class ProjectActions:
@@ -145,6 +147,7 @@ class ProjectActions:
 
     def _opened_project(self, path: str, p: proj.Project, items: list[BinItem]) -> None:
         self._set_project(path, items, p.sequence, p.database, p.settings)
+        self.remember([path])
         missing = [i.name for i in items if not i.ok]
         st = self.state
         st.status = f"Opened {os.path.basename(path)}" + (
@@ -193,6 +196,7 @@ class ProjectActions:
             return False
         ed.path = os.path.abspath(path)
         ed.mark_saved(st.bin_paths())
+        self.remember([path])
         for sidecar in {old_sidecar, ed.autosave_path()}:
             if sidecar and os.path.exists(sidecar):
                 try:
@@ -326,6 +330,128 @@ class ProjectActions:
 
         st.edit.database_folder = folder  # the project keeps it even before it is read
         st.jobs.start("database", work, on_done=done, on_error=lambda e: setattr(st, "status", f"Database: {e}"))
+
+    # --- clips, results and screenshots -------------------------------------------------------
+
+    def export_clip_dialog(self, item) -> None:
+        self.ask_path(
+            "Export clip",
+            f"where to write {item.name} (.bvh)",
+            lambda path: self.export_clip(item, path),
+            ("save", ["BVH", "*.bvh"], False),
+        )
+
+    def export_clip(self, item, path: str) -> None:
+        """A bin clip (a decoded or repaired one too) written as BVH, off the UI thread,
+        atomically; never over one of the bin's files."""
+        st = self.state
+        if not path:
+            return
+        if not path.lower().endswith(".bvh"):
+            path += ".bvh"
+        if not item.can_export:
+            st.status = f"Not exported: {item.name} has no skeleton (markers cannot be written as BVH)"
+            return
+        if os.path.abspath(path) in {os.path.abspath(p) for p in st.bin_paths() if p}:
+            st.status = f"Not exported: {path} is one of the bin's clips"
+            return
+        clip = item.motion
+
+        def work(job):
+            job.step(0, 1, "writing")
+            io.save(clip, path)
+            return path
+
+        def done(written: str) -> None:
+            st.status = f"Exported {item.name} to {written}"
+            self.remember([written])
+
+        st.jobs.start("export clip", work, on_done=done, on_error=lambda e: st.tell(f"Not exported: {e}", "error"))
+
+    def save_seamz(self, item) -> None:
+        self.ask_path(
+            "Save .seamz",
+            f"where to write {item.name} (.seamz)",
+            lambda path: self.save_seamz_to(item, path),
+            ("save", ["Seam compressed clips", "*.seamz"], False),
+        )
+
+    def save_seamz_to(self, item, path: str) -> bool:
+        from core.io.atomic import write_bytes
+
+        st = self.state
+        r = item.preview
+        if not path or r is None or not r.data:
+            return False
+        if not path.endswith(".seamz"):
+            path += ".seamz"
+        try:
+            write_bytes(path, r.data)
+        except OSError as e:
+            st.tell(f"Not saved: {path}: {e.strerror or e}", "error")
+            return False
+        st.status = f"Saved {item.name} to {path} ({len(r.data):,} bytes)"
+        return True
+
+    def screenshot_dialog(self) -> None:
+        self.ask_path(
+            "Save screenshot",
+            "where to write the viewport as PNG",
+            self.save_screenshot,
+            ("save", ["PNG", "*.png"], False),
+        )
+
+    def save_screenshot(self, path: str) -> None:
+        """The viewport's next frame written as PNG (read where GL is current, after it is drawn)."""
+        if not path:
+            return
+        if not path.lower().endswith(".png"):
+            path += ".png"
+        self.request_pixels()
+        self._pixels_to = path
+
+    def write_screenshot(self, path: str, pixels) -> None:
+        from .render import png
+
+        try:
+            png.save(path, pixels)
+        except OSError as e:
+            self.state.tell(f"Not saved: {path}: {e.strerror or e}", "error")
+            return
+        self.state.status = f"Saved the viewport ({pixels.shape[1]}x{pixels.shape[0]}) to {path}"
+
+    # --- recent files -------------------------------------------------------------------------
+
+    def recent_path(self) -> str | None:
+        return os.path.join(self.config_dir, "recent.json") if self.config_dir else None
+
+    def read_recent(self) -> list[str]:
+        path = self.recent_path()
+        try:
+            with open(path) as f:  # type: ignore[arg-type]
+                data = json.load(f)
+            return [p for p in data if isinstance(p, str)][:RECENT]
+        except (OSError, TypeError, ValueError):  # none yet, or not ours: start afresh
+            return []
+
+    def remember(self, paths) -> None:
+        """The files opened or written last, newest first (File > Open recent), kept in the
+        config folder."""
+        for p in paths:
+            p = os.path.abspath(p)
+            self.recent = [p] + [q for q in self.recent if q != p]
+        del self.recent[RECENT:]
+        target = self.recent_path()
+        if target is None:
+            return
+        try:
+            from core.io.atomic import atomic_open
+
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            with atomic_open(target, "w", encoding="utf-8") as f:
+                json.dump(self.recent, f, indent=1)
+        except OSError:  # a convenience: never a reason to stop
+            pass
 
     # --- the window title ---------------------------------------------------------------------
 

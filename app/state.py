@@ -47,6 +47,11 @@ class BinItem:
     def ok(self) -> bool:
         return self.motion is not None
 
+    @property
+    def can_export(self) -> bool:
+        """A clip with a skeleton (a decoded or IK-repaired one too) can be written as BVH."""
+        return isinstance(self.motion, Clip)
+
     def summary(self) -> dict:
         m = self.motion
         if m is None:
@@ -350,6 +355,13 @@ class AppState:
 
     def render_sequence(self) -> None:
         self.edit.request_render(clips_of(self.bin))
+
+    def selected_item(self) -> BinItem | None:
+        """The bin's selected entry, or else what actor A shows if it is a bin clip."""
+        if self.bin_selection is not None and self.bin_selection < len(self.bin):
+            return self.bin[self.bin_selection]
+        a = self.actors["A"].item
+        return a if any(a is i for i in self.bin) else None
 
     def add_cut(self, item: BinItem, at: int | None = None) -> bool:
         """A cut of a bin clip into the sequence at position `at` (default: the end): the

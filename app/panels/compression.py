@@ -101,7 +101,7 @@ def _results(state: AppState) -> None:
         state.remove(remove)
 
 
-def show(state: AppState) -> None:
+def show(state: AppState, actions=None) -> None:
     cp = state.compression
     clips = [i for i in state.bin if i.ok and isinstance(i.motion, Clip) and not i.derived]
     if not clips:
@@ -167,6 +167,10 @@ def show(state: AppState) -> None:
         else:
             state.show_preview(item)
     tip("B shows this result over the original on A; off: B gets back its clip and place")
+    imgui.same_line()
+    if imgui.button("Save .seamz...") and actions is not None:
+        actions.save_seamz(item)
+    tip("Write this result as a .seamz file (the compressed clip Seam reads back and decompresses)")
     imgui.separator_text(elide_middle(item.name, imgui.get_content_region_avail().x - 20))
     imgui.text_disabled(f"of {r.source.name}, {r.codec}" + (f", bound {r.bound_cm:g} cm" if r.bound_cm else ""))
     _figures(r)

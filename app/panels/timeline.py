@@ -154,6 +154,8 @@ def _transport(state: AppState) -> None:
         pb.speed = v
     imgui.same_line()
     ref = state.reference_actor()
+    imgui.text_disabled("| frame")
+    imgui.same_line()
     imgui.set_next_item_width(90)
     f = ref.frame_at(pb.time) if ref is not None else 0
     changed, v = imgui.input_int("##frame", f, 1, 10, imgui.InputTextFlags_.enter_returns_true)
