@@ -28,6 +28,12 @@ class Analysis:
             step = np.r_[0.0, np.linalg.norm(np.diff(xz, axis=0), axis=1)] * clip.cm_per_unit
             m = contacts.mask[:, k]
             self.cumulative[k] = np.cumsum(np.where(m & np.r_[False, m[:-1]], step, 0.0))
+        # per foot contact joint: the first frame of the contact each frame is in (the trail's start)
+        self.run_start = {}
+        for k in contacts.of_parts(("foot", "toe")):
+            m = contacts.mask[:, k]
+            begins = m & ~np.r_[False, m[:-1]]
+            self.run_start[k] = np.maximum.accumulate(np.where(begins, np.arange(len(m)), 0))
 
 
 class FootSlideView:
@@ -81,6 +87,9 @@ class FootSlideView:
         return True
 
 
-def slide_color(cm: float, scale: float) -> tuple:
-    t = min(max(cm / max(scale, 1e-9), 0.0), 1.0)
-    return (min(1.0, 0.2 + 1.6 * t), min(1.0, 0.95 - 0.75 * t), 0.2, 1.0)
+def slide_colors(cm: np.ndarray, scale: float) -> np.ndarray:
+    """Colours (n, 4) of slide values (cm): green when still, red at `scale` and beyond."""
+    t = np.clip(np.asarray(cm, float) / max(scale, 1e-9), 0.0, 1.0)
+    return np.stack(
+        [np.minimum(1.0, 0.2 + 1.6 * t), np.minimum(1.0, 0.95 - 0.75 * t), np.full_like(t, 0.2), np.ones_like(t)], -1
+    )

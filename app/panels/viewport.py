@@ -11,7 +11,7 @@ from core.clip import Markers
 
 from .. import follow
 from ..compression import error_colors
-from ..footslide_view import slide_color
+from ..footslide_view import slide_colors
 from ..render.renderer import Figure, Renderer
 from ..state import AppState
 from . import viewport_marks as marks
@@ -304,14 +304,12 @@ def slide_overlay(state: AppState) -> np.ndarray:
             j = int(c.joints[k])
             if not c.mask[f, k]:
                 continue
-            s = f
-            while s > 0 and c.mask[s - 1, k]:  # the start of this contact (a short walk back)
-                s -= 1
+            s = int(an.run_start[k][f])  # the start of this contact
             base = an.cumulative[k][s]
             p = a.to_world(an.positions[s : f + 1, j], size)
             p[:, 1] = floor_y + 0.002
             slid = an.cumulative[k][s : f + 1] - base
-            col = np.array([slide_color(v, fs.trail_scale_cm) for v in slid])
+            col = slide_colors(slid, fs.trail_scale_cm)
             if len(p) > 1:
                 v = np.empty((2 * (len(p) - 1), 7))
                 v[0::2, :3], v[1::2, :3] = p[:-1], p[1:]
