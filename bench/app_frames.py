@@ -134,10 +134,7 @@ def main():
         action="store_true",
         help="also: a 3-cut LAFAN1 search sequence playing while transition 1's length is dragged every frame",
     )
-    ap.add_argument("--switch", type=float, default=None, help="sys.setswitchinterval (s), to try")
     args = ap.parse_args()
-    if args.switch:
-        sys.setswitchinterval(args.switch)
     size = tuple(int(v) for v in args.size.split("x"))
     from app.allocator import reuse_freed_memory
 

@@ -73,3 +73,15 @@ def projected_box(ed: Editor, actor) -> tuple[np.ndarray, np.ndarray]:
     if not front.all():
         return np.array([-1e9, -1e9]), np.array([1e9, 1e9])
     return np.r_[px.min(0)], np.r_[px.max(0)]
+
+
+def answer_path(ctx, menu: str | None, title: str, path) -> None:
+    """A menu item (or, with menu None, a button already clicked) that asks for a path: no
+    native file dialog here, so the editor's path box, typed into and entered."""
+    if menu is not None:
+        ctx.set_ref("##MainMenuBar")
+        ctx.menu_click(menu)
+        ctx.yield_(2)
+    ctx.set_ref(title)
+    ctx.item_input_value("Path", str(path))
+    ctx.yield_(3)

@@ -13,21 +13,9 @@ from app.main import Editor
 from core.codec import container
 from core.io import load
 from tests.app.conftest import read_png
-from tests.app.drive import run
+from tests.app.drive import answer_path, run
 from tests.app.test_previews import compress, wait
 from tests.conftest import demo_file
-
-
-def prompt(ctx, menu: str | None, title: str, path) -> None:
-    """A menu item (or a button already clicked) that asks for a path: no native dialog
-    here, so the path box."""
-    if menu is not None:
-        ctx.set_ref("##MainMenuBar")
-        ctx.menu_click(menu)
-        ctx.yield_(2)
-    ctx.set_ref(title)
-    ctx.item_input_value("Path", str(path))
-    ctx.yield_(3)
 
 
 def jobs_done(ctx, ed) -> None:
@@ -49,13 +37,13 @@ def test_export_a_decoded_clip_save_seamz_and_a_screenshot(shots, tmp_path, monk
         seen["decoded"] = item.preview.decoded
         seen["data"] = item.preview.data
         st.bin_selection = next(k for k, i in enumerate(st.bin) if i is item)
-        prompt(ctx, "File/Export clip (BVH)...", "Export clip", tmp_path / "decoded")  # .bvh is added
+        answer_path(ctx, "File/Export clip (BVH)...", "Export clip", tmp_path / "decoded")  # .bvh is added
         jobs_done(ctx, ed)
         ctx.set_ref("Compression")
         ctx.item_click("**/Save .seamz...")
         ctx.yield_(2)
-        prompt(ctx, None, "Save .seamz", tmp_path / "result.seamz")
-        prompt(ctx, "File/Save screenshot (PNG)...", "Save screenshot", tmp_path / "view.png")
+        answer_path(ctx, None, "Save .seamz", tmp_path / "result.seamz")
+        answer_path(ctx, "File/Save screenshot (PNG)...", "Save screenshot", tmp_path / "view.png")
         ctx.yield_(4)
         seen["viewport"] = ed.renderer.size
         seen["recent"] = list(ed.recent)

@@ -18,6 +18,7 @@ from app.panels import timeline
 from core import project as proj
 from core.io import load
 from tests.app.conftest import read_png
+from tests.app.drive import answer_path
 from tests.conftest import ROOT, fixture_file, seam
 from tests.core.transition_fixtures import write_demo_folder
 
@@ -34,16 +35,6 @@ def settle(ctx, ed: Editor, frames: int = 900) -> None:
         ctx.yield_(1)
         if not st.jobs.running and not st.edit.worker.busy:
             break
-    ctx.yield_(3)
-
-
-def menu_path(ctx, menu: str, title: str, path) -> None:
-    """A File menu item that asks for a path (no native dialog here: the path box)."""
-    ctx.set_ref("##MainMenuBar")
-    ctx.menu_click(menu)
-    ctx.yield_(2)
-    ctx.set_ref(title)
-    ctx.item_input_value("Path", str(path))
     ctx.yield_(3)
 
 
@@ -100,7 +91,7 @@ def test_build_tune_undo_save_reopen_export(shots, takes, monkeypatch):
 
     def test(ctx):
         for f in files:
-            menu_path(ctx, "File/Open...", "Open file", f)
+            answer_path(ctx, "File/Open...", "Open file", f)
             settle(ctx, ed)
         seen["bin"] = [i.name for i in st.bin]
         # three cuts, each dragged from the bin onto the track
@@ -147,17 +138,17 @@ def test_build_tune_undo_save_reopen_export(shots, takes, monkeypatch):
         testing.capture(ctx, str(shots / "21_transition_inspector.png"))
         seen["title_dirty"] = ed.window_title()
         # save, reopen, export
-        menu_path(ctx, "File/Save project as...", "Save project as", saved)
+        answer_path(ctx, "File/Save project as...", "Save project as", saved)
         seen["title_saved"] = ed.window_title()
         seen["saved_sequence"] = st.edit.sequence
         ed.new_project()
         settle(ctx, ed)
         seen["emptied"] = len(st.edit.sequence.cuts)
-        menu_path(ctx, "File/Open project...", "Open project", saved)
+        answer_path(ctx, "File/Open project...", "Open project", saved)
         settle(ctx, ed)
         seen["reopened"] = st.edit.sequence
         seen["reopened_bin"] = [i.name for i in st.bin]
-        menu_path(ctx, "File/Export sequence (BVH)...", "Export sequence", exported)
+        answer_path(ctx, "File/Export sequence (BVH)...", "Export sequence", exported)
         settle(ctx, ed)
         seen["rendered_frames"] = st.edit.rendered.n_frames
         seen["spans"] = [(c.cut, c.start, c.frames) for c in st.edit.rendered.cuts]
@@ -210,7 +201,7 @@ def test_search_transition_tuned_without_searching_again(shots, takes, monkeypat
 
     def test(ctx):
         settle(ctx, ed)
-        menu_path(ctx, "File/Motion database...", "Motion database", root / "takes")
+        answer_path(ctx, "File/Motion database...", "Motion database", root / "takes")
         settle(ctx, ed)
         seen["db"] = st.edit.database is not None
         st.add_cut(st.bin[0])
