@@ -475,19 +475,10 @@ def find(
     top_k: int | None = None,
 ) -> tuple[list[Path], Group | None, list[str], int]:
     """The graph's paths for a transition, the group searched, notes, and the transition's
-    length (as join.find gives pieces)."""
+    length: join.find, looking through the graph."""
     from . import join as J
 
-    top_k = J.TOP_K if top_k is None else top_k
-    notes: list[str] = []
-    g = J.group_of(a, db, notes)
-    if g is None:
-        return [], None, notes, length or 0
-    lengths, target = J.lengths_of(a, g, length)
-    paths = find_paths(g, J._query(a, a_out, b, b_in, g, lengths, target, b_fixed), top_k)
-    if length is None and paths:
-        length = J.length_of(a, g, paths[0])
-    return paths, g, notes, length or 0
+    return J.find(a, a_out, b, b_in, db, length, b_fixed, J.TOP_K if top_k is None else top_k, look=find_paths)
 
 
 def joined(

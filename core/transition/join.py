@@ -12,7 +12,7 @@ from . import blend, features
 from .blend import Ends, Join, Legs, Seams
 from .database import Database, Group
 from .distance import Alignment, cm
-from .search import Piece, Query, Searcher
+from .search import Query, Searcher
 
 TOP_K = 24  # pieces looked at
 AVERAGE = 20  # of those, how many are averaged
@@ -165,14 +165,17 @@ def find(
     b_fixed: bool = False,
     top_k: int = TOP_K,
     weights=None,
-) -> tuple[list[Piece], Group | None, list[str], int]:
-    """The pieces for a transition, the group searched, notes, and the transition length."""
+    look=None,
+) -> tuple[list, Group | None, list[str], int]:
+    """The pieces for a transition, the group searched, notes, and the transition length.
+    `look(group, query, top_k)` finds them (default: the search; graph.find_paths for paths)."""
     notes: list[str] = []
     g = group_of(a, db, notes)
     if g is None:
         return [], None, notes, length or 0
     lengths, target = lengths_of(a, g, length)
-    pieces = searcher(g).search(_query(a, a_out, b, b_in, g, lengths, target, b_fixed, weights), top_k)
+    q = _query(a, a_out, b, b_in, g, lengths, target, b_fixed, weights)
+    pieces = look(g, q, top_k) if look is not None else searcher(g).search(q, top_k)
     if length is None and pieces:
         length = length_of(a, g, pieces[0])
     return pieces, g, notes, length or 0
