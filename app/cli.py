@@ -76,6 +76,9 @@ def _fmt_info(d: dict) -> str:
         f"  height     {d['height_units']:.2f} units = {d['height_cm']:.1f} cm",
         f"  rotations  {orders}",
     ]
+    if "motion_root" in d:
+        r = d["motion_root"]
+        lines.append(f"  body       {r['name']} (joint {r['joint']}): {r['reason']}")
     lines += [f"  note       {n}" for n in d["notes"]]
     return "\n".join(lines)
 

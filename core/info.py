@@ -7,6 +7,7 @@ from collections import Counter
 import numpy as np
 
 from .clip import Clip, Markers
+from .motion_root import motion_root
 from .units import clip_height
 
 
@@ -39,6 +40,7 @@ def describe(motion: Clip | Markers) -> dict:
         )
         return d
     sk = motion.skeleton
+    root = motion_root(motion)
     orders = Counter(o for o in (sk.rotation_order(j) for j in range(sk.n_joints)) if o)
     height = clip_height(motion)
     d.update(
@@ -48,6 +50,7 @@ def describe(motion: Clip | Markers) -> dict:
             "end_sites": int(len(sk.end_sites)),
             "channels": sk.n_channels,
             "roots": [sk.names[r] for r in sk.roots],
+            "motion_root": {"joint": root.joint, "name": root.name, "reason": root.reason},
             "height_units": height,
             "height_cm": height * motion.cm_per_unit,
             "rotation_orders": dict(orders),

@@ -88,3 +88,38 @@ def acceleration(positions_cm: np.ndarray) -> np.ndarray:
         p = positions_cm
         out[1:-1] = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max(axis=1)
     return out
+
+
+def peak_acceleration(positions_cm: np.ndarray) -> np.ndarray:
+    """Each joint's largest acceleration (J,) over frames (F, J, 3), cm/frame^2 (0 for fewer
+    than 3 frames)."""
+    if len(positions_cm) < 3:
+        return np.zeros(positions_cm.shape[1])
+    p = positions_cm
+    return np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max(axis=0)
+
+
+def pop_ratios(
+    joined_cm: np.ndarray, first: int, length: int, a_cm: np.ndarray, b_cm: np.ndarray, body=None
+) -> np.ndarray:
+    """How much each joint pops (J,) in a join: its largest acceleration over the transition
+    (frames first..first + length - 1 of `joined_cm`, (F, J, 3) in cm) and one frame either
+    side, divided by the larger of its peaks in A's and B's frames (`a_cm`, `b_cm`); a
+    joint's peak is taken as at least half the median joint's, so that a joint that barely
+    moves is held to the body's scale. Joints not in `body` (the reference chain above the
+    body: core.motion_root) are 0. A ratio above POP is a pop."""
+    J = joined_cm.shape[1]
+    lo, hi = max(first - 1, 1), min(first + length, len(joined_cm) - 2)
+    out = np.zeros(J)
+    if hi < lo:
+        return out
+    p = joined_cm[lo - 1 : hi + 2]
+    trans = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max(axis=0)
+    src = np.maximum(peak_acceleration(a_cm), peak_acceleration(b_cm))
+    keep = np.ones(J, bool) if body is None else np.isin(np.arange(J), body)
+    floor = 0.5 * float(np.median(src[keep])) if keep.any() else 0.0
+    out[keep] = trans[keep] / np.maximum(np.maximum(src[keep], floor), 1e-9)
+    return out
+
+
+POP = 1.5  # a joint whose pop_ratios is above this pops
