@@ -45,7 +45,8 @@ def top_chain(skeleton: Skeleton) -> list[int]:
     more than one child; only the root where no joint branches (a plain chain)."""
     if not skeleton.roots:
         return []
-    chain = [skeleton.roots[0]]
+    # the root with children (a lifted skeleton's reference joints are roots without)
+    chain = [next((r for r in skeleton.roots if skeleton.children(r)), skeleton.roots[0])]
     while True:
         kids = skeleton.children(chain[-1])
         if len(kids) > 1:

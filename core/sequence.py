@@ -295,7 +295,7 @@ class Renderer:
         hit = self._context.get(key)
         if hit is not None and hit[0] is a and hit[1] is b:
             return hit[2]
-        n = max(int(round(CONTEXT_S * a.fps)), blend.WINDOW)
+        n = max(int(round(CONTEXT_S * a.fps)), blend.window_frames(a.fps))
         A = a.slice(max(0, a_out - n), a_out + 1)
         B = b.slice(b_in, min(b.n_frames, b_in + n + 1))
         group = self.database.group_for(A.skeleton) if self.database is not None else None

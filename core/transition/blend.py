@@ -20,27 +20,30 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.ndimage import gaussian_filter1d
 
 from .. import contact, fk, ik, quat
 from ..clip import Clip
+from ..motion_root import body_joint, lift_motion, reference_chain
 from ..resample import sample
 from .distance import Alignment, distance
 
 SHAPES = ("linear", "smooth", "crossfade", "inertialize")
-WINDOW = 5  # frames of the distance window at a seam
+WINDOW_S = 1.0 / 6.0  # the distance window at a seam (5 frames at 30 fps)
 SEAM_MIN_S, SEAM_S_PER_CM = 0.1, 0.03  # crossfade seam length: this, plus this per cm of D
 FALLBACK_CM = 30.0  # a best piece this far from A or B is no better than direct
 STEP_CM = 5.0  # a foot that must move more than this between A and B steps
 STEP_S = 0.25  # the shortest step of foot alternation
 STAGGER = ((0.0, 0.55), (0.45, 1.0))  # the legs' windows, first and second, in u
-VELOCITY_STEPS = 1  # frames a seam's velocity is measured over
-LOW_CM, SLOW_CM = 2.0, 1.0  # a foot this low (above its ground) and slower (per frame) is down
+LOW_CM, SLOW_CM_S = 2.0, 30.0  # a foot this low (above its ground) and slower (cm/s) is down
 CLEAR_CM = 3.0  # a foot in the air is kept this far above its ground
 MIN_PLANT_S = 0.1  # a foot low and still for less than this is not planted
 VELOCITY_MATCH_S = 0.25  # A's and B's velocities carried into a piece's ends over this long
 EASE_S = 0.1  # a linear spread eases in and out over this long
-A_MAX_CM_S2 = 4000.0  # how hard a foot accelerates when the lock moves it (cm/s^2)
+A_MAX_CM_S2 = 4000.0  # how hard a foot accelerates when the lock moves it (cm/s^2), at most
+LOCK_SHARE, SOURCE_S = 0.75, 1.0  # and at most this share of its peak in this long of A and B
 REACH = 0.97  # a foot is held only where the leg reaches, this nearly straight
+ROUND_S = 0.025  # a foot's lift is rounded over this long (its corners would pop)
 HOLD_CM = 10.0  # a planted foot is not held further than this from where it was
 DECAY_S = 1.0  # how long A's and B's own velocities carry on into a direct transition
 
@@ -142,6 +145,12 @@ class Legs:
         return [self.foot[side]] + ([self.toe[side]] if side in self.toe else [])
 
 
+def finger_joints(skeleton) -> np.ndarray:
+    """The joints below each hand (fingers, their End Sites): none on a rig without hands."""
+    hands = contact.find_limbs(skeleton).hand.values()
+    return np.array(sorted({k for h in hands for k in descendants(skeleton, int(h))[1:]}), np.int64)
+
+
 def place(clip: Clip, move: Alignment) -> Clip:
     """The clip turned and slid on the ground as a whole (its roots moved; cm)."""
     rot, tr = place_motion(clip.rotations, clip.translations, clip.skeleton.roots, move, clip.cm_per_unit)
@@ -164,6 +173,11 @@ def _positions_cm(clip: Clip, frames, joints=None) -> np.ndarray:
     return fk.forward(clip.skeleton, clip.rotations[frames], clip.translations[frames], joints)[1] * clip.cm_per_unit
 
 
+def window_frames(fps: float) -> int:
+    """Frames of a seam's distance window at `fps` (WINDOW_S)."""
+    return max(2, int(round(WINDOW_S * fps)))
+
+
 def window(clip: Clip, frame: int, k: int, before: bool, fps: float | None = None) -> np.ndarray:
     """World positions (k', J, 3) in cm of the k frames ending at (before) or starting at
     `frame`, sampled at `fps` (default the clip's), clipped to the frames there are."""
@@ -181,7 +195,7 @@ def _velocity(clip: Clip, frame: int, forward: bool, steps: int | None = None):
     """Per-frame angular velocities (J, 3) and root velocities (R, 3) at a frame: the mean
     step over the `steps` frames before it (or after it), fewer where the clip has fewer;
     None where it has no other frame. (One frame's step carries the capture's jitter.)"""
-    steps = VELOCITY_STEPS if steps is None else steps
+    steps = 1 if steps is None else steps  # the last step: a mean over more lags behind a foot
     k = min(steps, (clip.n_frames - 1 - frame) if forward else frame)
     if k < 1:
         return None
@@ -338,22 +352,26 @@ def direct_move(a: Clip, a_out: int, b: Clip, b_in: int, length: int) -> Alignme
     """Where B goes for a direct join: turned to face as A's end does (the distance's yaw
     between A's out-window and B's in-window) and slid so that its root arrives where A's
     root would be after the transition, going on at the mean of A's and B's speeds."""
-    wa = window(a, a_out, WINDOW, True)
-    wb = window(b, b_in, WINDOW, False, a.fps)
+    k = window_frames(a.fps)
+    wa = window(a, a_out, k, True)
+    wb = window(b, b_in, k, False, a.fps)
     from .distance import joint_weights
 
     _, al = distance(wa, wb, joint_weights(a.skeleton))
     turn = Alignment(al.theta, np.zeros(()), np.zeros(()))
-    root = a.skeleton.roots[0]
+    # the body's joint, wherever the rig has it (not a static reference above it); on a
+    # lifted clip (core.motion_root) it is a root, and its translation is where it is
+    root = body_joint(a.skeleton)
+    k = a.skeleton.roots.index(root)
     pa = a.translations[a_out, root] * a.cm_per_unit
     pb = turn.apply(b.translations[b_in, root] * b.cm_per_unit)
     va = _velocity(a, a_out, forward=False)
     vb = _velocity(b, b_in, forward=True)
     vel = []
     if va is not None:
-        vel.append(va[1][0] * a.cm_per_unit)
+        vel.append(va[1][k] * a.cm_per_unit)
     if vb is not None:
-        vel.append(turn.apply(vb[1][0] * b.cm_per_unit) * (b.fps / a.fps))
+        vel.append(turn.apply(vb[1][k] * b.cm_per_unit) * (b.fps / a.fps))
     v = np.mean(vel, axis=0) if vel else np.zeros(3)
     goal = pa + (length + 1) * v
     return Alignment(al.theta, np.asarray(goal[0] - pb[0]), np.asarray(goal[2] - pb[2]))
@@ -383,6 +401,8 @@ def piece_motions(pieces: list, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray
     u = (t - i0).reshape(-1, 1)
     rot_g = np.concatenate([r for r, _ in motions])
     tr_g = np.concatenate([x for _, x in motions])
+    if reference_chain(g.skeleton):  # on A's lifted skeleton (core.motion_root), as A is
+        rot_g, tr_g = lift_motion(g.skeleton, rot_g, tr_g)
     i0, i1 = (first[:, None] + i0).ravel(), (first[:, None] + i1).ravel()
     rot = quat.slerp(rot_g[i0], rot_g[i1], u)
     roots = a.skeleton.roots
@@ -460,7 +480,9 @@ def _quintic_decay(x0, v0, n_frames: int, length: int):
 
 def _decay_from_rest(v0, n_frames: int, length: int):
     """_quintic_decay of an offset that starts at zero moving at v0 (...): x(t) = v0 t (1 - t / t1)^4
-    up to t1 = length, then 0; (n, ...). One curve scales every joint's v0."""
+    up to t1 = length, then 0; (n, ...). One curve scales every joint's v0. (The cubic
+    t (1 - t / t1)^2 halves the peak acceleration at the seam but spreads over the whole
+    transition, where it adds to the other seam's: on the seams bench it popped more.)"""
     v0 = np.asarray(v0, float)
     t1 = float(max(length, 1))
     t = np.arange(n_frames, dtype=float)
@@ -635,15 +657,31 @@ def _plants(m: np.ndarray, from_a: bool, into_b: bool, step_far: np.ndarray, fps
     return out
 
 
-def _time_to_move(off: np.ndarray, cm_per_unit: float, fps: float) -> None:
+def _longest_run(m: np.ndarray) -> np.ndarray:
+    """m with only its longest run of True left."""
+    out = np.zeros_like(m)
+    d = np.diff(np.r_[0, m.astype(np.int8), 0])
+    runs = list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+    if runs:
+        s, e = max(runs, key=lambda r: r[1] - r[0])
+        out[s:e] = True
+    return out
+
+
+def _time_to_move(off: np.ndarray, cm_per_unit: float, fps: float, a_max_cm_s2: float = A_MAX_CM_S2, breaks=()) -> None:
     """Between two held stretches of `off` (NaN: not held), leave time for the change of
     offset to happen at no more than A_MAX_CM_S2: a smoothstep over g frames peaks at 6 d / g^2.
     Held frames next to a gap too short are let go (never the stretch's two ends)."""
     n = len(off)
-    a_max = A_MAX_CM_S2 / fps**2
+    a_max = a_max_cm_s2 / fps**2
     known = ~np.isnan(off[:, 0])
     d = np.diff(np.r_[0, known.astype(np.int8), 0])
     runs = [[int(s), int(e)] for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1))]
+    for k in breaks:  # known frames that are not one held stretch with their neighbours
+        for i, (s, e) in enumerate(runs):
+            if s < k < e:
+                runs[i : i + 1] = [[s, k], [k, e]]
+                break
     for r1, r2 in zip(runs[:-1], runs[1:]):
         while True:
             gap = r2[0] - (r1[1] - 1)
@@ -673,6 +711,7 @@ def foot_offsets(
     fps: float = 30.0,
     hip: np.ndarray | None = None,
     reach: float = 0.0,
+    a_max_cm_s2: float = A_MAX_CM_S2,
 ):
     """How far (n, 3) the ankle must move at each frame of a stretch (its first and last
     frames fixed: A's last and B's first) so that the foot stays put while planted, moves
@@ -699,13 +738,19 @@ def foot_offsets(
             u = np.linspace(0.0, 1.0, e - s)[:, None]
             goal = pts[s] + (pts[e - 1] - pts[s]) * u
         else:
-            goal = np.repeat(pts[s][None], e - s, 0)
+            # a landing where the blend has none (the pieces' vote): where the foot is on
+            # average over it, and none at all where the blended foot travels too far to
+            # be standing there (catching it would pop the leg; the skate warning tells)
+            goal = np.repeat(pts[s:e].mean(axis=0)[None], e - s, 0)
         o = goal - pts[s:e]
         far = np.hypot(o[:, 0], o[:, 2]) > hold
         if hip is not None:
             # a plant is held as long as the leg reaches it (not only HOLD_CM)
             far = np.linalg.norm(ankle[s:e] + o - hip[s:e], axis=-1) > REACH * reach
-        if anchor == "b":
+        if anchor == "land":
+            # held where the blended foot comes within HOLD_CM of it (the longest such run)
+            keep = _longest_run(~far & (np.hypot(o[:, 0], o[:, 2]) <= hold))
+        elif anchor == "b":
             keep = np.ones(e - s, bool)
             bad = np.flatnonzero(far[::-1])
             if len(bad):
@@ -719,7 +764,13 @@ def foot_offsets(
         off[idx] = o[keep]
         if not by_toe and anchor != "ab":
             facing[idx] = {"a": 0, "b": n - 1}.get(anchor, s)
-    _time_to_move(off, cm_per_unit, fps)
+    # the stretch's fixed ends are stretches of their own unless a plant holds through them
+    breaks = [
+        k
+        for k, through in ((1, any(s == 0 for s, _, _ in plants_)), (n - 1, any(e == n for _, e, _ in plants_)))
+        if not through
+    ]
+    _time_to_move(off, cm_per_unit, fps, A_MAX_CM_S2, breaks)
     free = np.isnan(off[:, 0])  # not held: between plants, or a plant let go of
     held = ~free
     held[0] = held[-1] = False
@@ -727,13 +778,7 @@ def foot_offsets(
         held[s:e] |= ~free[s:e]
     facing[free] = -1
     free[0] = free[-1] = False
-    # between plants: a smoothstep from one offset to the next
-    known = np.flatnonzero(~np.isnan(off[:, 0]))
-    for k0, k1 in zip(known[:-1], known[1:]):
-        if k1 - k0 > 1:
-            u = (np.arange(k0 + 1, k1) - k0) / (k1 - k0)
-            u = (u * u * (3 - 2 * u))[:, None]
-            off[k0 + 1 : k1] = off[k0] + (off[k1] - off[k0]) * u
+    _bridge(off)
     if ground_ankle is not None and CLEAR_CM > 0 and free.any():
         # a foot that moves clears the floor; the lift comes and goes with the swing
         clear = CLEAR_CM / cm_per_unit
@@ -742,7 +787,7 @@ def foot_offsets(
             need = np.maximum(need, ground_toe + clear - (toe[:, 1] + off[:, 1]))
         need = np.where(free, need, 0.0)
         d = np.diff(np.r_[0, free.astype(np.int8), 0])
-        a = A_MAX_CM_S2 / fps**2 / cm_per_unit  # the lift's largest acceleration, per frame^2
+        a = a_max_cm_s2 / fps**2 / cm_per_unit  # the lift's largest acceleration, per frame^2
         for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
             if not need[s:e].any():
                 continue
@@ -751,12 +796,38 @@ def foot_offsets(
             # ground at rest at the swing's ends
             t = np.arange(s, e, dtype=float)
             env = (need[s:e][None, :] - 0.5 * a * (t[:, None] - t[None, :]) ** 2).max(axis=1)
-            env = np.minimum(env, np.minimum(0.5 * a * (t - s + 1) ** 2, 0.5 * a * (e - t) ** 2))
+            # the corners where the pieces meet are rounded over ROUND_S; the lift starts and
+            # ends that much inside the swing so that the rounding leaves it at rest there
+            sigma = max(0.7, ROUND_S * fps)
+            m = min(2.0 * sigma, (e - s) / 4.0)
+            up = np.maximum(t - s + 1 - m, 0.0)
+            down = np.maximum(e - t - m, 0.0)
+            env = np.minimum(env, np.minimum(0.5 * a * up**2, 0.5 * a * down**2))
             env = np.clip(env, 0.0, 2.0 * clear)
-            if len(env) > 2:  # the corners where the pieces meet, rounded
-                env = np.convolve(np.r_[0.0, env, 0.0], [0.25, 0.5, 0.25], "valid")
+            if len(env) > 2:
+                env = gaussian_filter1d(env, sigma, mode="constant", cval=0.0)
             off[s:e, 1] += env
     return off, facing, held
+
+
+def _bridge(off: np.ndarray) -> None:
+    """Fill the NaN gaps of offsets (n, d) between known frames by cubic Hermite curves whose
+    end tangents carry on the known runs' own rates (0 at the stretch's ends, where the
+    offset stays 0): a planted foot lets go, and lands, with a continuous velocity (C1)
+    rather than at once."""
+    n = len(off)
+    known = ~np.isnan(off[:, 0])
+    k = np.flatnonzero(known)
+    for k0, k1 in zip(k[:-1], k[1:]):
+        if k1 - k0 < 2:
+            continue
+        m0 = off[k0] - off[k0 - 1] if 0 < k0 and known[k0 - 1] else np.zeros(off.shape[1])
+        m1 = off[k1 + 1] - off[k1] if k1 < n - 1 and known[k1 + 1] else np.zeros(off.shape[1])
+        T = float(k1 - k0)
+        h00, h10, h01, h11 = _hermite((np.arange(k0 + 1, k1) - k0) / T)
+        off[k0 + 1 : k1] = (
+            h00[:, None] * off[k0] + h10[:, None] * T * m0 + h01[:, None] * off[k1] + h11[:, None] * T * m1
+        )
 
 
 def foot_turns(world: np.ndarray, facing: np.ndarray) -> np.ndarray:
@@ -770,13 +841,26 @@ def foot_turns(world: np.ndarray, facing: np.ndarray) -> np.ndarray:
     held = facing >= 0
     off[held] = quat.mul_inv(world[facing[held]], world[held])
     known |= held
-    k = np.flatnonzero(known)
-    for k0, k1 in zip(k[:-1], k[1:]):
-        if k1 - k0 > 1:
-            u = (np.arange(k0 + 1, k1) - k0) / (k1 - k0)
-            u = u * u * (3 - 2 * u)
-            off[k0 + 1 : k1] = quat.slerp(off[k0], off[k1], u)
-    return quat.mul(off, world)
+    # between held frames, the offsets' rotation vectors on C1 curves (_bridge)
+    r = quat.log(quat.canonical(off)) * 2.0
+    r[~known] = np.nan
+    _bridge(r)
+    return quat.mul(quat.exp(0.5 * r), world)
+
+
+def _foot_accel_cm_s2(clip: Clip, lo: int, hi: int, foot: int) -> float:
+    """How hard the lock may move a foot over frames [lo, hi) (cm/s^2): at most A_MAX_CM_S2,
+    and no harder than LOCK_SHARE of the foot's own peak in the SOURCE_S around them (A's
+    and B's frames), so that the lock never accelerates a leg more than its clips do."""
+    k = max(3, int(round(SOURCE_S * clip.fps)))
+    peaks = []
+    for f0, f1 in ((max(0, lo - k), lo), (hi, min(clip.n_frames, hi + k))):
+        if f1 - f0 >= 3:
+            p = _positions_cm(clip, np.arange(f0, f1), [foot])[:, foot]
+            peaks.append(float(np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max()) * clip.fps**2)
+    if not peaks:
+        return A_MAX_CM_S2
+    return float(min(A_MAX_CM_S2, max(LOCK_SHARE * max(peaks), 1.0)))
 
 
 def lock_feet(
@@ -804,7 +888,7 @@ def lock_feet(
             if ground is not None and j in ground:
                 h = (pos[:, j, 1] - ground[j]) * cm_
                 step = np.r_[np.inf, np.hypot(*np.diff(pos[:, j][:, [0, 2]], axis=0).T) * cm_]
-                low = (h < LOW_CM) & (step < SLOW_CM)
+                low = (h < LOW_CM) & (step < SLOW_CM_S / clip.fps)
                 m[inner] |= _runs_at_least(low, max(2, int(round(MIN_PLANT_S * clip.fps))))[inner]
             masks[j] = m
         down = masks[foot] | (masks[toe] if toe is not None else False)
@@ -821,6 +905,7 @@ def lock_feet(
             clip.fps,
             pos[:, legs.joints[side][0]],
             legs.reach(clip.skeleton, side),
+            _foot_accel_cm_s2(clip, lo, hi, foot),
         )
         turned[foot] = foot_turns(wrot[:, foot], facing)
         for j in [x for x in (foot, toe) if x is not None]:

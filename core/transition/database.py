@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from .graph import Graph
     from .search import Searcher
 
-FILE_VERSION = 2
+FILE_VERSION = 3  # 3: features and weights on the body joint, windows in seconds
 EXTENSIONS = (".bvh", ".ase")
 CONTACT_PARTS = contact.PARTS
 

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..motion_root import reference_chain
+
 # Default weight of a joint by what it is (documented: feet and hips carry the pose, fingers
 # barely change it). End Sites take their parent's weight times END_SITE_SHARE.
 WEIGHTS = {
@@ -72,6 +74,7 @@ def joint_weights(skeleton, overrides: dict | None = None) -> np.ndarray:
             w[j] = table["root"]
         else:
             w[j] = table[joint_kind(name)]
+    w[reference_chain(skeleton)] = 0.0  # a static reference above the body is no part of it
     return w
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contact import find_limbs
+from ..motion_root import body_joint
 from ..skeleton import Skeleton
 
 UP = np.array([0.0, 1.0, 0.0])
@@ -39,7 +40,7 @@ class Body:
     @classmethod
     def of(cls, skeleton: Skeleton) -> Body:
         limbs = find_limbs(skeleton)
-        root = skeleton.roots[0] if skeleton.roots else 0
+        root = body_joint(skeleton)  # not a static reference joint above the hips
         feet = [limbs.foot[s] for s in ("L", "R") if s in limbs.foot]
         hips = None
         if len(feet) == 2:

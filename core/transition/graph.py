@@ -24,20 +24,21 @@ from scipy.sparse.csgraph import connected_components
 
 from .. import contact, quat
 from ..clip import Clip
+from . import blend
 from .blend import Join, Seams, from_rotvec, rotvec
 from .database import Database, Group
 from .distance import Alignment, distance
 from .search import Span
 
-MIN_SEGMENT = 3  # frames: a shorter support state is part of the segment before it
+MIN_SEGMENT_S = 0.1  # a shorter support state is part of the segment before it
 EDGE_CM = 8.0  # a transition edge joins windows at most this far apart
 EDGES_PER_NODE = 4  # transition edges kept from each segment, best first
 NEIGHBOURS = 24  # segment ends looked at for each segment end (k-d tree)
-REFINE = 1  # frames either side of the two ends searched for the local minimum
+REFINE_S = 1.0 / 30.0  # either side of the two ends searched for the local minimum
 JUMP_COST = 4.0  # cm^2 added per jump, so that a path jumps only when it gains
 MAX_POPS = 10000  # search states looked at, at most, per query
 SEAM_S = 0.25  # a jump's leftover offset fades out over this long
-WINDOW = 5
+SAME_MOMENT_S = 1.0 / 3.0  # ends of one clip closer than this are one moment (its own successor)
 
 
 @dataclass
@@ -63,6 +64,10 @@ class Graph:
 
     def __init__(self, group: Group):
         self.g = group
+        # in the group's frames, from seconds
+        self.window = blend.window_frames(group.fps)
+        self.min_segment = max(2, int(round(MIN_SEGMENT_S * group.fps)))
+        self.refine = max(1, int(round(REFINE_S * group.fps)))
         self.nodes = self._segments()
         n = len(self.nodes)
         self.node_of = np.empty(group.n_frames, np.int64)
@@ -93,11 +98,11 @@ class Graph:
             segs = contact.segments(labels[e.start : e.start + e.n])
             merged: list[list] = []
             for state, s, t in segs:
-                if merged and (t - s < MIN_SEGMENT or merged[-1][0] == state):
+                if merged and (t - s < self.min_segment or merged[-1][0] == state):
                     merged[-1][2] = t
                 else:
                     merged.append([state, s, t])
-            if len(merged) > 1 and merged[0][2] - merged[0][1] < MIN_SEGMENT:
+            if len(merged) > 1 and merged[0][2] - merged[0][1] < self.min_segment:
                 merged[1][1] = merged[0][1]
                 merged.pop(0)
             out.extend(Segment(ci, e.start + s, e.start + t, state) for state, s, t in merged)
@@ -113,8 +118,8 @@ class Graph:
                 i
                 for i in range(len(nodes))
                 if self.succ[i] >= 0
-                and g.frame_of[nodes[i].stop - 1] >= WINDOW - 1 + REFINE
-                and nodes[i].stop - 1 + REFINE < g.n_frames
+                and g.frame_of[nodes[i].stop - 1] >= self.window - 1 + self.refine
+                and nodes[i].stop - 1 + self.refine < g.n_frames
             ],
             np.int64,
         )
@@ -147,13 +152,13 @@ class Graph:
         pb = np.concatenate(pb_l)
         ok = pb != pa
         # the same moment of the same clip: its own successor does that
-        ok &= ~((g.clip_of[end[pa]] == g.clip_of[end[pb]]) & (np.abs(end[pa] - end[pb]) < 10))
+        ok &= ~((g.clip_of[end[pa]] == g.clip_of[end[pb]]) & (np.abs(end[pa] - end[pb]) < SAME_MOMENT_S * g.fps))
         pa, pb = pa[ok], pb[ok]
         if not len(pa):
             return
         fr = g.frames()
-        k0 = WINDOW - 1
-        cost0, _ = fr.between(end[pa] - k0, end[pb] - k0, WINDOW)
+        k0 = self.window - 1
+        cost0, _ = fr.between(end[pa] - k0, end[pb] - k0, self.window)
         ok = cost0 <= (1.5 * EDGE_CM) ** 2  # worth refining: the best few of each segment
         pa, pb, cost0 = pa[ok], pb[ok], cost0[ok]
         if not len(pa):
@@ -167,18 +172,18 @@ class Graph:
         best_cost = np.full(len(pa), np.inf)
         best_i = end[pa].copy()
         best_j = end[pb].copy()
-        for da in range(-REFINE, REFINE + 1):
-            for db in range(-REFINE, REFINE + 1):
+        for da in range(-self.refine, self.refine + 1):
+            for db in range(-self.refine, self.refine + 1):
                 ia, ib = end[pa] + da, end[pb] + db
                 valid = (
                     (g.clip_of[ia] == g.clip_of[end[pa]])
                     & (g.clip_of[ib] == g.clip_of[end[pb]])
-                    & (g.frame_of[ia] >= WINDOW - 1)
-                    & (g.frame_of[ib] >= WINDOW - 1)
+                    & (g.frame_of[ia] >= self.window - 1)
+                    & (g.frame_of[ib] >= self.window - 1)
                     & (ib + 1 < g.n_frames)
                 )
                 valid &= g.clip_of[np.minimum(ib + 1, g.n_frames - 1)] == g.clip_of[ib]
-                c, _ = fr.between(np.where(valid, ia, end[pa]) - k0, np.where(valid, ib, end[pb]) - k0, WINDOW)
+                c, _ = fr.between(np.where(valid, ia, end[pa]) - k0, np.where(valid, ib, end[pb]) - k0, self.window)
                 c = np.where(valid, c, np.inf)
                 better = c < best_cost
                 best_cost[better] = c[better]
@@ -188,7 +193,7 @@ class Graph:
         pa, pb, best_cost, best_i, best_j = pa[keep], pb[keep], best_cost[keep], best_i[keep], best_j[keep]
         if not len(pa):
             return
-        _, align = fr.between(best_i - k0, best_j - k0, WINDOW)
+        _, align = fr.between(best_i - k0, best_j - k0, self.window)
         order = np.argsort(best_cost, kind="stable")
         count: dict[int, int] = {}
         for k_ in order:

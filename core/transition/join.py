@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import quat
 from ..clip import Clip
+from ..motion_root import lift, lower_motion, reference_chain
 from . import blend, features
 from .blend import Ends, Join, Legs, Seams
 from .database import Database, Group
@@ -64,7 +66,41 @@ def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, sea
     return blend.lock_feet(join_clip, first, first + length, masks, legs, ground)
 
 
-def direct(
+def direct(*args, **kw) -> Join:
+    """_direct() of the clips lifted onto their body joint (core.motion_root), put back."""
+    return _on_body(_direct, *args, **kw)
+
+
+def from_pieces(*args, **kw) -> Join:
+    """_from_pieces() of the clips lifted onto their body joint (core.motion_root), put back."""
+    return _on_body(_from_pieces, *args, **kw)
+
+
+def _on_body(fn, a: Clip, a_out: int, b: Clip, b_in: int, *args, **kw) -> Join:
+    """fn's join where the body carries the motion: on a rig with a static reference chain
+    above the body (Bandai's joint_Root), A and B are lifted (the body joint a root holding
+    its world transform), joined, and put back: A's and B's frames are their own (B moved
+    by one rigid move at its top joint), the reference chain eases from A's to B's over the
+    transition, and the body joint's world path is the lifted join's."""
+    sk = a.skeleton
+    ref = reference_chain(sk)
+    if not ref:
+        return fn(a, a_out, b, b_in, *args, **kw)
+    j = fn(lift(a), a_out, lift(b), b_in, *args, **kw)
+    bp = blend.place(b, j.b_move)
+    span = j.transition
+    L = j.length
+    u = blend._smoothstep(np.arange(1, L + 1) / (L + 1))
+    q0, q1 = a.rotations[a_out, ref], bp.rotations[b_in, ref]
+    ref_rot = quat.slerp(np.broadcast_to(q0, (L,) + q0.shape), np.broadcast_to(q1, (L,) + q1.shape), u[:, None])
+    t0, t1 = a.translations[a_out, ref], bp.translations[b_in, ref] * (b.cm_per_unit / a.cm_per_unit)
+    ref_tr = t0 + (t1 - t0) * u[:, None, None]
+    rot, tr = lower_motion(sk, j.clip.rotations[span], j.clip.translations[span], ref_rot, ref_tr)
+    out = blend.assemble(a, a_out, bp, b_in, rot, tr)
+    return Join(out, j.first, L, j.b_move, j.mode, j.pieces, j.notes, j.planted)
+
+
+def _direct(
     a: Clip,
     a_out: int,
     b: Clip,
@@ -106,8 +142,9 @@ def direct(
 
 
 def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool, weights=None) -> Query:
-    wa = blend.window(a, a_out, blend.WINDOW, True, g.fps)
-    wb = blend.window(b, b_in, 1 if b_fixed else blend.WINDOW, False, g.fps)
+    k = blend.window_frames(g.fps)
+    wa = blend.window(a, a_out, k, True, g.fps)
+    wb = blend.window(b, b_in, 1 if b_fixed else k, False, g.fps)
     return Query(
         wa,
         wb,
@@ -206,7 +243,7 @@ def _b_move(use: list, b: Clip, b_in: int) -> Alignment:
     return Alignment(np.asarray(th), np.asarray(land[0] - at[0]), np.asarray(land[2] - at[2]))
 
 
-def from_pieces(
+def _from_pieces(
     a: Clip,
     a_out: int,
     b: Clip,
@@ -255,6 +292,11 @@ def from_pieces(
     vel = (blend._velocity(a, a_out, forward=False), blend._velocity(bp, b_in, forward=True))
     direct = blend.direct_frames(a, a_out, bp, b_in, L) if DIRECT_SHARE > 0 else None
     rot, tr = _bent_average(a, use, n, poses, seams.shape, lengths, legs, order, vel, direct)
+    if direct is not None:
+        # fingers: small, fast, and not what the pieces were chosen for; an average of
+        # many pieces' fingers (or a piece with other hands) pops, A's and B's own do not
+        fingers = blend.finger_joints(a.skeleton)
+        rot[1:-1, fingers] = direct[0][:, fingers]
     out = blend.assemble(a, a_out, bp, b_in, rot[1:-1], tr[1:-1])
     first = a_out + 1
     masks = _piece_contacts(use, g, first, L, ends, out.n_frames)
@@ -304,7 +346,9 @@ def _piece_contacts(pieces, g: Group, first: int, L: int, ends: Ends, n_out: int
     votes_all = None
     if cols:
         contacts = [p.contacts() for p in pieces]
-        votes_all = sum(c[np.round(np.linspace(0, len(c) - 1, L + 2)[1:-1]).astype(int)] for c in contacts)  # (L, K)
+        votes_all = np.sum(
+            [c[np.round(np.linspace(0, len(c) - 1, L + 2)[1:-1]).astype(int)] for c in contacts], axis=0
+        )  # (L, K)
     for side in legs.foot:
         for j in legs.effectors(side):
             m = np.zeros(n_out, bool)
