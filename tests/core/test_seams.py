@@ -1,0 +1,382 @@
+"""Joins across rigs (issue 20): direct and searched joins of the demo phrases on a static
+reference rig, at 30, 60 and 120 fps, with full hands and onto a raised B, held to the
+issue's targets (core.transition.targets): no body joint pops (pop <= 1.5), the feet skate
+no more than 2 x the sources' + 0.05 cm/frame, B's body joint lands where A's would be,
+and the hips never teleport (a step <= 1.5 x their peak in A and B). The same world motion
+under a reference joint joins as it does without one, and the rates agree in seconds.
+The corpus tier runs the targets on real pairs of each rig.
+
+A case that misses a target today is marked xfail (not strict) in XFAIL with the figures
+it had: the blend is being fixed for issue 20, and each mark comes off when its case passes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from core import demo, demo_rigs, fk
+from core.io import load
+from core.motion_root import body_joint
+from core.transition import database, join, targets
+from tests.conftest import data_file
+
+# A's phrase and out-point (s), B's phrase and in-point (s): the walk takes B far from the
+# origin, where a placement by the wrong joint shows
+PAIRS = {"touch-walk": ("step_touch", 4.0, "walk", 2.0), "box-touch": ("box_turn", 3.0, "step_touch", 1.0)}
+PHRASES = {"step_touch": demo.step_touch, "box_turn": demo.box_turn, "walk": lambda fps: demo.walk(12, fps)}
+RIGS = ("plain", "static", "offset", "moving", "hands", "raised")
+RATES = (30.0, 60.0, 120.0)
+MODES = ("direct", "search")
+# B's body joint starts this far at most from where A's would be: direct aims it there
+# (the plain rig lands within 0.01 cm); a searched B goes where the pieces end, which on
+# the plain rig is 5-6 cm from it: 10 cm is half the issue's 20 cm teleport
+LAND_CM = {"direct": 2.0, "search": 10.0}
+SAME_CM = 0.1  # the same world motion with and without a reference joint joins alike
+
+# what each case missed when it was written (figures of the blend before the issue-20 fix)
+XFAIL: dict[str, str] = {
+    "plain-60-touch-walk-search": "issue 20: B lands 19.4 cm from where A's body would be (> 10)",
+    "plain-60-box-touch-search": (
+        "issue 20: pop 2.91 at LeftFoot (> 1.5); B lands 19.0 cm from where A's body would be (> 10)"
+    ),
+    "static-60-touch-walk-direct": (
+        "issue 20: pop 142.63 at Hips (> 1.5); "
+        "skate 1.795 cm/frame (> 0.205); "
+        "hips step 110.88 cm = 73.22 x the sources' (> 1.5); "
+        "B lands 94.4 cm from where A's body would be (> 2)"
+    ),
+    "static-60-touch-walk-search": (
+        "issue 20: pop 141.49 at Hips (> 1.5); "
+        "skate 0.636 cm/frame (> 0.205); "
+        "hips step 110.06 cm = 72.67 x the sources' (> 1.5); "
+        "B lands 43.8 cm from where A's body would be (> 10)"
+    ),
+    "static-60-box-touch-direct": (
+        "issue 20: pop 64.88 at Hips (> 1.5); "
+        "skate 1.340 cm/frame (> 0.154); "
+        "hips step 50.47 cm = 37.87 x the sources' (> 1.5); "
+        "B lands 26.9 cm from where A's body would be (> 2)"
+    ),
+    "static-60-box-touch-search": (
+        "issue 20: pop 46.60 at Hips (> 1.5); "
+        "skate 0.835 cm/frame (> 0.154); "
+        "hips step 35.86 cm = 26.91 x the sources' (> 1.5); "
+        "B lands 21.5 cm from where A's body would be (> 10)"
+    ),
+    "offset-60-touch-walk-direct": (
+        "issue 20: pop 142.68 at Hips (> 1.5); "
+        "skate 1.799 cm/frame (> 0.205); "
+        "hips step 110.86 cm = 73.20 x the sources' (> 1.5); "
+        "B lands 91.5 cm from where A's body would be (> 2)"
+    ),
+    "offset-60-touch-walk-search": (
+        "issue 20: pop 161.81 at Hips (> 1.5); "
+        "skate 0.724 cm/frame (> 0.205); "
+        "hips step 125.87 cm = 83.12 x the sources' (> 1.5); "
+        "B lands 53.3 cm from where A's body would be (> 10)"
+    ),
+    "offset-60-box-touch-direct": (
+        "issue 20: pop 64.95 at Hips (> 1.5); "
+        "skate 1.322 cm/frame (> 0.154); "
+        "hips step 50.44 cm = 37.85 x the sources' (> 1.5); "
+        "B lands 16.4 cm from where A's body would be (> 2)"
+    ),
+    "offset-60-box-touch-search": (
+        "issue 20: pop 49.31 at Hips (> 1.5); "
+        "skate 2.014 cm/frame (> 0.154); "
+        "hips step 37.85 cm = 28.40 x the sources' (> 1.5)"
+    ),
+    "moving-60-touch-walk-search": "issue 20: B lands 19.4 cm from where A's body would be (> 10)",
+    "moving-60-box-touch-direct": (
+        "issue 20: pop 2.82 at RightForeArm (> 1.5); hips step 2.27 cm = 1.71 x the sources' (> 1.5)"
+    ),
+    "moving-60-box-touch-search": (
+        "issue 20: pop 3.34 at RightForeArm (> 1.5); "
+        "hips step 2.68 cm = 2.01 x the sources' (> 1.5); "
+        "B lands 19.0 cm from where A's body would be (> 10)"
+    ),
+    "hands-60-touch-walk-search": (
+        "issue 20: pop 2.75 at RightFoot (> 1.5); B lands 19.3 cm from where A's body would be (> 10)"
+    ),
+    "hands-60-box-touch-search": (
+        "issue 20: pop 6.37 at LeftFoot (> 1.5); B lands 23.7 cm from where A's body would be (> 10)"
+    ),
+    "raised-60-touch-walk-search": "issue 20: B lands 23.9 cm from where A's body would be (> 10)",
+    "raised-60-box-touch-direct": "issue 20: skate 0.449 cm/frame (> 0.154)",
+    "raised-60-box-touch-search": (
+        "issue 20: skate 0.446 cm/frame (> 0.154); B lands 22.5 cm from where A's body would be (> 10)"
+    ),
+    "plain-30-touch-walk-search": (
+        "issue 20: pop 1.89 at RightHandIndex1_End (> 1.5); B lands 21.4 cm from where A's body would be (> 10)"
+    ),
+    "plain-30-box-touch-direct": "issue 20: pop 1.51 at RightHandIndex1_End (> 1.5)",
+    "plain-30-box-touch-search": (
+        "issue 20: pop 3.07 at LeftFoot (> 1.5); B lands 28.3 cm from where A's body would be (> 10)"
+    ),
+    "plain-120-touch-walk-search": "issue 20: B lands 20.4 cm from where A's body would be (> 10)",
+    "plain-120-box-touch-search": "issue 20: pop 17.54 at LeftFoot (> 1.5); skate 0.344 cm/frame (> 0.100)",
+    "static-touch-walk-direct": "issue 20: the body is up to 136.9 cm from the plain rig's join; B lands 94.6 cm apart",
+    "static-touch-walk-search": "issue 20: 89 frames against the plain rig's 42; B lands 96.3 cm apart",
+    "static-box-touch-direct": "issue 20: the body is up to 73.8 cm from the plain rig's join; B lands 24.5 cm apart",
+    "static-box-touch-search": "issue 20: 17 frames against the plain rig's 54; B lands 18.6 cm apart",
+    "offset-touch-walk-direct": "issue 20: the body is up to 136.7 cm from the plain rig's join; B lands 91.9 cm apart",
+    "offset-touch-walk-search": "issue 20: 89 frames against the plain rig's 42; B lands 112.0 cm apart",
+    "offset-box-touch-direct": "issue 20: the body is up to 66.7 cm from the plain rig's join; B lands 14.2 cm apart",
+    "offset-box-touch-search": "issue 20: 17 frames against the plain rig's 54; B lands 7.1 cm apart",
+    "moving-touch-walk-direct": "issue 20: the body is up to 0.4 cm from the plain rig's join; B lands 0.0 cm apart",
+    "moving-touch-walk-search": "issue 20: the body is up to 1.3 cm from the plain rig's join; B lands 0.0 cm apart",
+    "moving-box-touch-direct": "issue 20: the body is up to 3.1 cm from the plain rig's join; B lands 0.0 cm apart",
+    "moving-box-touch-search": "issue 20: the body is up to 3.6 cm from the plain rig's join; B lands 0.0 cm apart",
+    "touch-walk-direct": (
+        "issue 20: 30 fps: pop 1.48 against 0.67 at 120; "
+        "30 fps: B lands 6.1 cm from the 120 fps landing (> 3.4); "
+        "60 fps: pop 1.08 against 0.67 at 120"
+    ),
+    "touch-walk-search": (
+        "issue 20: 30 fps: pop 1.89 against 0.72 at 120; "
+        "30 fps: B lands 2.9 cm from the 120 fps landing (> 2.6); "
+        "60 fps: pop 1.36 against 0.72 at 120; "
+        "60 fps: B lands 8.1 cm from the 120 fps landing (> 4.1)"
+    ),
+    "box-touch-direct": (
+        "issue 20: 30 fps: pop 1.51 against 0.69 at 120; "
+        "30 fps: B lands 8.9 cm from the 120 fps landing (> 3.0); "
+        "60 fps: pop 1.05 against 0.69 at 120"
+    ),
+    "box-touch-search": (
+        "issue 20: 30 fps: 0.867 s against 0.300 s at 120; "
+        "30 fps: pop 3.07 against 17.54 at 120; "
+        "60 fps: 0.917 s against 0.300 s at 120; "
+        "60 fps: pop 2.91 against 17.54 at 120"
+    ),
+    "lafan1-search": "issue 20: B lands 31.0 cm from where A's body would be (> 10)",
+    "bandai-punch-slash-direct": (
+        "issue 20: pop 8.01 at UpperArm_L (> 1.5); "
+        "skate 0.973 cm/frame (> 0.621); "
+        "hips step 13.93 cm = 2.96 x the sources' (> 1.5); "
+        "B lands 10.9 cm from where A's body would be (> 2)"
+    ),
+    "bandai-punch-slash-search": (
+        "issue 20: pop 8.01 at UpperArm_L (> 1.5); "
+        "skate 0.973 cm/frame (> 0.621); "
+        "hips step 13.93 cm = 2.96 x the sources' (> 1.5); "
+        "B lands 10.9 cm from where A's body would be (> 2)"
+    ),
+    "bandai-walk-run-direct": (
+        "issue 20: pop 29.61 at UpperLeg_R (> 1.5); "
+        "hips step 36.32 cm = 3.83 x the sources' (> 1.5); "
+        "B lands 81.8 cm from where A's body would be (> 2)"
+    ),
+    "bandai-walk-run-search": (
+        "issue 20: pop 29.61 at UpperLeg_R (> 1.5); "
+        "hips step 36.32 cm = 3.83 x the sources' (> 1.5); "
+        "B lands 81.8 cm from where A's body would be (> 2)"
+    ),
+    "xia-120-direct": "issue 20: pop 5.58 at LeftLeg (> 1.5); skate 0.458 cm/frame (> 0.142)",
+    "xia-120-search": "issue 20: pop 5.58 at LeftLeg (> 1.5); skate 0.458 cm/frame (> 0.142)",
+    "iclone-hands-direct": "issue 20: pop 1.55 at CC_Base_L_Foot (> 1.5)",
+    "iclone-hands-search": "issue 20: pop 1.55 at CC_Base_L_Foot (> 1.5)",
+}
+
+
+def _take(name: str, fps: float):
+    return demo_rigs.at_rates(PHRASES[name], [fps])[fps].clip
+
+
+def rig_clips(rig: str, fps: float) -> list:
+    """The three phrases on `rig` at `fps`; for 'raised', each also standing on a 30 cm
+    box (named '<phrase>_up'): B is taken from those."""
+    out = []
+    for name in PHRASES:
+        c = _take(name, fps)
+        if rig in demo_rigs.REFERENCE_KINDS:
+            c = demo_rigs.with_reference(c, kind=rig, offset=(5.0, 0.0, -4.0) if rig == "offset" else (0, 0, 0))
+        elif rig == "hands":
+            c = demo_rigs.with_hands(c)
+        elif rig == "raised":
+            out.append(demo_rigs.named(demo_rigs.raised(c, 30.0), f"{name}_up_{rig}_{int(fps)}"))
+        out.append(demo_rigs.named(c, f"{name}_{rig}_{int(fps)}"))
+    return out
+
+
+class Rigs:
+    """Each rig's phrases written as BVH in a temp folder, read back, and the database of
+    that folder, made once per (rig, fps)."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.made: dict = {}
+        self.joins: dict = {}
+
+    def get(self, rig: str, fps: float):
+        key = (rig, fps)
+        if key not in self.made:
+            folder = self.root / f"{rig}_{int(fps)}"
+            paths = demo_rigs.write(rig_clips(rig, fps), folder)
+            clips = {p.stem.split(f"_{rig}_")[0]: load(p) for p in paths}
+            self.made[key] = clips, database.build([folder], cache_dir=self.root / "cache")
+        return self.made[key]
+
+    def join(self, rig: str, fps: float, pair: str, mode: str):
+        key = (rig, fps, pair, mode)
+        if key not in self.joins:
+            clips, db = self.get(rig, fps)
+            an, at, bn, bt = PAIRS[pair]
+            a, b = clips[an], clips[f"{bn}_up" if rig == "raised" else bn]
+            a_out, b_in = int(round(at * fps)), int(round(bt * fps))
+            if mode == "direct":
+                j = join.direct(a, a_out, b, b_in, group=db.group_for(a.skeleton))
+            else:
+                j = join.searched(a, a_out, b, b_in, db)
+            self.joins[key] = j, a, a_out, b, b_in, targets.measure(j, a, a_out, b, b_in)
+        return self.joins[key]
+
+
+@pytest.fixture(scope="module")
+def rigs(tmp_path_factory):
+    return Rigs(tmp_path_factory.mktemp("seams"))
+
+
+def _case(*parts) -> str:
+    return "-".join(str(p) for p in parts)
+
+
+def _params(cases):
+    return [
+        pytest.param(*c, id=_case(*c), marks=[pytest.mark.xfail(reason=XFAIL[_case(*c)], strict=False)])
+        if _case(*c) in XFAIL
+        else pytest.param(*c, id=_case(*c))
+        for c in cases
+    ]
+
+
+def _missed(f: targets.Figures, mode: str) -> list[str]:
+    out = f.failures()
+    if f.landing_cm > LAND_CM[mode]:
+        out.append(f"B lands {f.landing_cm:.1f} cm from where A's body would be (> {LAND_CM[mode]:g})")
+    return out
+
+
+TARGET_CASES = [(rig, 60, pair, mode) for rig in RIGS for pair in PAIRS for mode in MODES] + [
+    ("plain", int(r), pair, mode) for r in (30.0, 120.0) for pair in PAIRS for mode in MODES
+]
+
+
+@pytest.mark.parametrize("rig, fps, pair, mode", _params(TARGET_CASES))
+def test_the_join_meets_the_targets(rigs, rig, fps, pair, mode):
+    j, a, a_out, b, b_in, f = rigs.join(rig, float(fps), pair, mode)
+    assert j.first == a_out + 1
+    missed = _missed(f, mode)
+    assert not missed, "; ".join(missed)
+
+
+REFERENCE_CASES = [(rig, pair, mode) for rig in demo_rigs.REFERENCE_KINDS for pair in PAIRS for mode in MODES]
+
+
+@pytest.mark.parametrize("rig, pair, mode", _params(REFERENCE_CASES))
+def test_a_reference_joint_joins_as_the_plain_rig(rigs, rig, pair, mode):
+    """The body's world motion is the same with and without the joint above it (to 1e-9
+    cm, test_demo_rigs), so the joined body must be too: same length, same landing, same
+    world positions of every body joint over the whole joined clip."""
+    jp, *_, fp = rigs.join("plain", 60.0, pair, mode)
+    jr, *_, fr = rigs.join(rig, 60.0, pair, mode)
+    land = float(np.linalg.norm(fr.b_land - fp.b_land))
+    assert jr.length == jp.length, (
+        f"{jr.length} frames against the plain rig's {jp.length}; B lands {land:.1f} cm apart"
+    )
+    pp = fk.positions(jp.clip) * jp.clip.cm_per_unit
+    pr = fk.positions(jr.clip)[:, body_joint(jr.clip.skeleton) :] * jr.clip.cm_per_unit
+    worst = float(np.linalg.norm(pr - pp, axis=-1).max())
+    assert worst <= SAME_CM, f"the body is up to {worst:.1f} cm from the plain rig's join; B lands {land:.1f} cm apart"
+
+
+RATE_CASES = [(pair, mode) for pair in PAIRS for mode in MODES]
+
+
+@pytest.mark.parametrize("pair, mode", _params(RATE_CASES))
+def test_the_rates_join_alike_in_seconds(rigs, pair, mode):
+    """One motion at 30, 60 and 120 fps (frame k / fps the same pose, test_demo_rigs) cut at
+    the same times. Lengths are whole frames: the transition's seconds may differ by one
+    frame at the coarsest rate. A pop ratio compares accelerations sampled at one rate,
+    which for these motions (below 5 Hz) lose at most 6% to the 30 fps sampling
+    ((2 - 2 cos wT) / (wT)^2 at 5 Hz): the ratios agree within 20% (or 0.2). B lands at
+    the same world place, within the distance the body covers in the difference of
+    seconds, plus 1 cm."""
+    figs = {r: rigs.join("plain", r, pair, mode)[-1] for r in RATES}
+    ref = figs[120.0]
+    b = rigs.get("plain", 120.0)[0][PAIRS[pair][2]]
+    pb = fk.positions(b)[:, 0] * b.cm_per_unit
+    speed = float(np.linalg.norm(np.diff(pb, axis=0), axis=-1).max() * b.fps)  # cm/s
+    problems = []
+    for r, f in figs.items():
+        ds = abs(f.seconds - ref.seconds)
+        if ds > 1 / 30 + 1e-9:
+            problems.append(f"{r:g} fps: {f.seconds:.3f} s against {ref.seconds:.3f} s at 120")
+        if abs(f.peak_pop - ref.peak_pop) > max(0.2, 0.2 * ref.peak_pop):
+            problems.append(f"{r:g} fps: pop {f.peak_pop:.2f} against {ref.peak_pop:.2f} at 120")
+        off = float(np.linalg.norm(f.b_land - ref.b_land))
+        if off > ds * speed + 1.0:
+            problems.append(f"{r:g} fps: B lands {off:.1f} cm from the 120 fps landing (> {ds * speed + 1.0:.1f})")
+    assert not problems, "; ".join(problems)
+
+
+# --- the corpus tier -------------------------------------------------------------------------
+
+# (folder, A, A's out-point as a share of A, B, B's in-point as a share, the database's
+# sources: the pair's folder, or the pair itself where the folder is large); the cut points
+# are moved to the nearest frame with both feet planted (targets.planted_frame)
+CORPUS = {
+    "lafan1": ("lafan1", "walk4_subject1.bvh", 0.3, "multipleActions1_subject2.bvh", 0.5, None),
+    "bandai-punch-slash": (
+        "bandai",
+        "bandai1_dataset-1_punch_normal_001.bvh",
+        0.5,
+        "bandai1_dataset-1_slash_normal_001.bvh",
+        0.3,
+        "bandai",
+    ),
+    "bandai-walk-run": (
+        "bandai",
+        "bandai1_dataset-1_walk_happy_001.bvh",
+        0.5,
+        "bandai1_dataset-1_run_normal_001.bvh",
+        0.2,
+        "bandai",
+    ),
+    "xia-120": ("bvh", "dme_xia_angry_13_000.bvh", 0.5, "dme_xia_neutral_01_000.bvh", 0.3, "bvh"),
+    "cmu-120": ("bvh", "fairmotion_01_01.bvh", 0.5, "bvh11_131_03.bvh", 0.3, "bvh"),
+    "iclone-hands": ("bvh", "iclonecmu_005_02.bvh", 0.5, "iclonecmu_005_03.bvh", 0.3, "bvh"),
+}
+CORPUS_CASES = [(pair, mode) for pair in CORPUS for mode in MODES]
+
+
+@pytest.fixture(scope="module")
+def corpus_dbs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("seams-corpus")
+    made: dict = {}
+
+    def db(sources: tuple):
+        if sources not in made:
+            made[sources] = database.build(list(sources), cache_dir=root)
+        return made[sources]
+
+    return db
+
+
+@pytest.mark.parametrize("pair, mode", _params(CORPUS_CASES))
+def test_real_pairs_meet_the_targets(corpus_dbs, pair, mode):
+    folder, an, fa, bn, fb, dbf = CORPUS[pair]
+    pa, pb = data_file(folder, an), data_file(folder, bn)
+    a, b = load(pa), load(pb)
+    a_out, b_in = targets.planted_frame(a, fa), targets.planted_frame(b, fb)
+    sources = (pa.parent / dbf,) if dbf else (pa, pb)
+    db = corpus_dbs(sources)
+    if mode == "direct":
+        j = join.direct(a, a_out, b, b_in, group=db.group_for(a.skeleton))
+    else:
+        j = join.searched(a, a_out, b, b_in, db)
+    missed = _missed(targets.measure(j, a, a_out, b, b_in), mode if j.mode == mode else "direct")
+    assert not missed, "; ".join(missed)
