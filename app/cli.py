@@ -629,7 +629,13 @@ def _load_clip(path, role):
     return clip
 
 
-def _report(join, args, a, b) -> dict:
+def _warning_line(w) -> str:
+    lo, hi = w.frames
+    at = f"frame {lo}" if lo == hi else f"frames {lo}-{hi}"
+    return f"warning ({w.kind}): {w.detail} ({at})"
+
+
+def _report(join, args, a, b, warnings=()) -> dict:
     from core.transition.distance import cm
 
     j = join
@@ -648,6 +654,7 @@ def _report(join, args, a, b) -> dict:
             "z_cm": float(j.b_move.z),
         },
         "notes": j.notes,
+        "warnings": [w.as_json() for w in warnings],
     }
     if j.pieces:
         out["chosen"] = j.pieces[0].describe()
@@ -775,7 +782,10 @@ def cmd_transition(argv) -> int:
     except OSError as e:
         _fail(f"{args.output}: cannot write: {e.strerror or e}")
         return 1
-    rep = _report(j, args, a, b)
+    from core.transition import warnings
+
+    found = warnings.check(j.clip, j.first, j.length, a, a_out, b, b_in)
+    rep = _report(j, args, a, b, found)
     if args.json:
         print(json.dumps(rep, indent=2))
     else:
@@ -791,6 +801,8 @@ def cmd_transition(argv) -> int:
             )
         for n in j.notes:
             print(f"  note: {n}")
+        for w in found:
+            print(f"  {_warning_line(w)}")
     return 0
 
 
@@ -808,6 +820,7 @@ def cmd_inbetween(argv) -> int:
     p.add_argument("input", metavar="IN_DIR")
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR")
     p.add_argument("--mode", choices=("direct", "search", "graph"), default="search")
+    p.add_argument("--json", action="store_true", help="print the report as JSON: each window's mode and warnings")
     _db_args(p, required=True)
     args = p.parse_args(argv)
     if os.path.abspath(args.output) == os.path.abspath(args.input):
@@ -829,11 +842,13 @@ def cmd_inbetween(argv) -> int:
     bar = _bar(len(windows), "window", args.progress)
     outputs = []
     modes: dict = {}
+    report = []
     for done, (w, data, clip) in enumerate(windows):
         _at(bar, done, w.name)
         rot, tr, j = inbetween.fill(clip, w, db, args.mode)
         modes[j.mode] = modes.get(j.mode, 0) + 1
         outputs.append((w.name, inbetween.rewrite(data, clip, w.first, w.last, rot, tr)))
+        report.append((w, j, inbetween.warnings_of(clip, w, j)))
     _at(bar, len(windows))
     bar.close()
     try:
@@ -842,8 +857,18 @@ def cmd_inbetween(argv) -> int:
     except OSError as e:
         _fail(f"{args.output}: cannot write: {e.strerror or e}")
         return 1
+    if args.json:
+        rows = [
+            {"name": w.name, "mode": j.mode, "notes": j.notes, "warnings": [x.as_json() for x in found]}
+            for w, j, found in report
+        ]
+        print(json.dumps({"output": args.output, "windows": rows}, indent=2))
+        return 0
     used = ", ".join(f"{m} {n}" for m, n in modes.items())
     print(f"{len(outputs)} windows filled ({used}) -> {args.output}")
+    for w, _, found in report:
+        for x in found:
+            print(f"  {w.name}: {_warning_line(x)}")
     return 0
 
 

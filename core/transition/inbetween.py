@@ -163,6 +163,16 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None):
     return j.clip.rotations[j.transition], j.clip.translations[j.transition], j
 
 
+def warnings_of(clip: Clip, w: Window, j) -> list:
+    """The warnings (core.transition.warnings) of a window filled by fill(): frames in the
+    window's own numbering (its file's rows)."""
+    from .warnings import check
+
+    a = clip.slice(0, w.first)
+    b = clip.slice(w.target, w.target + 1)
+    return check(j.clip, j.first, j.length, a, w.first - 1, b, 0)
+
+
 def _row_spans(data: bytes) -> list[tuple[int, int]]:
     """(start, end) byte offsets of each motion row (end before the line break)."""
     m = re.search(rb"^[ \t]*MOTION[ \t]*\r?$", data, re.M | re.I)

@@ -9,6 +9,7 @@ import pytest
 
 from core import fk
 from core.io import bvh, load
+from core.transition.warnings import KINDS
 from tests.conftest import one_line, seam
 from tests.core.transition_fixtures import CHAIN_BVH, write_demo_folder
 
@@ -73,6 +74,30 @@ def test_transition_writes_a_then_the_transition_then_b(files, tmp_path, mode):
     if mode != "direct":
         assert {"clip", "start", "end", "distance_a_cm", "distance_b_cm"} <= set(rep["chosen"])
         assert len(rep["alternatives"]) >= 1
+    # flat demo floors: whatever the join says, it says it of its own frames, never floor
+    for w in rep["warnings"]:
+        assert set(w) == {"kind", "frames", "detail"} and w["kind"] in KINDS and w["kind"] != "floor"
+        assert 200 <= w["frames"][0] <= w["frames"][1] <= 231
+
+
+def test_transition_onto_a_box_warns_of_the_floor(files, tmp_path):
+    root, a_path, b_path = files
+    b = load(b_path)
+    tr = b.translations.copy()
+    tr[:, 0, 1] += 30.0 / b.cm_per_unit  # B danced on a box 30 cm high
+    box = tmp_path / "on_a_box.bvh"
+    bvh.write(b.with_motion(b.rotations, tr), box)
+    args = ("transition", a_path, box, "--mode", "direct", "--a-out", 200, "--b-in", 50, "--length", 30)
+    r = seam(*args, "-o", tmp_path / "j.bvh", "--json")
+    assert r.returncode == 0, r.stderr
+    floor = [w for w in json.loads(r.stdout)["warnings"] if w["kind"] == "floor"]
+    assert len(floor) == 1 and "30 cm above" in floor[0]["detail"] and floor[0]["frames"] == [201, 230]
+    r = seam(*args, "-o", tmp_path / "j2.bvh")
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stdout.splitlines() if ln.startswith("  warning (")]
+    assert any(ln.startswith("  warning (floor): B's feet") and ln.endswith("(frames 201-230)") for ln in lines)
+    flat = seam(*args[:2], b_path, *args[3:], "-o", tmp_path / "j3.bvh", "--json")
+    assert "floor" not in [w["kind"] for w in json.loads(flat.stdout)["warnings"]]
 
 
 def test_transition_bad_inputs_are_one_line_each(files, tmp_path):
@@ -170,6 +195,22 @@ def test_inbetween_fills_only_the_placeholder_rows(files, tmp_path, mode):
         p = fk.positions(c) * c.cm_per_unit
         step = np.linalg.norm(np.diff(p[lo - 1 : hi + 2], axis=0), axis=-1).max()
         assert step < 10.0
+
+
+def test_inbetween_json_gives_each_windows_warnings(files, tmp_path):
+    root, a_path, b_path = files
+    spec = _windows(tmp_path / "in", load(b_path))
+    db = ("--db", root / "db", "--cache", root / "cache")
+    r = seam("inbetween", tmp_path / "in", "-o", tmp_path / "out", *db, "--mode", "direct", "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    assert [w["name"] for w in rep["windows"]] == [w["name"] for w in spec["windows"]]
+    for row, w in zip(rep["windows"], spec["windows"]):
+        assert row["mode"] == "direct" and isinstance(row["warnings"], list)
+        for x in row["warnings"]:  # in the window's own rows: the filled ones and their seams
+            assert x["kind"] in KINDS and x["kind"] != "floor"  # one take, one floor
+            lo, hi = w["transition"]
+            assert lo - 1 <= x["frames"][0] <= x["frames"][1] <= hi + 1
 
 
 def test_inbetween_bad_inputs_write_nothing(files, tmp_path):
