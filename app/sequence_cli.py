@@ -7,7 +7,7 @@ import argparse
 import json
 import os
 
-from app.cli import COMMANDS, _at, _bar, _fail, _length, _open_db
+from app.cli import COMMANDS, _at, _bar, _fail, _length, _open_db, _warning_line
 
 
 def parse_piece(text: str) -> tuple[str, int | None, int | None]:
@@ -84,6 +84,8 @@ def _render_and_write(project, clips, db, output: str, as_json: bool, progress: 
             print(f"  transition {t.index + 1}: {t.frames} frames at {t.start} ({t.mode}{src}{seams})")
             for n in t.notes:
                 print(f"    note: {n}")
+            for w in t.warnings:
+                print(f"    {_warning_line(w)}")
     return 0
 
 

@@ -25,6 +25,7 @@ from .transition.blend import SHAPES, Seams
 from .transition.database import Database
 from .transition.distance import Alignment, cm, distance, joint_weights
 from .transition.metrics import acceleration, skate_per_frame
+from .transition.warnings import Warning, check
 
 MODES = ("direct", "search", "graph")
 CONTEXT_S = 1.0  # seconds of each clip around a cut point a transition is made from
@@ -163,6 +164,7 @@ class TransitionSpan:
     seam_cm: tuple[float, float] | None  # the chosen piece's distance to A and to B
     searched: int | None  # the length the pieces were searched for (None: auto)
     between: tuple[int, int]  # the cuts it joins
+    warnings: list[Warning] = field(default_factory=list)  # frames in the output's numbering
 
     @property
     def chosen(self):
@@ -203,6 +205,7 @@ class Rendered:
                     "source": source(t),
                     "distance_cm": list(t.seam_cm) if t.seam_cm is not None else None,
                     "notes": t.notes,
+                    "warnings": [w.as_json() for w in t.warnings],
                 }
                 for t in self.transitions
             ],
@@ -223,6 +226,7 @@ class _Blend:
     notes: list[str]
     pieces: list
     seam_cm: tuple[float, float] | None
+    warnings: list[Warning]  # frames counted from the transition's first
 
 
 def _same_skeleton(a: Clip, b: Clip) -> bool:
@@ -345,6 +349,7 @@ class Renderer:
             result = join.direct(A, a_end, B, 0, t.length, seams, group=group, notes=notes, ends=ends)
         span = result.transition
         chosen = result.pieces[0] if result.pieces else None
+        found = check(result.clip, result.first, result.length, A, a_end, B, 0)
         out = _Blend(
             result.clip.rotations[span].copy(),
             result.clip.translations[span].copy(),
@@ -353,6 +358,7 @@ class Renderer:
             result.notes,
             result.pieces,
             (float(cm(chosen.cost_a)), float(cm(chosen.cost_b))) if chosen is not None else None,
+            [w.shifted(-result.first) for w in found],
         )
         self.blends_made += 1
         self._blends[key] = (a, b, out)
@@ -412,7 +418,19 @@ class Renderer:
             rots.append(r)
             trs.append(t)
             spans.append(
-                TransitionSpan(ti, frame, len(r), b.mode, tr_.mode, b.notes, b.pieces, b.seam_cm, tr_.searched, (i, j))
+                TransitionSpan(
+                    ti,
+                    frame,
+                    len(r),
+                    b.mode,
+                    tr_.mode,
+                    b.notes,
+                    b.pieces,
+                    b.seam_cm,
+                    tr_.searched,
+                    (i, j),
+                    [w.shifted(frame) for w in b.warnings],
+                )
             )
             frame += len(r)
             move = b.b_move.then(move)

@@ -207,6 +207,35 @@ def test_curves_flag_a_pop_and_not_a_seamless_join(clips):
     assert to_a.shape == (t.frames,) and np.all(to_a >= 0) and np.all(to_b >= 0)
 
 
+def test_each_transition_carries_its_warnings_in_the_outputs_frames(clips):
+    """A join within one take says nothing of floors; a cut onto a B 30 cm up says floor,
+    over its own transition's frames of the output; the warnings come back with a cached
+    blend, moved with it."""
+    c = clips[0]
+    tr = clips[1].translations.copy()
+    tr[:, 0, 1] += 30.0 / clips[1].cm_per_unit
+    box = clips[1].with_motion(clips[1].rotations, tr)
+    seq = Sequence(
+        (Cut(0, 0, 200), Cut(0, 202, 400), Cut(1, 250, 450)),
+        (Transition("direct", 1), Transition("direct", 30)),
+    )
+    r = Renderer(None)
+    out = r.render(seq, [c, box])
+    smooth, onto_box = out.transitions
+    assert not {"floor", "flight"} & {w.kind for w in smooth.warnings}, smooth.warnings
+    floor = [w for w in onto_box.warnings if w.kind == "floor"]
+    assert len(floor) == 1 and floor[0].frames == (onto_box.start, onto_box.start + onto_box.frames - 1)
+    for w in onto_box.warnings:
+        assert onto_box.start - 1 <= w.frames[0] <= w.frames[1] <= onto_box.start + onto_box.frames
+    rep = out.report()["transitions"]
+    assert rep[1]["warnings"] == [w.as_json() for w in onto_box.warnings]
+    made = r.blends_made
+    # cut 1 one frame shorter: transition 2 is the same blend, its warnings one frame earlier
+    again = r.render(seq.with_cut(0, end=199), [c, box])
+    assert r.blends_made == made + 1  # only transition 1 re-blended
+    assert [w.shifted(-1) for w in onto_box.warnings] == again.transitions[1].warnings
+
+
 cut_st = st.builds(Cut, st.integers(0, 1), st.integers(0, 50), st.integers(60, 200))
 trans_st = st.builds(
     Transition, st.sampled_from(["direct", "search", "graph"]), st.one_of(st.none(), st.integers(1, 90))

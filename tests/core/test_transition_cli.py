@@ -138,6 +138,28 @@ def test_transition_bad_inputs_are_one_line_each(files, tmp_path):
     assert any("other skeleton" in n for n in rep["notes"]) and any("no clip of" in n for n in rep["notes"])
 
 
+def test_sequence_reports_each_transitions_warnings(files, tmp_path):
+    root, a_path, b_path = files
+    b = load(b_path)
+    tr = b.translations.copy()
+    tr[:, 0, 1] += 30.0 / b.cm_per_unit
+    box = tmp_path / "on_a_box.bvh"
+    bvh.write(b.with_motion(b.rotations, tr), box)
+    pieces = (f"{a_path}@10:200", f"{b_path}@20:300", f"{box}@300:400")
+    args = ("sequence", *pieces, "--mode", "direct", "--length", 24)
+    r = seam(*args, "-o", tmp_path / "s.bvh", "--json")
+    assert r.returncode == 0, r.stderr
+    flat, onto_box = json.loads(r.stdout)["transitions"]
+    assert "floor" not in [w["kind"] for w in flat["warnings"]]
+    floor = [w for w in onto_box["warnings"] if w["kind"] == "floor"]
+    first, last = onto_box["start"], onto_box["start"] + onto_box["frames"] - 1
+    assert len(floor) == 1 and floor[0]["frames"] == [first, last] and "30 cm above" in floor[0]["detail"]
+    r = seam(*args, "-o", tmp_path / "s2.bvh")
+    assert r.returncode == 0, r.stderr
+    assert "    warning (floor): B's feet at its in-point are 30 cm above A's floor" in r.stdout
+    assert f"(frames {first}-{last})" in r.stdout
+
+
 def _windows(folder, clip, n_windows=2, n=12, context=10):
     """An in-betweening folder made from a clip: windows with scrambled placeholder rows."""
     folder.mkdir(parents=True, exist_ok=True)
