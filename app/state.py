@@ -613,6 +613,17 @@ class AppState:
         n = actor.motion.n_frames
         self.playback.time = min(max(frame, 0), n - 1) / actor.motion.fps
 
+    def go_to_sequence_frame(self, frame: int) -> None:
+        """The playhead to frame `frame` of the rendered sequence, paused (on A's frames when
+        A plays the sequence)."""
+        self.playback.playing = False
+        a = self.actors["A"]
+        r = self.edit.rendered
+        if a.item is self.sequence_item and a.motion is not None:
+            self.set_frame(frame, a)
+        elif r is not None and r.clip is not None:
+            self.playback.time = max(frame, 0) / r.clip.fps
+
     def go_to_start(self) -> None:
         self.playback.time = 0.0
 

@@ -1,8 +1,9 @@
 """Sequence: the inspector of the edit. For the selected cut, its frames and its place in
 the order; for the selected transition, its mode, length (auto shows what was chosen),
 the piece C it is made of with its seam distances and the alternatives to switch to, its
-seam settings, and curves over it (seam distance, foot skate, joint-velocity jump) against
-the cuts' own level. Also the motion database, and B's direct comparison."""
+seam settings, its warnings (core.transition.warnings), and curves over it (seam
+distance, foot skate, joint-velocity jump) against the cuts' own level. Also the motion
+database, and B's direct comparison."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from ..edit import DRAFT_AVERAGE
 from ..state import AppState
 
 WARN = imgui.ImVec4(1.0, 0.55, 0.35, 1.0)
+ALARM = imgui.ImVec4(1.0, 0.25, 0.2, 1.0)  # a join's warnings: the red of their ticks on the track
 MARGIN = 6  # frames of the cuts shown either side of a transition in its curves
 
 
@@ -202,6 +204,7 @@ def _transition(state: AppState, i: int) -> None:
         imgui.push_text_wrap_pos(0.0)
         imgui.text_colored(WARN, n)
         imgui.pop_text_wrap_pos()
+    _warnings(state, span)
     if span.pieces:
         c = span.chosen
         imgui.text(f"C: {c.entry.name}{' (mirrored)' if c.entry.mirrored else ''} frames {c.first}-{c.last}")
@@ -213,6 +216,41 @@ def _transition(state: AppState, i: int) -> None:
             )
         _alternatives(state, i, t, span)
     _curves(state, span)
+
+
+def _warnings(state: AppState, span) -> None:
+    """The transition's warnings (core.transition.warnings): kind, frames, what; a click
+    on one goes to its first frame."""
+    if not span.warnings:
+        imgui.text_disabled("no warnings: nothing A and B do not do themselves")
+        _tip("pop, skate, floor, flight and speed, each measured against 1 s of A and of B around the cut")
+        return
+    n = len(span.warnings)
+    imgui.text_colored(ALARM, f"{n} warning{'s' if n > 1 else ''} (red ticks on the track)")
+    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.row_bg
+    if imgui.begin_table("warnings", 3, flags):
+        fixed, stretch = imgui.TableColumnFlags_.width_fixed, imgui.TableColumnFlags_.width_stretch
+        imgui.table_setup_column("kind", fixed, 48)
+        imgui.table_setup_column("frames", fixed, 76)
+        imgui.table_setup_column("what", stretch)
+        imgui.table_headers_row()
+        for k, w in enumerate(span.warnings):
+            lo, hi = w.frames
+            imgui.table_next_row()
+            imgui.table_next_column()
+            imgui.push_style_color(imgui.Col_.text, ALARM)
+            clicked = imgui.selectable(f"{w.kind}##warning{k}", False, imgui.SelectableFlags_.span_all_columns)[0]
+            imgui.pop_style_color()
+            _tip("Click to go to its first frame")
+            if clicked:
+                state.go_to_sequence_frame(lo)
+            imgui.table_next_column()
+            imgui.text(f"{lo}" if lo == hi else f"{lo}-{hi}")
+            imgui.table_next_column()
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text(w.detail)
+            imgui.pop_text_wrap_pos()
+        imgui.end_table()
 
 
 def _alternatives(state: AppState, i: int, t, span) -> None:
@@ -308,6 +346,6 @@ def _curves(state: AppState, span) -> None:
     _tip("Each transition frame's point-cloud distance (cm) to the pose it leaves and to the one it reaches")
     bad = cv.flagged[k]
     if len(bad):
-        imgui.text_colored(WARN, f"{len(bad)} frames beyond the cuts' own skate or jump (red ticks on the track)")
+        imgui.text_colored(WARN, f"{len(bad)} frames beyond the cuts' own skate or jump")
     else:
         imgui.text_disabled("within the cuts' own skate and jump")

@@ -23,6 +23,7 @@ from .tips import tip
 
 RULER_H, BAR_H, TRACK_H, RANGE_H = 20, 13, 38, 12
 HANDLE_W = 7  # pixels of a block's handle
+TICK_W, TICK_H = 5, 7  # pixels of a warning's tick over its transition
 SNAP_PX = 12  # Ctrl: a cut handle snaps to a contact change this close
 PAYLOAD = "SEAM_BIN_CLIP"  # drag and drop from the bin: the bin index
 COLORS = {
@@ -32,7 +33,7 @@ COLORS = {
     "search": (0.16, 0.50, 0.50),
     "graph": (0.42, 0.30, 0.58),
     "selected": (0.95, 0.85, 0.35),
-    "flag": (1.0, 0.25, 0.2),
+    "warning": (1.0, 0.25, 0.2),
 }
 NICE_STEPS = (1, 2, 5, 10, 15, 30, 60, 120, 300, 600, 1200, 3000, 6000)  # frames between labelled ticks
 
@@ -348,11 +349,7 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         return
     bl = blocks(state)
     dl.push_clip_rect(imgui.ImVec2(x0, y), imgui.ImVec2(x0 + width, y + TRACK_H), True)
-    flagged = {}
-    r = ed.result
-    if r is not None and r.curves is not None and r.sequence == seq and r.rendered is not None:
-        for t, f in zip(r.rendered.transitions, r.curves.flagged):
-            flagged[t.index] = (f, r.rendered.clip.fps)
+    warned = _warnings(state)
     for b in bl:
         a, e = axis.x(b.start), axis.x(b.end)
         sel = ed.selection == (b.kind, b.index)
@@ -366,11 +363,6 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         dl.add_rect_filled(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), _u32(col), 3.0)
         if sel:
             dl.add_rect(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), _u32(COLORS["selected"]), 3.0, 2.0)
-        if b.kind == "transition" and b.index in flagged:
-            frames, sfps = flagged[b.index]
-            for f in frames:
-                x = axis.x(f / sfps)
-                dl.add_line(imgui.ImVec2(x, y + 1), imgui.ImVec2(x, y + 7), _u32(COLORS["flag"]), 2.0)
         if e - a > 30:
             dl.push_clip_rect(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), True)
             dl.add_text(imgui.ImVec2(a + HANDLE_W + 2, y0 + 2), imgui.get_color_u32(imgui.Col_.text), b.label)
@@ -394,8 +386,51 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
             _handle(state, b, "out", e, y, axis)
         elif b.kind == "transition":
             _handle(state, b, "length", e, y, axis)
+    _ticks(state, warned, axis, y)
     if track_hover:
         _zoom_and_scroll(state, axis, total)
+
+
+def _warnings(state: AppState) -> list:
+    """(transition index, warning, sequence fps) of the rendered sequence, when it is the
+    sequence shown."""
+    r = state.edit.result
+    if r is None or r.rendered is None or r.rendered.clip is None or r.sequence != state.edit.sequence:
+        return []
+    fps = r.rendered.clip.fps
+    return [(t.index, w, fps) for t in r.rendered.transitions for w in t.warnings]
+
+
+def _ticks(state: AppState, warned: list, axis: _Axis, y: float) -> None:
+    """A red tick over its transition per warning, at its first frame with a line under
+    its frames; hover says what, a click goes there. Ticks that would cover each other
+    stand side by side."""
+    dl = imgui.get_window_draw_list()
+    col = _u32(COLORS["warning"])
+    taken: list[float] = []
+    count: dict = {}
+    for ti, w, fps in warned:
+        k = count[ti] = count.get(ti, -1) + 1
+        lo, hi = w.frames
+        x = axis.x(lo / fps)
+        while any(abs(x - t) < TICK_W + 1 for t in taken):
+            x += TICK_W + 1
+        taken.append(x)
+        if x < axis.x0 - TICK_W or x > axis.x0 + axis.width:
+            continue
+        x1 = max(axis.x((hi + 1) / fps), x + TICK_W)
+        dl.add_line(imgui.ImVec2(x, y + TICK_H - 1), imgui.ImVec2(x1, y + TICK_H - 1), col, 1.0)
+        imgui.set_cursor_screen_pos(imgui.ImVec2(x, y))
+        imgui.invisible_button(f"warning{ti}_{k}", imgui.ImVec2(TICK_W, TICK_H + 1))
+        hot = imgui.is_item_hovered()
+        dl.add_rect_filled(
+            imgui.ImVec2(x, y), imgui.ImVec2(x + TICK_W, y + TICK_H), col if not hot else _u32((1, 1, 1))
+        )
+        where = f"frame {lo}" if lo == hi else f"frames {lo}-{hi}"
+        tip(f"Transition {ti + 1}: {w.kind} at {where}. {w.detail}. Click to go there")
+        if imgui.is_item_clicked():
+            state.edit.selection = ("transition", ti)
+            state.go_to_sequence_frame(lo)
 
 
 def _block_tip(state: AppState, b: Block) -> str:
