@@ -66,6 +66,13 @@ def reference_chain(skeleton: Skeleton) -> list[int]:
     return top_chain(skeleton)[:-1]
 
 
+def body_joints(skeleton: Skeleton) -> list[int]:
+    """Every joint of the body: all but the reference chain (and, on a lifted skeleton, the
+    roots it left without children). What a join is measured on."""
+    off = set(reference_chain(skeleton)) | {r for r in skeleton.roots if not skeleton.children(r)}
+    return [j for j in range(skeleton.n_joints) if j not in off]
+
+
 def _moves(clip, j: int) -> bool:
     sk = clip.skeleton
     if sk.has_translation(j):
@@ -97,6 +104,17 @@ def motion_root(clip) -> MotionRoot:
     if last == top:
         return MotionRoot(top, sk.names[top], "the top joint (nothing moves in this clip)")
     return MotionRoot(last, sk.names[last], "no joint of the top chain moves: the first that branches")
+
+
+def placement_joint(skeleton: Skeleton) -> int:
+    """The joint a rigid move of the whole clip is applied at: the top joint, or where it has
+    no channels to hold one (a root that only holds an offset), the first joint below it on
+    the top chain that has."""
+    chain = top_chain(skeleton)
+    for j in chain:
+        if skeleton.channels[j]:
+            return j
+    return chain[0] if chain else 0
 
 
 def lifted_skeleton(skeleton: Skeleton) -> Skeleton:

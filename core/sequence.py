@@ -349,7 +349,8 @@ class Renderer:
             result = join.direct(A, a_end, B, 0, t.length, seams, group=group, notes=notes, ends=ends)
         span = result.transition
         chosen = result.pieces[0] if result.pieces else None
-        found = check(result.clip, result.first, result.length, A, a_end, B, 0)
+        # held to the clips either side of the cut (metrics.sources), not only the context
+        found = check(result.clip, result.first, result.length, a, a_out, b, b_in)
         out = _Blend(
             result.clip.rotations[span].copy(),
             result.clip.translations[span].copy(),
@@ -394,7 +395,6 @@ class Renderer:
                 )
             c = self._conform(src, ref)
             parts.append((i, c, self._frame(c, src, cut.start), self._frame(c, src, cut.end)))
-        roots = ref.skeleton.roots
         rots, trs = [], []
         cuts, spans = [], []
         move = Alignment.identity()
@@ -403,7 +403,7 @@ class Renderer:
         for k, (i, c, s, e) in enumerate(parts):
             r, t = c.rotations[s : e + 1], c.translations[s : e + 1]
             if k:
-                r, t = blend.place_motion(r, t, roots, move, ref.cm_per_unit)
+                r, t = blend.place_motion(r, t, ref.skeleton, move, ref.cm_per_unit)
             rots.append(r)
             trs.append(t)
             cuts.append(CutSpan(i, frame, e - s + 1))
@@ -414,7 +414,7 @@ class Renderer:
             ti = i if i < len(sequence.transitions) else len(sequence.transitions) - 1
             tr_ = sequence.transitions[ti]
             b = self._blend(tr_, c, e, c2, s2)
-            r, t = blend.place_motion(b.rotations, b.translations, roots, move, ref.cm_per_unit)
+            r, t = blend.place_motion(b.rotations, b.translations, ref.skeleton, move, ref.cm_per_unit)
             rots.append(r)
             trs.append(t)
             spans.append(

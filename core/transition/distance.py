@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..motion_root import reference_chain
+from ..motion_root import body_joint, reference_chain
 
 # Default weight of a joint by what it is (documented: feet and hips carry the pose, fingers
 # barely change it). End Sites take their parent's weight times END_SITE_SHARE.
@@ -63,6 +63,7 @@ def joint_weights(skeleton, overrides: dict | None = None) -> np.ndarray:
     a joint name to a weight."""
     table = dict(WEIGHTS, **(overrides or {}))
     ends = set(int(e) for e in skeleton.end_sites)
+    body = body_joint(skeleton)
     w = np.empty(skeleton.n_joints)
     for j, name in enumerate(skeleton.names):
         p = int(skeleton.parents[j])
@@ -70,11 +71,13 @@ def joint_weights(skeleton, overrides: dict | None = None) -> np.ndarray:
             w[j] = table[name]
         elif j in ends and p >= 0:
             w[j] = w[p] * END_SITE_SHARE
-        elif p < 0:
+        elif p < 0 or j == body:
             w[j] = table["root"]
         else:
             w[j] = table[joint_kind(name)]
-    w[reference_chain(skeleton)] = 0.0  # a static reference above the body is no part of it
+    # a reference above the body is no part of it (nor, once lifted, a root without children)
+    w[reference_chain(skeleton)] = 0.0
+    w[[r for r in skeleton.roots if not skeleton.children(r)]] = 0.0
     return w
 
 

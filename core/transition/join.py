@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import quat
+from .. import fk, quat
 from ..clip import Clip
-from ..motion_root import lift, lower_motion, reference_chain
-from . import blend, features
+from ..motion_root import body_joint, body_joints, lift, lower_motion, reference_chain
+from . import blend, features, metrics
 from .blend import Ends, Join, Legs, Seams
 from .database import Database, Group
 from .distance import Alignment, cm
@@ -20,7 +20,7 @@ TOP_K = 24  # pieces looked at
 AVERAGE = 20  # of those, how many are averaged
 WARP = (0.7, 1.4)  # a piece may be this much shorter or longer than the transition
 AUTO_S = (0.3, 1.5)  # the transition's length in seconds when it is chosen ("auto")
-DIRECT_AUTO_S = 0.5  # a direct transition's length when none is given
+DIRECT_AUTO_S = (0.5, 0.75, 1.0, 1.5)  # a direct transition's length when none is given: the first that does not pop
 VOTE = 0.5  # share of the averaged pieces a foot must be planted in
 DIRECT_SHARE = 1.0  # the direct interpolation's weight in the average, per unit of the pieces'
 
@@ -115,11 +115,11 @@ def _direct(
     """Direct interpolation from A's frame a_out to B's frame b_in over `length` frames
     (default DIRECT_AUTO_S seconds). `ends`: ends_of() the same cut points, if known."""
     _check(a, a_out, b, b_in)
-    L = int(length) if length is not None else max(1, int(round(DIRECT_AUTO_S * a.fps)))
-    move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
-    bp = blend.place(b, move) if not b_fixed else b
     ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
     legs, ga = ends.legs, ends.ground_a
+    L = int(length) if length is not None else _direct_length(a, a_out, b, b_in, b_fixed, ends, seams)
+    move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
+    bp = blend.place(b, move) if not b_fixed else b
     sched = blend._leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if legs.foot else {}
     rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, legs)
     out = blend.assemble(a, a_out, bp, b_in, rot, tr)
@@ -139,6 +139,35 @@ def _direct(
             masks[j] = m
     out, masks = _lock(out, first, L, masks, legs, seams, ga)
     return Join(out, first, L, move, "direct", [], list(notes or []), masks)
+
+
+def _direct_length(a: Clip, a_out: int, b: Clip, b_in: int, b_fixed: bool, ends: Ends, seams: Seams) -> int:
+    """A direct transition's length when none is given: the shortest of DIRECT_AUTO_S whose
+    blend (before the foot lock) pops no joint past metrics.POP against A and B (the same
+    sources the warnings hold it to), else the one that pops least. Two poses far apart
+    need longer than two alike to get from one to the other without a jerk."""
+    span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
+    body = body_joints(a.skeleton)
+    pa = blend._positions_cm(a, np.arange(span_a.start, span_a.stop))
+    pb = blend._positions_cm(b, np.arange(span_b.start, span_b.stop))
+    best = (np.inf, 0)
+    for seconds in DIRECT_AUTO_S:
+        L = max(1, int(round(seconds * a.fps)) - 1)  # A's out-point to B's in-point: `seconds`
+        move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
+        bp = blend.place(b, move) if not b_fixed else b
+        sched = (
+            blend._leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if ends.legs.foot else {}
+        )
+        rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, ends.legs)
+        lo, hi = max(0, a_out - 1), min(bp.n_frames, b_in + 2)
+        seg = blend.assemble(a.slice(lo, a_out + 1), a_out - lo, bp.slice(b_in, hi), 0, rot, tr)
+        pos = fk.positions(seg) * a.cm_per_unit
+        worst = float(metrics.pop_ratios(pos, a_out + 1 - lo, L, pa, pb, body).max())
+        if worst <= metrics.POP:
+            return L
+        if worst < best[0]:
+            best = (worst, L)
+    return best[1]
 
 
 def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool, weights=None) -> Query:
@@ -237,7 +266,7 @@ def _b_move(use: list, b: Clip, b_in: int) -> Alignment:
     piece's own alignment onto A; the mean of those."""
     ms = [p.align_b.inverse().then(p.align_a) for p in use]
     th = np.angle(np.mean([np.exp(1j * float(m.theta)) for m in ms]))
-    root_b = b.translations[b_in, b.skeleton.roots[0]] * b.cm_per_unit
+    root_b = b.translations[b_in, body_joint(b.skeleton)] * b.cm_per_unit  # a root: B is lifted
     land = np.mean([m.apply(root_b) for m in ms], axis=0)
     at = Alignment(np.asarray(th), np.zeros(()), np.zeros(())).apply(root_b)
     return Alignment(np.asarray(th), np.asarray(land[0] - at[0]), np.asarray(land[2] - at[2]))

@@ -123,3 +123,11 @@ def pop_ratios(
 
 
 POP = 1.5  # a joint whose pop_ratios is above this pops
+SOURCE_S = 10.0  # a join is held to at most this long of A before its out-point and of B after its in-point
+
+
+def sources(n_a: int, a_out: int, fps_a: float, n_b: int, b_in: int, fps_b: float) -> tuple[slice, slice]:
+    """The frames of A and of B a join is held to (SOURCE_S either side of the cut): a
+    phrase of each, not a whole take whose far end says nothing of the cut."""
+    ka, kb = max(3, int(round(SOURCE_S * fps_a))), max(3, int(round(SOURCE_S * fps_b)))
+    return slice(max(0, a_out - ka + 1), a_out + 1), slice(b_in, min(n_b, b_in + kb))

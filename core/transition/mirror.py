@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..clip import Clip
+from ..motion_root import reference_chain
 from ..skeleton import Skeleton
 
 _SWAPS = [("Left", "Right"), ("left", "right"), ("LEFT", "RIGHT")]
@@ -78,7 +79,9 @@ def symmetry(skeleton: Skeleton, tolerance: float = 0.1) -> Symmetry | None:
     # a translated joint's offset is replaced by its motion, and an End Site carries no
     # motion: only the other joints' offsets must mirror
     ends = set(int(e) for e in skeleton.end_sites)
-    fixed = np.array([not skeleton.has_translation(j) and j not in ends for j in range(len(names))])
+    # (nor the reference chain above the body: mirrored, it only moves the clip on the ground)
+    ref = set(reference_chain(skeleton))
+    fixed = np.array([not skeleton.has_translation(j) and j not in ends and j not in ref for j in range(len(names))])
     off = skeleton.offsets
     length = np.linalg.norm(off, axis=1)
     scale = max(float(length.max()), 1e-9)

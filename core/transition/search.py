@@ -24,7 +24,7 @@ EXPAND = 48  # of those, how many are followed to every allowed length
 LENGTH_WEIGHT = 40.0  # cm^2 for a piece twice (or half) as long as asked: (ln 2)^2 * this
 DISPLACEMENT_WEIGHT = 0.3  # per cm^2 of C's end landing off B (B fixed)
 TURN_RADIUS_CM = 40.0  # a radian of needless turning costs as much as this far off B
-SPREAD = 2  # pieces closer than this (start and end, frames) are one piece
+SPREAD_S = 2.0 / 30.0  # pieces closer than this (start and end) are one piece (2 frames at 30 fps)
 
 
 @dataclass
@@ -214,7 +214,8 @@ class Searcher:
         return there, here, ca, aa, c[idx], al[idx]
 
     def search(self, q: Query, top_k: int = 10, candidates: int = CANDIDATES) -> list[Piece]:
-        """The top_k pieces, best first, none within SPREAD frames of a better one."""
+        """The top_k pieces, best first, none within SPREAD_S of a better one."""
+        spread = max(1, int(round(SPREAD_S * self.g.fps)))
         found = [
             self._pairs(q, self._starts_by_features(q, candidates), True),
             self._pairs(q, self._ends_by_features(q, candidates), False),
@@ -237,7 +238,7 @@ class Searcher:
             if len(out) >= top_k:
                 break
             si, ei = int(s[i]), int(e[i])
-            if any(abs(si - a) <= SPREAD and abs(ei - b) <= SPREAD for a, b in zip(taken_s, taken_e)):
+            if any(abs(si - a) <= spread and abs(ei - b) <= spread for a, b in zip(taken_s, taken_e)):
                 continue
             taken_s.append(si)
             taken_e.append(ei)

@@ -24,7 +24,7 @@ import numpy as np
 
 from .. import fk
 from ..clip import Clip
-from ..motion_root import body_joint, reference_chain
+from ..motion_root import body_joint, body_joints
 from . import blend, metrics
 
 POP = metrics.POP
@@ -72,11 +72,6 @@ class Figures:
         return out
 
 
-def body_joints(clip: Clip) -> list[int]:
-    ref = set(reference_chain(clip.skeleton))
-    return [j for j in range(clip.n_joints) if j not in ref]
-
-
 def _feet(clip: Clip) -> tuple[list[int], blend.Legs]:
     legs = blend.Legs.of(clip.skeleton)
     return [f for s in legs.foot for f in legs.effectors(s)], legs
@@ -103,10 +98,11 @@ def measure(join, a: Clip, a_out: int, b: Clip, b_in: int) -> Figures:
     c = join.clip
     first, L = join.first, join.length
     pj = fk.positions(c) * c.cm_per_unit
-    pa = fk.positions(a) * a.cm_per_unit
-    pb = fk.positions(b) * b.cm_per_unit
-    body = body_joints(c)
-    pop = metrics.pop_ratios(pj, first, L, pa[: a_out + 1], pb[b_in:], body)
+    span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
+    pa = fk.positions(a.slice(span_a.start, span_a.stop)) * a.cm_per_unit  # ends at the out-point
+    pb = fk.positions(b.slice(span_b.start, span_b.stop)) * b.cm_per_unit  # starts at the in-point
+    body = body_joints(c.skeleton)
+    pop = metrics.pop_ratios(pj, first, L, pa, pb, body)
     feet, legs = _feet(c)
     ga, gb = _ground_cm(a, feet, legs), _ground_cm(b, feet, legs)
     seg = pj[first - 1 : first + L + 1]  # A's out-point, the transition, B's in-point
@@ -122,8 +118,8 @@ def measure(join, a: Clip, a_out: int, b: Clip, b_in: int) -> Figures:
     hips = float(_steps(seg[:, m]).max()) if len(seg) > 1 else 0.0
     mb = body_joint(b.skeleton)
     src = max(
-        float(_steps(pa[: a_out + 1, body_joint(a.skeleton)]).max(initial=0.0)),
-        float(_steps(pb[b_in:, mb]).max(initial=0.0)),
+        float(_steps(pa[:, body_joint(a.skeleton)]).max(initial=0.0)),
+        float(_steps(pb[:, mb]).max(initial=0.0)),
     )
     return Figures(
         pop,

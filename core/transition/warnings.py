@@ -1,12 +1,12 @@
 """What a join cannot hide: warnings measured against A and B themselves.
 
 check() looks at a joined clip (A's frames up to the cut, the transition, B placed) and
-says where the transition does something neither source does. The sources are the
-SOURCE_S seconds of A that end at its out-point and of B that start at its in-point: the
-motion a person sees either side of the cut. (A whole take is misleading: a jump a minute
-before the cut would excuse a pop here, and a take's calm hour would accuse a transition
-into an energetic B.) Every threshold is in cm, cm/s or s and converted with the clip's
-own frame rate.
+says where the transition does something neither source does. The sources are
+metrics.sources(): up to metrics.SOURCE_S seconds of A that end at its out-point and of B
+that start at its in-point, the phrase a person sees either side of the cut (a whole take
+is misleading: a jump a minute before the cut would excuse a pop here). bench/seams.py and
+the tests hold joins to the same frames. Every threshold is in cm, cm/s or s and converted
+with the clip's own frame rate.
 
 pop     a joint accelerates over the transition more than POP times its peak in A and B
         (metrics.pop_ratios; the reference chain above the body is not counted).
@@ -28,12 +28,11 @@ import numpy as np
 
 from .. import contact, fk
 from ..clip import Clip
-from ..motion_root import body_joint, reference_chain
+from ..motion_root import body_joint, body_joints
 from ..resample import resample
 from . import metrics
 from .blend import Legs
 
-SOURCE_S = 1.0  # seconds of A before the cut and of B after it that a join is held to
 FLOOR_CM = contact.HEIGHT_ON  # B's feet this far off A's floor: contact would not call them down on it
 OFF_CM = contact.HEIGHT_ON  # a foot whose joints are all this far above its ground is off it
 FLIGHT_MARGIN_S = 0.15
@@ -153,9 +152,8 @@ def check(joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b
     fps = joined.fps
     legs, limbs = _limbs(sk)
     feet = [j for s in legs.foot for j in legs.effectors(s)]
-    n_a = max(3, int(round(SOURCE_S * a.fps)))
-    n_b = max(3, int(round(SOURCE_S * b.fps)))
-    a_lo, b_hi = max(0, a_out - n_a + 1), min(b.n_frames, b_in + n_b)
+    span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
+    a_lo, b_hi = span_a.start, span_b.stop
     w = max(1, int(round(SPEED_SMOOTH_S * fps)))
     lo = max(0, first - 2 * w - 2)
     hi = min(joined.n_frames, first + length + 2 * w + 2)
@@ -169,8 +167,7 @@ def check(joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b
     out: list[Warning] = []
 
     # pop
-    ref = set(reference_chain(sk))
-    body = [j for j in range(sk.n_joints) if j not in ref]
+    body = body_joints(sk)
     ratios = metrics.pop_ratios(pj, f0, length, src_a.pos, src_b.pos, body)
     j = int(np.argmax(ratios))
     if ratios[j] > metrics.POP:
