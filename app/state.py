@@ -16,6 +16,7 @@ import numpy as np
 from core import fk, quat
 from core.clip import Clip, Markers
 from core.io import FormatError, load
+from core.motion_root import body_joints
 
 from . import follow
 from .compression import CompressionPreview
@@ -142,6 +143,14 @@ def read_files(paths, step=None) -> list[BinItem]:
     return out
 
 
+def body_of(motion) -> slice | list[int]:
+    """The joints of a motion that are its body: not a static reference joint above the
+    hips (core.motion_root), which the camera and the placement leave out."""
+    if motion is None or isinstance(motion, Markers):
+        return slice(None)
+    return body_joints(motion.skeleton)
+
+
 def placement(motion) -> np.ndarray:
     """File-unit origin of a motion: its start on the ground (x, z of the first frame's
     root or centroid) and its floor height (the lowest point over the clip, sampled)."""
@@ -151,6 +160,7 @@ def placement(motion) -> np.ndarray:
         pos = motion.positions[idx]
     else:
         pos = fk.forward(motion.skeleton, motion.rotations[idx], motion.translations[idx])[1]
+        pos = pos[:, body_joints(motion.skeleton)]
     with np.errstate(all="ignore"):
         start = np.nanmean(pos[0], axis=0)
         floor = np.nanpercentile(np.nanmin(pos[..., 1], axis=1), 2)
@@ -653,7 +663,10 @@ class AppState:
     def pose_points(self, actors: list[Actor] | None = None) -> np.ndarray:
         """(N, 3) world positions of the actors' current poses (the followed ones by default)."""
         actors = self.followed_actors() if actors is None else actors
-        pts = [a.world_positions(a.frame_at(self.playback.time), self.view.actor_size) for a in actors]
+        pts = [
+            a.world_positions(a.frame_at(self.playback.time), self.view.actor_size)[body_of(a.motion)]
+            for a in actors
+        ]
         return np.concatenate(pts) if pts else np.zeros((0, 3))
 
     def frame_camera(self, aspect: float | None = None) -> None:
