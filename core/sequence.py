@@ -344,6 +344,14 @@ class Renderer:
                     average = 1
                 L = t.length if t.length is not None else found_length
                 result = join.from_pieces(A, a_end, B, 0, use, L, g, seams, False, average, t.mode, notes, ends)
+                result = join.unless_it_pops(  # held to the clips, as the warnings are
+                    result,
+                    a,
+                    a_out,
+                    b,
+                    b_in,
+                    lambda: join.direct(A, a_end, B, 0, t.length, seams, group=g, notes=list(notes), ends=ends),
+                )
         if result is None:
             group = self.database.group_for(A.skeleton) if self.database is not None else None
             result = join.direct(A, a_end, B, 0, t.length, seams, group=group, notes=notes, ends=ends)

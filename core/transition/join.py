@@ -112,12 +112,69 @@ def _direct(
     notes: list[str] | None = None,
     ends: Ends | None = None,
 ) -> Join:
-    """Direct interpolation from A's frame a_out to B's frame b_in over `length` frames
-    (default DIRECT_AUTO_S seconds). `ends`: ends_of() the same cut points, if known."""
+    """Direct interpolation from A's frame a_out to B's frame b_in over `length` frames;
+    when none is given, the shortest of DIRECT_AUTO_S seconds (from A's out-point to B's
+    in-point) whose join pops no joint past metrics.POP against A and B (the sources the
+    warnings hold it to), else the one that pops least: two poses far apart need longer
+    than two alike to get from one to the other without a jerk. `ends`: ends_of() the same
+    cut points, if known."""
     _check(a, a_out, b, b_in)
     ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
+    if length is not None:
+        return _direct_at(a, a_out, b, b_in, int(length), seams, b_fixed, notes, ends)
+    sources = _sources_cm(a, a_out, b, b_in)
+    best: tuple[float, Join | None] = (np.inf, None)
+    for seconds in DIRECT_AUTO_S:
+        L = max(1, int(round(seconds * a.fps)) - 1)
+        j = _direct_at(a, a_out, b, b_in, L, seams, b_fixed, notes, ends)
+        worst, _ = peak_pop(j, a, sources)
+        if worst <= metrics.POP:
+            return j
+        if worst < best[0]:
+            best = (worst, j)
+    assert best[1] is not None
+    return best[1]
+
+
+def _sources_cm(a: Clip, a_out: int, b: Clip, b_in: int) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (cm) of the frames of A and B a join is held to (metrics.sources)."""
+    span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
+    return (
+        blend._positions_cm(a, np.arange(span_a.start, span_a.stop)),
+        blend._positions_cm(b, np.arange(span_b.start, span_b.stop)),
+    )
+
+
+def peak_pop(j: Join, a: Clip, sources: tuple[np.ndarray, np.ndarray]) -> tuple[float, int]:
+    """The join's largest pop ratio over the body's joints (metrics.pop_ratios against the
+    sources' positions, _sources_cm) and the joint."""
+    lo, hi = max(0, j.first - 2), min(j.clip.n_frames, j.first + j.length + 2)
+    pos = fk.positions(j.clip.slice(lo, hi)) * a.cm_per_unit
+    r = metrics.pop_ratios(pos, j.first - lo, j.length, sources[0], sources[1], body_joints(a.skeleton))
+    k = int(np.argmax(r))
+    return float(r[k]), k
+
+
+def unless_it_pops(j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join) -> Join:
+    """A searched join, or the direct one (`direct_join()`, made only if needed) where the
+    pieces pop a joint past metrics.POP and the direct join pops less: the pieces of a
+    database that has nothing like this pair are worse than none. Says so in the notes."""
+    sources = _sources_cm(a, a_out, b, b_in)
+    worst, k = peak_pop(j, a, sources)
+    if worst <= metrics.POP:
+        return j
+    d = direct_join()
+    got, _ = peak_pop(d, a, sources)
+    if got >= worst:
+        return j
+    d.notes.append(
+        f"the pieces found popped {a.skeleton.names[k]} {worst:.1f}x its peak in A and B: joined directly ({got:.1f}x)"
+    )
+    return d
+
+
+def _direct_at(a: Clip, a_out: int, b: Clip, b_in: int, L: int, seams: Seams, b_fixed: bool, notes, ends: Ends) -> Join:
     legs, ga = ends.legs, ends.ground_a
-    L = int(length) if length is not None else _direct_length(a, a_out, b, b_in, b_fixed, ends, seams)
     move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
     bp = blend.place(b, move) if not b_fixed else b
     sched = blend._leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if legs.foot else {}
@@ -139,35 +196,6 @@ def _direct(
             masks[j] = m
     out, masks = _lock(out, first, L, masks, legs, seams, ga)
     return Join(out, first, L, move, "direct", [], list(notes or []), masks)
-
-
-def _direct_length(a: Clip, a_out: int, b: Clip, b_in: int, b_fixed: bool, ends: Ends, seams: Seams) -> int:
-    """A direct transition's length when none is given: the shortest of DIRECT_AUTO_S whose
-    blend (before the foot lock) pops no joint past metrics.POP against A and B (the same
-    sources the warnings hold it to), else the one that pops least. Two poses far apart
-    need longer than two alike to get from one to the other without a jerk."""
-    span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
-    body = body_joints(a.skeleton)
-    pa = blend._positions_cm(a, np.arange(span_a.start, span_a.stop))
-    pb = blend._positions_cm(b, np.arange(span_b.start, span_b.stop))
-    best = (np.inf, 0)
-    for seconds in DIRECT_AUTO_S:
-        L = max(1, int(round(seconds * a.fps)) - 1)  # A's out-point to B's in-point: `seconds`
-        move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
-        bp = blend.place(b, move) if not b_fixed else b
-        sched = (
-            blend._leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if ends.legs.foot else {}
-        )
-        rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, ends.legs)
-        lo, hi = max(0, a_out - 1), min(bp.n_frames, b_in + 2)
-        seg = blend.assemble(a.slice(lo, a_out + 1), a_out - lo, bp.slice(b_in, hi), 0, rot, tr)
-        pos = fk.positions(seg) * a.cm_per_unit
-        worst = float(metrics.pop_ratios(pos, a_out + 1 - lo, L, pa, pb, body).max())
-        if worst <= metrics.POP:
-            return L
-        if worst < best[0]:
-            best = (worst, L)
-    return best[1]
 
 
 def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool, weights=None) -> Query:
@@ -406,4 +434,9 @@ def searched(
     pieces, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
     if g is None or not usable(pieces, notes):
         return direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
-    return from_pieces(a, a_out, b, b_in, pieces, L, g, seams, b_fixed, average_k, "search", notes)
+    j = from_pieces(a, a_out, b, b_in, pieces, L, g, seams, b_fixed, average_k, "search", notes)
+    if b_fixed:  # an in-betweening target is one frame: no motion of B's to hold a pop to
+        return j
+    return unless_it_pops(
+        j, a, a_out, b, b_in, lambda: direct(a, a_out, b, b_in, length, seams, b_fixed, g, list(notes))
+    )

@@ -221,12 +221,17 @@ def check(joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b
                 )
             )
 
-        # floor: B's lowest planted foot joint at its in-point (its floor when none is down)
-        down = [i for i, f in enumerate(feet) if src_b.down[f][0]]
+        # floor: B's lowest foot joint standing at its in-point (down, or still: a foot at
+        # rest on a box is not down on B's floor, but it stands on something), else its floor
+        pb0 = src_b.pos[:2, feet]
+        still = (np.linalg.norm(pb0[1] - pb0[0], axis=-1) * src_b.fps < contact.SPEED_ON) if len(pb0) > 1 else []
+        down = [i for i, f in enumerate(feet) if src_b.down[f][0] or (len(still) and still[i])]
         h_b = src_b.pos[0, feet, 1] if down else gb
         idx = down if down else list(range(k))
         off = h_b[idx] + dy - ga[idx]
-        d = float(off[np.argmin(off)])
+        # a foot standing on B's floor has a joint at that joint's own ground: the offset
+        # nearest zero (a joint whose ground level a window misjudged does not decide)
+        d = float(off[np.argmin(np.abs(off))])
         if abs(d) > FLOOR_CM and not short_b:
             where = "above" if d > 0 else "below"
             out.append(

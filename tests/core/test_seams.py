@@ -38,7 +38,7 @@ MODES = ("direct", "search")
 LAND_CM: dict[str, float | None] = {"direct": 2.0, "search": None}
 SAME_CM = 0.1  # the same world motion with and without a reference joint joins alike
 
-# what each case still misses after the issue-20 fixes (figures as measured at 5d2f33b's successors)
+# what each case still misses after the issue-20 fixes, with the figure it had
 XFAIL: dict[str, str] = {
     "plain-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.154)",
     "plain-60-box-touch-search": "issue 20: skate 0.205 cm/frame (> 0.154)",
@@ -58,7 +58,7 @@ XFAIL: dict[str, str] = {
     "touch-walk-search": "issue 20: 30 fps: 0.733 s against 0.517 s at 120; 60 fps: 0.617 s against 0.517 s at 120",
     "box-touch-direct": "issue 20: 30 fps: B lands 6.4 cm from the 120 fps landing (> 3.6)",
     "bandai-punch-slash-direct": "issue 20: skate 0.687 cm/frame (> 0.590)",
-    "xia-120-direct": "issue 20: pop 1.71 at LeftLeg (> 1.5); skate 0.564 cm/frame (> 0.144)",
+    "xia-120-direct": "issue 20: skate 0.307 cm/frame (> 0.144)",
     "xia-120-search": "issue 20: skate 0.266 cm/frame (> 0.144)",
 }
 
