@@ -28,11 +28,7 @@ sys.path.insert(0, str(ROOT))
 from core import demo, demo_rigs, fk, io  # noqa: E402
 from core.motion_root import body_joint  # noqa: E402
 from core.transition import database, join, targets  # noqa: E402
-
-try:  # core/transition/warnings.py is being written (issue 20); until it is, the column says -
-    from core.transition import warnings as join_warnings  # type: ignore[attr-defined]
-except ImportError:
-    join_warnings = None
+from core.transition import warnings as join_warnings  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"
 # name, folder, A, A's out-point (share of A), B, B's in-point (share of B)
@@ -100,15 +96,13 @@ def seam_jump(j, a, a_out, b, b_in) -> tuple[float, float]:
 
 
 def warning_kinds(j, a, a_out, b, b_in) -> str:
-    if join_warnings is None:
-        return "-"
     kinds = sorted({w.kind for w in join_warnings.check(j.clip, j.first, j.length, a, a_out, b, b_in)})
     return ",".join(kinds) or "none"
 
 
 HEAD = (
     f"{'pair':<30} {'cut A -> B':>13} {'mode':<6} {'used':<6} {'L':>4} {'s':>5} {'pop':>7} {'at':<18} "
-    f"{'skate':>6} {'src':>6} {'x':>5} {'<=2x+.05':>8} {'seam cm':>7} {'src cm':>6} {'x':>5} {'land':>5}  "
+    f"{'skate':>6} {'src':>6} {'x':>5} {'<=limit':>8} {'seam cm':>7} {'src cm':>6} {'x':>5} {'land':>5}  "
     f"{'verdict':<18} warnings"
 )
 
@@ -169,10 +163,10 @@ def main(argv=None) -> int:
     print(
         "L: transition frames; s: (L + 1) / fps, A's out-point to B's in-point; pop: the peak over body joints of "
         "the transition's acceleration / the joint's peak in A and B (target <= 1.5), at: its joint; skate: "
-        "cm/frame over the transition, src: A's and B's own, x: the ratio, target <= 2 x src + 0.05; seam cm: the "
-        "body joint's largest world step at the two seams, src cm: its peak step in A and B, x: the ratio (a jump "
-        "above 1.5); land: cm from B's body joint to where A's would be; warnings: core.transition.warnings "
-        "kinds (- until it exists)"
+        "cm/frame over the transition, src: the larger of A's and B's own, x: the ratio, limit 2 x src + 1.5 cm/s "
+        "(the skate warning's); seam cm: the body joint's largest world step at the two seams, src cm: its peak "
+        "step in A and B, x: the ratio (a jump above 1.5); land: cm from B's body joint to where A's would be; "
+        "warnings: the kinds core.transition.warnings gives"
     )
     return 0
 

@@ -2,12 +2,11 @@
 and for bench/seams.py. All in world centimetres of the joined clip; the body is every joint
 but the reference chain above it (core.motion_root), and its carrier is the body joint.
 
-pop       metrics.pop_ratios over the body joints: the transition's peak acceleration
-          against the joint's own peak in A's kept frames (up to the out-point) and B's
-          (from the in-point); a pop is above POP
-skate     metrics.skate over the transition and its two seam frames, the ground going from
-          A's to B's level across it, against the mean of A's and B's own skate over
-          their whole clips; the target is skate <= 2 x the sources' + 0.05 cm/frame
+pop, skate  as warnings.check() judges them (one definition): metrics.pop_ratios over the
+          body joints against up to metrics.SOURCE_S of A before its out-point and of B
+          after its in-point; LAFAN1's skate over the transition, the ground going from
+          A's floor to B's, against the larger of A's and B's own, the limit 2x that +
+          1.5 cm/s
 landing   how far (on the ground) B's body joint starts from where A's would be after the
           transition, going on at the mean of A's body velocity at its out-point and B's at
           its in-point (the place a direct join means B to land)
@@ -24,11 +23,10 @@ import numpy as np
 
 from .. import fk
 from ..clip import Clip
-from ..motion_root import body_joint, body_joints
-from . import blend, metrics
+from ..motion_root import body_joint
+from . import blend, metrics, warnings
 
 POP = metrics.POP
-SKATE_TIMES, SKATE_PLUS = 2.0, 0.05  # skate <= SKATE_TIMES x the sources' + SKATE_PLUS cm/frame
 TELEPORT = 1.5  # a hips step above this many times the sources' peak is a teleport
 
 
@@ -37,7 +35,8 @@ class Figures:
     pop: np.ndarray  # (J,) per joint, 0 off the body
     pop_joint: str  # the joint of the peak pop
     skate: float  # cm/frame over the transition
-    source_skate: float  # cm/frame, mean of A's and B's own
+    source_skate: float  # cm/frame, the larger of A's and B's own
+    skate_limit: float  # cm/frame: warnings.SKATE_FACTOR x that + warnings.SKATE_MARGIN_CM_S
     landing_cm: float
     hips_step_cm: float  # the body joint's largest step over the transition and its seams
     source_hips_step_cm: float  # its largest step in A's and B's kept frames
@@ -47,10 +46,6 @@ class Figures:
     @property
     def peak_pop(self) -> float:
         return float(self.pop.max()) if self.pop.size else 0.0
-
-    @property
-    def skate_limit(self) -> float:
-        return SKATE_TIMES * self.source_skate + SKATE_PLUS
 
     @property
     def skate_ratio(self) -> float:
@@ -72,23 +67,6 @@ class Figures:
         return out
 
 
-def _feet(clip: Clip) -> tuple[list[int], blend.Legs]:
-    legs = blend.Legs.of(clip.skeleton)
-    return [f for s in legs.foot for f in legs.effectors(s)], legs
-
-
-def _skate_of(pos_cm: np.ndarray, feet: list[int], ground_cm) -> float:
-    """metrics.skate of one clip's frames (F, J, 3), each step from the frame before."""
-    if len(pos_cm) < 2 or not feet:
-        return 0.0
-    return metrics.skate(pos_cm[None, 1:], feet, ground_cm, pos_cm[None, 0])
-
-
-def _ground_cm(clip: Clip, feet: list[int], legs: blend.Legs) -> np.ndarray:
-    g = blend.ground_levels(clip, legs)
-    return np.array([g.get(f, 0.0) * clip.cm_per_unit for f in feet])
-
-
 def _steps(pos_cm: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.diff(pos_cm, axis=0), axis=-1)
 
@@ -101,14 +79,11 @@ def measure(join, a: Clip, a_out: int, b: Clip, b_in: int) -> Figures:
     span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
     pa = fk.positions(a.slice(span_a.start, span_a.stop)) * a.cm_per_unit  # ends at the out-point
     pb = fk.positions(b.slice(span_b.start, span_b.stop)) * b.cm_per_unit  # starts at the in-point
-    body = body_joints(c.skeleton)
-    pop = metrics.pop_ratios(pj, first, L, pa, pb, body)
-    feet, legs = _feet(c)
-    ga, gb = _ground_cm(a, feet, legs), _ground_cm(b, feet, legs)
+    # pop and skate as the warnings judge them (one definition)
+    rep: dict = {}
+    warnings.check(c, first, L, a, a_out, b, b_in, report=rep)
+    pop = rep.get("pop", np.zeros(c.n_joints))
     seg = pj[first - 1 : first + L + 1]  # A's out-point, the transition, B's in-point
-    u = np.linspace(0.0, 1.0, len(seg))[1:, None]
-    sk = _skate_of(seg, feet, (ga + (gb - ga) * u)[None])
-    own = 0.5 * (_skate_of(pa, feet, ga) + _skate_of(pb, feet, gb))
     m = body_joint(c.skeleton)
     land_frame = first + L
     va = pj[a_out, m] - pj[max(a_out - 1, 0), m]
@@ -124,8 +99,9 @@ def measure(join, a: Clip, a_out: int, b: Clip, b_in: int) -> Figures:
     return Figures(
         pop,
         c.skeleton.names[int(np.argmax(pop))],
-        sk,
-        own,
+        float(rep.get("skate", 0.0)),
+        float(rep.get("source_skate", 0.0)),
+        float(rep.get("skate_limit", 0.0)),
         landing,
         hips,
         src,

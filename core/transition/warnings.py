@@ -138,11 +138,15 @@ def _span(frames: np.ndarray, lo: int, hi: int) -> tuple[int, int]:
     return (int(frames.min()), int(frames.max())) if len(frames) else (lo, hi)
 
 
-def check(joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b_in: int) -> list[Warning]:
+def check(
+    joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b_in: int, report: dict | None = None
+) -> list[Warning]:
     """The warnings of a join: `joined` (in A's units and frame rate) holds the transition
     at frames first..first + length - 1, A's frames before and B's after; `a` and `b` are
     the source clips (B as given, before it was placed), cut at a_out and b_in. Frames are
-    in the joined clip's numbering, the warnings in the order of KINDS."""
+    in the joined clip's numbering, the warnings in the order of KINDS. `report`, if given,
+    is filled with the figures the warnings are judged on (bench/seams.py prints them):
+    'pop' (J,) ratios; 'skate', 'source_skate' and 'skate_limit' in cm/frame."""
     if length < 1 or first < 1 or first + length >= joined.n_frames:
         return []
     if abs(b.fps - joined.fps) > 1e-6 * joined.fps:  # held to B at the join's rate
@@ -169,6 +173,8 @@ def check(joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b
     # pop
     body = body_joints(sk)
     ratios = metrics.pop_ratios(pj, f0, length, src_a.pos, src_b.pos, body)
+    if report is not None:
+        report.update(pop=ratios, skate=0.0, source_skate=0.0, skate_limit=SKATE_MARGIN_CM_S / fps)
     j = int(np.argmax(ratios))
     if ratios[j] > metrics.POP:
         s0, s1 = max(f0 - 1, 1), min(f0 + length, len(pj) - 2)
@@ -203,6 +209,8 @@ def check(joined: Clip, first: int, length: int, a: Clip, a_out: int, b: Clip, b
         own = max(rate(src_a.pos, ga, feet), rate(src_b.pos, gb, feet))
         limit = SKATE_FACTOR * own + SKATE_MARGIN_CM_S
         got = rate(pj[tr], ground_t, feet, pj[f0 - 1])
+        if report is not None:
+            report.update(skate=got / fps, source_skate=own / fps, skate_limit=limit / fps)
         if got > limit:
             per = metrics.skate_per_frame(pj[f0 - 1 : f0 + length], feet, ground_t)[1:] * fps
             worst = max(

@@ -1,7 +1,7 @@
 """Joins across rigs (issue 20): direct and searched joins of the demo phrases on a static
 reference rig, at 30, 60 and 120 fps, with full hands and onto a raised B, held to the
 issue's targets (core.transition.targets): no body joint pops (pop <= 1.5), the feet skate
-no more than 2 x the sources' + 0.05 cm/frame, B's body joint lands where A's would be,
+no more than 2 x the sources' + 1.5 cm/s (the skate warning's limit), B's body joint lands where A's would be,
 and the hips never teleport (a step <= 1.5 x their peak in A and B). The same world motion
 under a reference joint joins as it does without one, and the rates agree in seconds.
 The corpus tier runs the targets on real pairs of each rig.
@@ -40,26 +40,24 @@ SAME_CM = 0.1  # the same world motion with and without a reference joint joins 
 
 # what each case still misses after the issue-20 fixes, with the figure it had
 XFAIL: dict[str, str] = {
-    "plain-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.154)",
-    "plain-60-box-touch-search": "issue 20: skate 0.205 cm/frame (> 0.154)",
-    "static-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.154)",
-    "static-60-box-touch-search": "issue 20: skate 0.205 cm/frame (> 0.154)",
-    "offset-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.154)",
-    "offset-60-box-touch-search": "issue 20: skate 0.205 cm/frame (> 0.154)",
-    "moving-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.154)",
-    "moving-60-box-touch-search": "issue 20: skate 0.205 cm/frame (> 0.154)",
-    "hands-60-box-touch-direct": "issue 20: skate 0.281 cm/frame (> 0.154)",
-    "hands-60-box-touch-search": "issue 20: skate 0.189 cm/frame (> 0.154)",
-    "raised-60-box-touch-direct": "issue 20: skate 0.449 cm/frame (> 0.154)",
-    "raised-60-box-touch-search": "issue 20: skate 0.255 cm/frame (> 0.154)",
-    "plain-30-box-touch-direct": "issue 20: skate 0.482 cm/frame (> 0.251)",
-    "plain-120-box-touch-direct": "issue 20: skate 0.144 cm/frame (> 0.100)",
+    "plain-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.136)",
+    "plain-60-box-touch-search": "issue 20: skate 0.204 cm/frame (> 0.136)",
+    "static-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.136)",
+    "static-60-box-touch-search": "issue 20: skate 0.204 cm/frame (> 0.136)",
+    "offset-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.136)",
+    "offset-60-box-touch-search": "issue 20: skate 0.204 cm/frame (> 0.136)",
+    "moving-60-box-touch-direct": "issue 20: skate 0.268 cm/frame (> 0.136)",
+    "moving-60-box-touch-search": "issue 20: skate 0.204 cm/frame (> 0.136)",
+    "hands-60-box-touch-direct": "issue 20: skate 0.279 cm/frame (> 0.136)",
+    "hands-60-box-touch-search": "issue 20: skate 0.188 cm/frame (> 0.136)",
+    "raised-60-box-touch-direct": "issue 20: skate 0.452 cm/frame (> 0.136)",
+    "raised-60-box-touch-search": "issue 20: skate 0.253 cm/frame (> 0.136)",
+    "plain-30-box-touch-direct": "issue 20: skate 0.516 cm/frame (> 0.264)",
+    "plain-120-box-touch-direct": "issue 20: skate 0.142 cm/frame (> 0.066)",
     "touch-walk-direct": "issue 20: 30 fps: B lands 4.6 cm from the 120 fps landing (> 4.1)",
     "touch-walk-search": "issue 20: 30 fps: 0.733 s against 0.517 s at 120; 60 fps: 0.617 s against 0.517 s at 120",
     "box-touch-direct": "issue 20: 30 fps: B lands 6.4 cm from the 120 fps landing (> 3.6)",
-    "bandai-punch-slash-direct": "issue 20: skate 0.687 cm/frame (> 0.590)",
-    "xia-120-direct": "issue 20: skate 0.307 cm/frame (> 0.144)",
-    "xia-120-search": "issue 20: skate 0.266 cm/frame (> 0.144)",
+    "bandai-punch-slash-direct": "issue 20: skate 0.719 cm/frame (> 0.611)",
 }
 
 
