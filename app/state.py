@@ -664,8 +664,7 @@ class AppState:
         """(N, 3) world positions of the actors' current poses (the followed ones by default)."""
         actors = self.followed_actors() if actors is None else actors
         pts = [
-            a.world_positions(a.frame_at(self.playback.time), self.view.actor_size)[body_of(a.motion)]
-            for a in actors
+            a.world_positions(a.frame_at(self.playback.time), self.view.actor_size)[body_of(a.motion)] for a in actors
         ]
         return np.concatenate(pts) if pts else np.zeros((0, 3))
 
