@@ -331,6 +331,7 @@ class Renderer:
         seams = t.seams
         notes: list[str] = []
         result = None
+        found = None
         if t.mode != "direct" and self.database is None:
             notes.append("no motion database: joined directly")
         elif t.mode != "direct":
@@ -344,7 +345,8 @@ class Renderer:
                     average = 1
                 L = t.length if t.length is not None else found_length
                 result = join.from_pieces(A, a_end, B, 0, use, L, g, seams, False, average, t.mode, notes, ends)
-                result = join.unless_it_pops(  # held to the clips, as the warnings are
+                # held to the clips either side of the cut (metrics.sources), as the warnings are
+                result, found = join.unless_it_pops(
                     result,
                     a,
                     a_out,
@@ -357,8 +359,8 @@ class Renderer:
             result = join.direct(A, a_end, B, 0, t.length, seams, group=group, notes=notes, ends=ends)
         span = result.transition
         chosen = result.pieces[0] if result.pieces else None
-        # held to the clips either side of the cut (metrics.sources), not only the context
-        found = check(result.clip, result.first, result.length, a, a_out, b, b_in)
+        if found is None:  # held to the clips either side of the cut, not only the context
+            found = check(result.clip, result.first, result.length, a, a_out, b, b_in)
         out = _Blend(
             result.clip.rotations[span].copy(),
             result.clip.translations[span].copy(),

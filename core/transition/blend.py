@@ -867,19 +867,25 @@ def foot_turns(world: np.ndarray, facing: np.ndarray) -> np.ndarray:
     return quat.mul(quat.exp(0.5 * r), world)
 
 
-def _foot_accel_cm_s2(clip: Clip, lo: int, hi: int, foot: int) -> float:
-    """How hard the lock may move a foot over frames [lo, hi) (cm/s^2): at most A_MAX_CM_S2,
-    and no harder than LOCK_SHARE of the foot's own peak in the SOURCE_S around them (A's
-    and B's frames), so that the lock never accelerates a leg more than its clips do."""
+def _feet_accel_cm_s2(clip: Clip, lo: int, hi: int, feet: list[int]) -> dict:
+    """How hard the lock may move each foot over frames [lo, hi) (cm/s^2): at most
+    A_MAX_CM_S2, and no harder than LOCK_SHARE of the foot's own peak in the SOURCE_S around
+    them (A's and B's frames), so that the lock never accelerates a leg more than its clips
+    do (but always A_MIN_CM_S2). One FK of both stretches for all the feet."""
     k = max(3, int(round(SOURCE_S * clip.fps)))
-    peaks = []
-    for f0, f1 in ((max(0, lo - k), lo), (hi, min(clip.n_frames, hi + k))):
-        if f1 - f0 >= 3:
-            p = _positions_cm(clip, np.arange(f0, f1), [foot])[:, foot]
-            peaks.append(float(np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max()) * clip.fps**2)
-    if not peaks:
-        return A_MAX_CM_S2
-    return float(min(A_MAX_CM_S2, max(LOCK_SHARE * max(peaks), A_MIN_CM_S2)))
+    parts = [(f0, f1) for f0, f1 in ((max(0, lo - k), lo), (hi, min(clip.n_frames, hi + k))) if f1 - f0 >= 3]
+    if not parts:
+        return {f: A_MAX_CM_S2 for f in feet}
+    pos = _positions_cm(clip, np.concatenate([np.arange(f0, f1) for f0, f1 in parts]), feet)
+    out = {}
+    for f in feet:
+        peak, at = 0.0, 0
+        for f0, f1 in parts:
+            p = pos[at : at + f1 - f0, f]
+            peak = max(peak, float(np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max()) * clip.fps**2)
+            at += f1 - f0
+        out[f] = float(min(A_MAX_CM_S2, max(LOCK_SHARE * peak, A_MIN_CM_S2)))
+    return out
 
 
 def lock_feet(
@@ -899,6 +905,7 @@ def lock_feet(
     targets = {}
     turned = {}
     held: dict = {}
+    a_max = _feet_accel_cm_s2(clip, lo, hi, list(legs.foot.values()))
     for side, foot in legs.foot.items():
         toe = legs.toe.get(side)
         masks = {}
@@ -924,7 +931,7 @@ def lock_feet(
             clip.fps,
             pos[:, legs.joints[side][0]],
             legs.reach(clip.skeleton, side),
-            _foot_accel_cm_s2(clip, lo, hi, foot),
+            a_max[foot],
         )
         turned[foot] = foot_turns(wrot[:, foot], facing)
         for j in [x for x in (foot, toe) if x is not None]:

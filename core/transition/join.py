@@ -10,7 +10,7 @@ import numpy as np
 from .. import fk, quat
 from ..clip import Clip
 from ..motion_root import body_joint, body_joints, lift, lower_motion, reference_chain
-from . import blend, features, metrics
+from . import blend, features, metrics, warnings
 from .blend import Ends, Join, Legs, Seams
 from .database import Database, Group
 from .distance import Alignment, cm
@@ -140,8 +140,8 @@ def _sources_cm(a: Clip, a_out: int, b: Clip, b_in: int) -> tuple[np.ndarray, np
     """World positions (cm) of the frames of A and B a join is held to (metrics.sources)."""
     span_a, span_b = metrics.sources(a.n_frames, a_out, a.fps, b.n_frames, b_in, b.fps)
     return (
-        blend._positions_cm(a, np.arange(span_a.start, span_a.stop)),
-        blend._positions_cm(b, np.arange(span_b.start, span_b.stop)),
+        warnings.source_positions_cm(a, span_a.start, span_a.stop),
+        warnings.source_positions_cm(b, span_b.start, span_b.stop),
     )
 
 
@@ -155,22 +155,27 @@ def peak_pop(j: Join, a: Clip, sources: tuple[np.ndarray, np.ndarray]) -> tuple[
     return float(r[k]), k
 
 
-def unless_it_pops(j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join) -> Join:
-    """A searched join, or the direct one (`direct_join()`, made only if needed) where the
-    pieces pop a joint past metrics.POP and the direct join pops less: the pieces of a
-    database that has nothing like this pair are worse than none. Says so in the notes."""
-    sources = _sources_cm(a, a_out, b, b_in)
-    worst, k = peak_pop(j, a, sources)
+def unless_it_pops(j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join) -> tuple[Join, list]:
+    """A searched join and its warnings (warnings.check against the clips a and b), or the
+    direct join (`direct_join()`, made only if needed) and its, where the pieces pop a joint
+    past metrics.POP and the direct join pops less: the pieces of a database that has
+    nothing like this pair are worse than none. Says so in the notes."""
+    rep: dict = {}
+    found = warnings.check(j.clip, j.first, j.length, a, a_out, b, b_in, report=rep)
+    pop = rep.get("pop", np.zeros(1))
+    worst = float(pop.max()) if len(pop) else 0.0
     if worst <= metrics.POP:
-        return j
+        return j, found
     d = direct_join()
-    got, _ = peak_pop(d, a, sources)
+    rep_d: dict = {}
+    found_d = warnings.check(d.clip, d.first, d.length, a, a_out, b, b_in, report=rep_d)
+    pop_d = rep_d.get("pop", np.zeros(1))
+    got = float(pop_d.max()) if len(pop_d) else 0.0
     if got >= worst:
-        return j
-    d.notes.append(
-        f"the pieces found popped {a.skeleton.names[k]} {worst:.1f}x its peak in A and B: joined directly ({got:.1f}x)"
-    )
-    return d
+        return j, found
+    name = a.skeleton.names[int(np.argmax(pop))]
+    d.notes.append(f"the pieces found popped {name} {worst:.1f}x its peak in A and B: joined directly ({got:.1f}x)")
+    return d, found_d
 
 
 def _direct_at(a: Clip, a_out: int, b: Clip, b_in: int, L: int, seams: Seams, b_fixed: bool, notes, ends: Ends) -> Join:
@@ -439,4 +444,4 @@ def searched(
         return j
     return unless_it_pops(
         j, a, a_out, b, b_in, lambda: direct(a, a_out, b, b_in, length, seams, b_fixed, g, list(notes))
-    )
+    )[0]

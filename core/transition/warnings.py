@@ -94,6 +94,23 @@ def _limbs(sk):
     return hit[1], hit[2]
 
 
+_SOURCES: dict = {}  # (id(clip), lo, hi) -> (clip, positions): a drag re-checks one cut's sources
+
+
+def source_positions_cm(clip: Clip, lo: int, hi: int) -> np.ndarray:
+    """World positions (hi - lo, J, 3) in cm of frames lo..hi - 1 of a source clip, kept for
+    the next join of the same cut (tuning a transition's length changes none of them)."""
+    key = (id(clip), lo, hi)
+    hit = _SOURCES.get(key)
+    if hit is not None and hit[0] is clip:
+        return hit[1]
+    if len(_SOURCES) > 64:
+        _SOURCES.clear()
+    pos = fk.forward(clip.skeleton, clip.rotations[lo:hi], clip.translations[lo:hi] * clip.cm_per_unit)[1]
+    _SOURCES[key] = (clip, pos)
+    return pos
+
+
 def _positions_cm(parts: list) -> list[np.ndarray]:
     """World positions in cm of several (clip, lo, hi) of one skeleton's topology, in one
     pass of FK (positions are linear in the translations, so each part goes in cm)."""
@@ -161,7 +178,8 @@ def check(
     w = max(1, int(round(SPEED_SMOOTH_S * fps)))
     lo = max(0, first - 2 * w - 2)
     hi = min(joined.n_frames, first + length + 2 * w + 2)
-    pa, pb, pj = _positions_cm([(a, a_lo, a_out + 1), (b, b_in, b_hi), (joined, lo, hi)])
+    pa, pb = source_positions_cm(a, a_lo, a_out + 1), source_positions_cm(b, b_in, b_hi)
+    pj = _positions_cm([(joined, lo, hi)])[0]
     src_a = _source(a, pa, a_lo, a_out + 1, limbs)
     short_b = b_hi - b_in < max(3, SHORT_S * b.fps)
     src_b = _source(b, pb, b_in, b_hi, limbs, src_a.ground if short_b else None)
