@@ -207,9 +207,11 @@ def window(clip: Clip, frame: int, k: int, before: bool, fps: float | None = Non
 
 def _velocity(clip: Clip, frame: int, forward: bool, steps: int | None = None):
     """Per-frame angular velocities (J, 3) and root velocities (R, 3) at a frame: the mean
-    step over the `steps` frames before it (or after it), fewer where the clip has fewer;
-    None where it has no other frame. (One frame's step carries the capture's jitter.)"""
-    steps = 1 if steps is None else steps  # the last step: a mean over more lags behind a foot
+    step over the `steps` frames before it (or after it; default one), fewer where the
+    clip has fewer; None where it has no other frame. One step is what a seam must carry
+    on for C1 in frames; a mean over more lags behind a fast foot (at 120 fps, 4 frames
+    popped Xia's feet 1.5x)."""
+    steps = 1 if steps is None else steps
     k = min(steps, (clip.n_frames - 1 - frame) if forward else frame)
     if k < 1:
         return None
@@ -316,9 +318,9 @@ def direct_frames(
 ):
     """Local rotations (L, J, 4) and translations (L, J, 3) between A's frame a_out and B's
     frame b_in (B already where it should be): slerp of the local rotations on the shortest
-    arc plus, at each end, an offset that starts at the difference between the clip's own
-    angular velocity there and the slerp's and dies out over `decay_s` seconds (a quintic,
-    Bollo 2016); the root on a cubic Hermite curve whose end tangents are A's and B's root
+    arc, turned at each end by an offset that starts at the difference between the clip's
+    own angular velocity there and the slerp's and dies out over `decay_s` seconds
+    (_decay_from_rest); the root on a cubic Hermite curve whose end tangents are A's and B's root
     velocities. A's motion carries on into the transition and arrives in B's: no pop at
     either seam. Where B has no next frame (an in-betweening target) its velocity is not
     known: the chord's is taken. A leg's joints move inside the leg's window of `schedule`
