@@ -126,7 +126,7 @@ def _in_processes(task, args: Args, order: list[int], workers: int, initializer)
     try:
         while queue or running or suspects:
             if broken and not running:
-                ex.shutdown(wait=False, cancel_futures=True)
+                _close_broken(ex)
                 ex, broken = pool(), False
             if suspects and not running:
                 # one at a time: the job that kills a worker on its own is the one that fails
@@ -158,7 +158,21 @@ def _in_processes(task, args: Args, order: list[int], workers: int, initializer)
                 suspects.extend(running.values())
                 running.clear()
     finally:
-        ex.shutdown(wait=False, cancel_futures=True)
+        if broken:
+            _close_broken(ex)
+        else:
+            ex.shutdown(wait=False, cancel_futures=True)
+
+
+def _close_broken(ex: ProcessPoolExecutor) -> None:
+    """Shut a pool one of whose workers died, its other workers killed first: a worker
+    that dies can leave the job queue's lock taken, the others then wait on it for ever,
+    and the pool's manager thread (and this process's exit, which joins it) with them.
+    Seen here: a test run that had passed every test never exited."""
+    for p in list((getattr(ex, "_processes", None) or {}).values()):
+        if p.is_alive():
+            p.kill()
+    ex.shutdown(wait=False, cancel_futures=True)
 
 
 def _alone(ex: ProcessPoolExecutor, task, args: Args, i: int) -> Outcome:
