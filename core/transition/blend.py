@@ -26,6 +26,7 @@ from .. import contact, fk, ik, quat
 from ..clip import Clip
 from ..motion_root import body_joint, lift_motion, placement_joint, reference_chain
 from ..resample import sample
+from ..runs import longest_true_run, true_runs
 from .distance import Alignment, distance
 
 SHAPES = ("linear", "smooth", "crossfade", "inertialize")
@@ -644,8 +645,7 @@ def average(rots: np.ndarray, trs: np.ndarray, weights: np.ndarray):
 def _runs_at_least(m: np.ndarray, k: int) -> np.ndarray:
     """m with its runs of True shorter than k frames cleared."""
     out = m.copy()
-    d = np.diff(np.r_[0, m.astype(np.int8), 0])
-    for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+    for s, e in true_runs(m):
         if e - s < k:
             out[s:e] = False
     return out
@@ -658,8 +658,7 @@ def _plants(m: np.ndarray, from_a: bool, into_b: bool, step_far: np.ndarray, fps
     elsewhere in B (step_far) is a step: held at A, lifted, then held at B."""
     n = len(m)
     out = []
-    d = np.diff(np.r_[0, m.astype(np.int8), 0])
-    for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+    for s, e in true_runs(m):
         touches_a, touches_b = from_a and s == 0, into_b and e == n
         if touches_a and touches_b:
             if step_far:
@@ -681,11 +680,8 @@ def _plants(m: np.ndarray, from_a: bool, into_b: bool, step_far: np.ndarray, fps
 def _longest_run(m: np.ndarray) -> np.ndarray:
     """m with only its longest run of True left."""
     out = np.zeros_like(m)
-    d = np.diff(np.r_[0, m.astype(np.int8), 0])
-    runs = list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
-    if runs:
-        s, e = max(runs, key=lambda r: r[1] - r[0])
-        out[s:e] = True
+    s, e = longest_true_run(m)
+    out[s:e] = True
     return out
 
 
@@ -696,8 +692,7 @@ def _time_to_move(off: np.ndarray, cm_per_unit: float, fps: float, a_max_cm_s2: 
     n = len(off)
     a_max = a_max_cm_s2 / fps**2
     known = ~np.isnan(off[:, 0])
-    d = np.diff(np.r_[0, known.astype(np.int8), 0])
-    runs = [[int(s), int(e)] for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1))]
+    runs = [[s, e] for s, e in true_runs(known)]
     for k in breaks:  # known frames that are not one held stretch with their neighbours
         for i, (s, e) in enumerate(runs):
             if s < k < e:
@@ -807,9 +802,8 @@ def foot_offsets(
         if toe is not None and ground_toe is not None:
             need = np.maximum(need, ground_toe + clear - (toe[:, 1] + off[:, 1]))
         need = np.where(free, need, 0.0)
-        d = np.diff(np.r_[0, free.astype(np.int8), 0])
         a = a_max_cm_s2 / fps**2 / cm_per_unit  # the lift's largest acceleration, per frame^2
-        for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+        for s, e in true_runs(free):
             if not need[s:e].any():
                 continue
             # the lowest lift at least the need at every frame that accelerates no more than

@@ -30,6 +30,7 @@ from .. import contact, fk
 from ..clip import Clip
 from ..motion_root import body_joint, body_joints
 from ..resample import resample
+from ..runs import longest_true_run
 from . import metrics
 from .blend import Legs
 
@@ -119,17 +120,6 @@ def _positions_cm(parts: list) -> list[np.ndarray]:
     pos = fk.forward(parts[0][0].skeleton, rot, tr)[1]
     cuts = np.cumsum([0] + [hi - lo for _, lo, hi in parts])
     return [pos[s:e] for s, e in zip(cuts[:-1], cuts[1:])]
-
-
-def _runs(m: np.ndarray) -> list[tuple[int, int]]:
-    """[start, stop) of the runs of True."""
-    d = np.diff(np.r_[0, m.astype(np.int8), 0])
-    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
-
-
-def _longest(m: np.ndarray) -> tuple[int, int]:
-    runs = _runs(m)
-    return max(runs, key=lambda r: r[1] - r[0]) if runs else (0, 0)
 
 
 def _off(pos: np.ndarray, feet: list[int], ground: np.ndarray, legs: Legs) -> np.ndarray:
@@ -270,11 +260,11 @@ def check(
 
         # flight
         def longest_s(pos, ground, f) -> float:
-            s, e = _longest(_off(pos, feet, ground, legs))
+            s, e = longest_true_run(_off(pos, feet, ground, legs))
             return (e - s) / f
 
         own_s = max(longest_s(src_a.pos, ga, src_a.fps), longest_s(src_b.pos, gb, src_b.fps))
-        s, e = _longest(_off(pj[tr], feet, ground_t, legs))
+        s, e = longest_true_run(_off(pj[tr], feet, ground_t, legs))
         if (e - s) / fps > own_s + FLIGHT_MARGIN_S:
             out.append(
                 Warning(
