@@ -228,9 +228,11 @@ class Frames:
         self.ss = np.concatenate([zero, np.cumsum((self.c.real**2 + self.c.imag**2) @ self.w)])
         self.sy = np.concatenate([zero, np.cumsum((self.y**2) @ self.w)])
 
-    def between(self, a_first: np.ndarray, b_first: np.ndarray, k: int):
+    def between(self, a_first: np.ndarray, b_first: np.ndarray, k: int, other: Frames | None = None):
         """Cost and Alignment taking the windows of k frames from b_first onto those from
-        a_first (frame indices, (n,) each)."""
+        a_first (frame indices, (n,) each); b_first in `other`'s frames if given (the same
+        weights)."""
+        o = self if other is None else other
         a_first = np.asarray(a_first, np.int64)
         b_first = np.asarray(b_first, np.int64)
         n = len(a_first)
@@ -244,22 +246,106 @@ class Frames:
             ia = a_first[c0 : c0 + self.CHUNK]
             ib = b_first[c0 : c0 + self.CHUNK]
             Sa = self.s[ia + k] - self.s[ia]
-            Sb = self.s[ib + k] - self.s[ib]
+            Sb = o.s[ib + k] - o.s[ib]
             cross = np.zeros(len(ia), complex)
             ycross = np.zeros(len(ia))
             for t in range(k):
-                cross += (self.c[ia + t] * np.conj(self.c[ib + t])) @ wc
-                ycross += (self.y[ia + t] * self.y[ib + t]) @ self.w
+                cross += (self.c[ia + t] * np.conj(o.c[ib + t])) @ wc
+                ycross += (self.y[ia + t] * o.y[ib + t]) @ self.w
             X = cross - Sa * np.conj(Sb) / W
             va = self.ss[ia + k] - self.ss[ia] - (Sa.real**2 + Sa.imag**2) / W
-            vb = self.ss[ib + k] - self.ss[ib] - (Sb.real**2 + Sb.imag**2) / W
-            vert = self.sy[ia + k] - self.sy[ia] + self.sy[ib + k] - self.sy[ib] - 2.0 * ycross
+            vb = o.ss[ib + k] - o.ss[ib] - (Sb.real**2 + Sb.imag**2) / W
+            vert = self.sy[ia + k] - self.sy[ia] + o.sy[ib + k] - o.sy[ib] - 2.0 * ycross
             sl = slice(c0, c0 + len(ia))
             cost[sl] = np.maximum(va + vb - 2.0 * np.abs(X) + vert, 0.0) / W
             th = np.angle(X)
             t_ = (Sa - np.exp(1j * th) * Sb) / W
             theta[sl], tx[sl], tz[sl] = th, t_.imag, t_.real
         return cost, Alignment(theta, tx, tz)
+
+    def grid(self, other: Frames, a0: int, n: int, b0: int, m: int, k: int, step: int = 1) -> np.ndarray:
+        """Costs (n, m), float32, of the windows of k frames starting at a0 + step * i here
+        (i < n) against those starting at b0 + step * j in `other` (the same weights):
+        between() for every pair at once, in float64 to the end.
+
+        The sums over a window's frames of the two clouds' products (Re and Im of
+        sum w a conj(b), and sum w y_a y_b) are sums down the diagonals of matrices of frame
+        products, one per offset of a frame in its window modulo `step` (a coarse grid costs
+        1 / step of the full one). Each block's points are taken from its own middle so that
+        the sums stay small beside their float64 digits."""
+        out = np.empty((n, m), np.float32)
+        W = self.w.sum() * k
+        sw = np.sqrt(self.w)
+        J = len(self.w)
+        starts_b = b0 + step * np.arange(m)
+        rb = slice(b0, b0 + step * (m - 1) + k)
+        cb = other.c[rb]
+        ob = cb.mean()
+        cb = (cb - ob) * sw
+        B = np.concatenate([cb.real, cb.imag, other.y[rb] * sw], axis=1)  # (frames, 3J)
+        sb = other.s[starts_b + k] - other.s[starts_b]
+        vb = other.ss[starts_b + k] - other.ss[starts_b] - (sb.real**2 + sb.imag**2) / W
+        vb += other.sy[starts_b + k] - other.sy[starts_b]
+        sb = sb - W * ob
+        rows = max(1, min(n, 1_000_000 // max(1, m)))
+        for r0 in range(0, n, rows):
+            r = min(rows, n - r0)
+            lo = a0 + step * r0
+            ra = slice(lo, lo + step * (r - 1) + k)
+            ca = self.c[ra]
+            oa = ca.mean()
+            ca = (ca - oa) * sw
+            ya = self.y[ra] * sw
+            acc = None
+            for off in range(min(step, k)):
+                kr = (k - off + step - 1) // step  # the window's frames at this offset
+                ia = np.arange(r + kr - 1) * step + off  # in ra: all there, as (kr - 1) step + off < k
+                ib = np.arange(m + kr - 1) * step + off  # in rb
+                # Re(a conj b) = ar br + ai bi and Im = ai br - ar bi, as one product
+                A = np.block([[ca.real[ia], ca.imag[ia]], [ca.imag[ia], -ca.real[ia]]])
+                Bo = B[ib]
+                prod = np.empty((3, len(ia), len(ib)))
+                np.matmul(A, Bo[:, : 2 * J].T, out=prod[:2].reshape(2 * len(ia), len(ib)))
+                np.matmul(ya[ia], Bo[:, 2 * J :].T, out=prod[2])
+                part = _window_sums(prod, kr)
+                acc = part if acc is None else acc.__iadd__(part)
+            assert acc is not None  # min(step, k) >= 1 offsets
+            re, im, yy = acc
+            starts_a = lo + step * np.arange(r)
+            sa = self.s[starts_a + k] - self.s[starts_a]
+            va = self.ss[starts_a + k] - self.ss[starts_a] - (sa.real**2 + sa.imag**2) / W
+            va += self.sy[starts_a + k] - self.sy[starts_a]
+            sa = sa - W * oa
+            # the centred clouds' cross sum: sum w a conj(b) - Sa conj(Sb) / W
+            re -= (sa.real[:, None] * sb.real[None, :] + sa.imag[:, None] * sb.imag[None, :]) / W
+            im -= (sa.imag[:, None] * sb.real[None, :] - sa.real[:, None] * sb.imag[None, :]) / W
+            re *= re
+            im *= im
+            re += im
+            cost = np.sqrt(re, out=re)
+            cost += yy
+            cost *= -2.0
+            cost += va[:, None]
+            cost += vb[None, :]
+            np.maximum(cost, 0.0, out=cost)
+            out[r0 : r0 + r] = cost / W
+        return out
+
+
+def _window_sums(p: np.ndarray, k: int) -> np.ndarray:
+    """(..., n, m) sums of p (..., n + k - 1, m + k - 1) over k steps down its diagonals:
+    out[..., i, j] = sum over t < k of p[..., i + t, j + t], as running sums a row at a time
+    (fewer passes over memory than adding k shifted copies). p is overwritten."""
+    R, C = p.shape[-2:]
+    n, m = R - k + 1, C - k + 1
+    if k == 1:
+        return p
+    run = p  # in place: the caller's products are not used again
+    for i in range(1, R):
+        run[..., i, 1:] += run[..., i - 1, :-1]
+    out = run[..., k - 1 :, k - 1 :].copy()
+    out[..., 1:, 1:] -= run[..., : n - 1, : m - 1]
+    return out
 
 
 def cm(cost) -> np.ndarray:

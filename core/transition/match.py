@@ -1,0 +1,375 @@
+"""Cut points the data suggests (Kovar, Gleicher & Pighin 2002; thesis 5.2): the distance
+between every frame of A, as an out-point, and every frame of B, as an in-point, whose
+local minima are the good places to cut.
+
+The distance at (i, j) is the transition distance of distance.py (point clouds over a
+window, aligned by a yaw and a ground move, in cm) between the window of WINDOW_S
+(blend.window_frames) centred on A's frame i and the one centred on B's frame j: the two
+moments look alike when the bodies around them move alike. A frame whose centred window
+does not fit in its clip has no distance. B at another frame rate is resampled to A's, as
+a transition does; its frames are reported in its own numbering.
+
+The grid is distance.Frames.grid: the windows' distances for every pair at once, in
+float64, rounded to float32. Its local minima are checked with Frames.between (the sums
+of distance.distance, the search's, pair by pair): a cell is a match when its distance is
+no more than its 8 neighbours'. A grid of more than `work` pairs goes coarse to fine:
+every s-th frame of both clips, then, lowest first, the coarse cells the triangle
+inequality cannot rule out, until the best matches found are below every bound left. The
+matches are those of the full grid either way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..clip import Clip
+from ..resample import resample
+from ..runs import true_runs
+from . import blend, warnings
+from .distance import Frames, joint_weights
+
+TOP = 10  # matches reported
+MIN_GAP_S = 0.5  # matches at least this far apart in both clips
+WORK = 2.5e8  # pairs one grid computes at once (about 2 s here); past it, coarse to fine
+LIVE_WORK = 2.5e5  # the same while a cut is dragged: a grid inside one frame
+EPS = 1e-6  # the grid's error bound, relative to its largest cost (float32 rounds at 6e-8)
+
+
+@dataclass
+class Match:
+    a_out: int  # A's frame, in A's numbering
+    b_in: int  # B's frame, in B's numbering
+    distance_cm: float
+
+    def as_dict(self) -> dict:
+        return {"a_out": self.a_out, "b_in": self.b_in, "distance_cm": round(self.distance_cm, 4)}
+
+
+@dataclass
+class Result:
+    """The grid (rows: A's frames `a_frames`, columns: B's `b_frames`, both every `stride`-th
+    frame of the range, in each clip's own numbering) of costs in cm^2 (float32), and the
+    matches found on it, best first."""
+
+    a_frames: np.ndarray
+    b_frames: np.ndarray
+    cost: np.ndarray
+    stride: int
+    a_range: tuple[int, int]
+    b_range: tuple[int, int]
+    matches: list[Match] = field(default_factory=list)
+
+    @property
+    def cm(self) -> np.ndarray:
+        return np.sqrt(np.maximum(self.cost, 0.0))
+
+    def at(self, a_out: int, b_in: int) -> float:
+        """The grid's distance (cm) at the cell nearest to A's frame a_out and B's b_in."""
+        i = int(np.argmin(np.abs(self.a_frames - a_out)))
+        j = int(np.argmin(np.abs(self.b_frames - b_in)))
+        return float(np.sqrt(max(float(self.cost[i, j]), 0.0)))
+
+    def as_dict(self, a_name: str, b_name: str) -> dict:
+        return {
+            "a": a_name,
+            "b": b_name,
+            "a_range": list(self.a_range),
+            "b_range": list(self.b_range),
+            "matches": [m.as_dict() for m in self.matches],
+        }
+
+
+class Side:
+    """One clip made ready for matching at a frame rate: its positions (cm), ready for window distances."""
+
+    def __init__(self, clip: Clip, fps: float):
+        self.clip = clip
+        self.own_fps = clip.fps
+        c = resample(clip, fps) if abs(clip.fps - fps) > 1e-6 * fps else clip
+        self.fps = c.fps
+        self.n_frames = c.n_frames
+        self.k = blend.window_frames(fps)
+        self.h = (self.k - 1) // 2  # the window's frames before its centre
+        self.positions = warnings.source_positions_cm(c, 0, c.n_frames).astype(np.float64)
+        self.weights = joint_weights(c.skeleton)
+        self.frames = Frames(self.positions, self.weights)
+
+    @property
+    def centres(self) -> tuple[int, int]:
+        """The first and last frame (at self.fps) whose centred window fits."""
+        return self.h, self.n_frames - self.k + self.h
+
+    def to_own(self, f) -> np.ndarray:
+        """Frames at self.fps in the clip's own numbering."""
+        return np.rint(np.asarray(f) * self.own_fps / self.fps).astype(int)
+
+    def from_own(self, f: int) -> int:
+        return int(round(f * self.fps / self.own_fps))
+
+
+_SIDES: dict = {}
+
+
+def side(clip: Clip, fps: float) -> Side:
+    """Side of a clip, kept for the next match of the same clip (a dragged cut asks often)."""
+    key = (id(clip), round(fps, 6))
+    hit = _SIDES.get(key)
+    if hit is not None and hit.clip is clip:
+        return hit
+    if len(_SIDES) > 16:
+        _SIDES.clear()
+    s = _SIDES[key] = Side(clip, fps)
+    return s
+
+
+def check_pair(a: Clip, b: Clip) -> None:
+    if a.skeleton.n_joints != b.skeleton.n_joints or not np.array_equal(a.skeleton.parents, b.skeleton.parents):
+        raise ValueError(
+            f"{a.name or 'A'} and {b.name or 'B'} have different skeletons "
+            f"({a.n_joints} and {b.n_joints} joints): a match compares clips of one skeleton"
+        )
+
+
+def _frames(s: Side, rng: tuple[int, int] | None, role: str, name: str) -> np.ndarray:
+    """The frames (at s.fps) of the range given in the clip's own numbering, inclusive, that
+    have a centred window."""
+    lo, hi = s.centres
+    if rng is not None:
+        lo = max(lo, s.from_own(rng[0]))
+        hi = min(hi, s.from_own(rng[1]))
+    if hi < lo:
+        given = f" in {role}'s range {rng[0]}:{rng[1]}" if rng is not None else ""
+        first, last = s.to_own(s.centres[0]), s.to_own(s.centres[1])
+        raise ValueError(
+            f"{name}: no frame{given} has a full window around it (frames {first}-{last} of {s.clip.n_frames} do)"
+        )
+    return np.arange(lo, hi + 1)
+
+
+def exact(a: Side, b: Side, ia: np.ndarray, jb: np.ndarray) -> np.ndarray:
+    """Costs (n,) in cm^2, float64, of the windows centred on A's frames ia and B's jb."""
+    ia = np.asarray(ia, np.int64)
+    jb = np.asarray(jb, np.int64)
+    if not len(ia):
+        return np.zeros(0)
+    return a.frames.between(ia - a.h, jb - b.h, a.k, b.frames)[0]
+
+
+def _block(a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, step: int = 1) -> np.ndarray:
+    """The grid of the windows centred on rows[0], rows[0] + step, ... (len(rows) of them)
+    of A and cols[0], cols[0] + step, ... of B."""
+    return a.frames.grid(b.frames, int(rows[0]) - a.h, len(rows), int(cols[0]) - b.h, len(cols), a.k, step)
+
+
+def _grid(a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, step: int, progress) -> np.ndarray:
+    """The grid of the windows centred on frames rows (A) and cols (B), each every step-th
+    frame of the clip, in row blocks, telling `progress`."""
+    out = np.empty((len(rows), len(cols)), np.float32)
+    block = max(1, 2_000_000 // max(1, len(cols)))
+    for r0 in range(0, len(rows), block):
+        out[r0 : r0 + block] = _block(a, b, rows[r0 : r0 + block], cols, step)
+        if progress is not None:
+            progress(min(1.0, (r0 + block) / len(rows)))
+    return out
+
+
+_NEIGHBOURS = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj])
+
+
+def _eps(g: np.ndarray) -> float:
+    """A bound (cm^2) on how far a cell of grid g may be from its float64 value."""
+    return float(EPS * (float(g.max()) if g.size else 0.0) + 1e-6)
+
+
+def _low(v: np.ndarray) -> np.ndarray:
+    """The least of each cell's 3 x 3 neighbourhood (itself included; inf beyond the edges)."""
+    rows = v.copy()
+    np.minimum(rows[1:], v[:-1], out=rows[1:])
+    np.minimum(rows[:-1], v[1:], out=rows[:-1])
+    out = rows.copy()
+    np.minimum(out[:, 1:], rows[:, :-1], out=out[:, 1:])
+    np.minimum(out[:, :-1], rows[:, 1:], out=out[:, :-1])
+    return out
+
+
+class _Fine:
+    """The fine grid (A's frames `rows` by B's `cols`) as far as it is known: float32
+    values, inf where not computed; `floor` is a lower bound (cm^2) on every cell not
+    computed, `e` a bound on a computed cell's error."""
+
+    def __init__(self, a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, e: float, values=None):
+        self.a, self.b, self.rows, self.cols, self.e = a, b, rows, cols, e
+        self.v = np.full((len(rows), len(cols)), np.inf, np.float32) if values is None else values
+        self.floor = np.inf if values is not None else 0.0
+
+    def fill(self, r0: int, r1: int, c0: int, c1: int) -> None:
+        """Compute the block of row indices r0..r1 - 1 by column indices c0..c1 - 1."""
+        self.v[r0:r1, c0:c1] = _block(self.a, self.b, self.rows[r0:r1], self.cols[c0:c1])
+
+    def candidates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Known cells within the error bound of being no more than their 8 neighbours
+        (a neighbour not known is more, for a cell below `floor`)."""
+        v = self.v
+        ri, ci = np.nonzero((v <= _low(v) + 2 * self.e) & (v - self.e < self.floor))
+        return ri, ci
+
+    def exact(self, ri: np.ndarray, ci: np.ndarray) -> np.ndarray:
+        return exact(self.a, self.b, self.rows[ri], self.cols[ci])
+
+    def minima(self, ri: np.ndarray, ci: np.ndarray):
+        """Of candidate cells, those no more than any neighbour in float64, with their cost."""
+        here = self.exact(ri, ci)
+        ok = here < self.floor
+        n_r, n_c = self.v.shape
+        for di, dj in _NEIGHBOURS:
+            ni, nj = ri + di, ci + dj
+            m = np.flatnonzero((ni >= 0) & (ni < n_r) & (nj >= 0) & (nj < n_c) & ok)
+            m = m[self.v[ni[m], nj[m]] - self.e <= here[m]]  # the others are more in any precision
+            if len(m):
+                ok[m[self.exact(ni[m], nj[m]) < here[m]]] = False
+        return ri[ok], ci[ok], here[ok]
+
+
+def _pick(ia, jb, cost, top: int, gap: int) -> list[int]:
+    """Greedily, best first: matches at least `gap` frames from every one taken, in both clips."""
+    order = np.argsort(cost, kind="stable")
+    got: list[int] = []
+    for i in order:
+        if len(got) >= top:
+            break
+        if all(abs(ia[i] - ia[g]) >= gap and abs(jb[i] - jb[g]) >= gap for g in got):
+            got.append(int(i))
+    return got
+
+
+def _select(fine: _Fine, top: int, gap: int):
+    """The top matches of the known grid (row and column indices, exact costs) and whether
+    they are final: every cell left unverified is surely worse. Candidates are verified
+    best first, in growing batches."""
+    ri, ci = fine.candidates()
+    order = np.argsort(fine.v[ri, ci], kind="stable")
+    ri, ci = ri[order], ci[order]
+    got_r, got_c, got_v = np.zeros(0, int), np.zeros(0, int), np.zeros(0)
+    done, batch = 0, 64
+    while True:
+        r, c, v = fine.minima(ri[done : done + batch], ci[done : done + batch])
+        got_r, got_c, got_v = np.r_[got_r, r], np.r_[got_c, c], np.r_[got_v, v]
+        done += batch
+        batch *= 2
+        rest = float(fine.v[ri[done], ci[done]]) - fine.e if done < len(ri) else np.inf
+        sure = min(rest, fine.floor)  # every cell not verified costs at least this
+        picks = _pick(fine.rows[got_r], fine.cols[got_c], got_v, top, gap)
+        final = [p for p in picks if got_v[p] < sure]
+        if len(final) == len(picks) and (len(picks) >= top or done >= len(ri)):
+            return got_r[picks], got_c[picks], got_v[picks], len(picks) >= top or fine.floor == np.inf
+        if done >= len(ri):
+            return got_r[final], got_c[final], got_v[final], False
+
+
+def _cells(n: int, s: int) -> tuple[np.ndarray, np.ndarray]:
+    """Coarse cells of s fine indices over 0..n - 1: their starts and their centres, every
+    s-th index (near the middle of each cell, and never past n - 1)."""
+    starts = np.arange(0, n, s)
+    return starts, starts + min(s // 2, n - 1 - int(starts[-1]))
+
+
+def _radii(s: Side, frames: np.ndarray, starts: np.ndarray, centres: np.ndarray, e: float) -> np.ndarray:
+    """Per coarse cell, the largest distance (cm) from its centre's window to any of its
+    frames' windows, with the error bound."""
+    cell = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(frames)]))
+    d = s.frames.between(frames - s.h, frames[centres[cell]] - s.h, s.k)[0]
+    r = np.zeros(len(starts))
+    np.maximum.at(r, cell, d)
+    return np.sqrt(r + e)
+
+
+def _minima(a: Side, b: Side, rows, cols, s: int, g: np.ndarray, top: int, gap: int):
+    """The top exact matches (row indices, column indices, costs) over the grid of rows x
+    cols whose coarse grid (stride s, at the cells' centres) is g.
+
+    With s > 1, the triangle inequality (the square root of the distance is a metric
+    between windows up to a yaw and a ground move) bounds every fine cell from below by
+    its coarse cell's distance less the two cells' radii; coarse cells are computed in
+    full, lowest bound first, until the best matches found are below every bound left."""
+    e = _eps(g)
+    if s == 1:
+        r, c, v, _ = _select(_Fine(a, b, rows, cols, e, g), top, gap)
+        return r, c, v
+    fine = _Fine(a, b, rows, cols, e)
+    (rs, rc), (cs, cc) = _cells(len(rows), s), _cells(len(cols), s)
+    ra = _radii(a, rows, rs, rc, e)
+    rb = _radii(b, cols, cs, cc, e)
+    lb = np.maximum(np.sqrt(np.maximum(g.astype(np.float64) - e, 0.0)) - ra[:, None] - rb[None, :], 0.0) ** 2
+    fine.v[rc[:, None], cc[None, :]] = g
+    ci, cj = np.nonzero(g <= _low(g))
+    picks = _pick(rows[rc[ci]], cols[cc[cj]], g[ci, cj], top, gap)
+    tau = float(g[ci[picks], cj[picks]].max()) if len(picks) >= top else np.inf
+    refined = np.zeros(g.shape, bool)
+    while True:
+        todo = ~refined & (lb <= tau + e)
+        for r in np.flatnonzero(todo.any(axis=1)):
+            r1 = int(min(rs[r] + s, len(rows)))
+            for c0, c1 in true_runs(todo[r]):
+                fine.fill(int(rs[r]), r1, int(cs[c0]), int(min(cs[c1 - 1] + s, len(cols))))
+        refined |= todo
+        fine.floor = float(lb[~refined].min()) if (~refined).any() else np.inf
+        r, c, v, final = _select(fine, top, gap)
+        if final or fine.floor == np.inf:
+            return r, c, v
+        tau = max(2.0 * tau, fine.floor) if np.isfinite(tau) else np.inf
+
+
+def compute(
+    a: Clip,
+    b: Clip,
+    a_range: tuple[int, int] | None = None,
+    b_range: tuple[int, int] | None = None,
+    top: int = TOP,
+    min_gap_s: float = MIN_GAP_S,
+    work: float = WORK,
+    progress: Callable[[float], None] | None = None,
+) -> Result:
+    """The grid of A's out-points against B's in-points over the ranges (each clip's own
+    frame numbers, both ends included; None: the whole clip) and its `top` best local
+    minima at least min_gap_s apart in both clips. The grid is computed in full up to
+    `work` pairs, else coarse to fine (the matches are the same). `progress(fraction)` is
+    told how far the grid is (it may raise to stop)."""
+    check_pair(a, b)
+    sa, sb = side(a, a.fps), side(b, a.fps)
+    rows = _frames(sa, a_range, "A", a.name or "A")
+    cols = _frames(sb, b_range, "B", b.name or "B")
+    s = max(1, int(np.ceil(np.sqrt(len(rows) * len(cols) / work))))
+    rc, cc = _cells(len(rows), s)[1], _cells(len(cols), s)[1]
+    g = _grid(sa, sb, rows[rc], cols[cc], s, progress)
+    gap = max(1, int(round(min_gap_s * a.fps)))
+    ri, ci, cost = _minima(sa, sb, rows, cols, s, g, top, gap)
+    # A is never resampled; B's frames go back to its own numbering
+    matches = [Match(int(rows[i]), int(sb.to_own(cols[j])), float(np.sqrt(v))) for i, j, v in zip(ri, ci, cost)]
+    a_span = (int(rows[0]), int(rows[-1]))
+    b_span = (int(sb.to_own(cols[0])), int(sb.to_own(cols[-1])))
+    return Result(rows[rc], sb.to_own(cols[cc]), g, s, a_span, b_span, matches)
+
+
+def nearest(result: Result, a_out: int, b_in: int, within_s: float, fps_a: float, fps_b: float) -> Match | None:
+    """The best match within `within_s` seconds of (a_out, b_in) in both clips."""
+    ok = [
+        m
+        for m in result.matches
+        if abs(m.a_out - a_out) <= within_s * fps_a + 1e-9 and abs(m.b_in - b_in) <= within_s * fps_b + 1e-9
+    ]
+    return min(ok, key=lambda m: m.distance_cm) if ok else None
+
+
+def snap(a: Clip, a_out: int, b: Clip, b_in: int, within_s: float = 1.0) -> Match | None:
+    """The best match within `within_s` seconds of the cut (a_out, b_in), None if the ranges
+    have none (one match: the best local minimum of the grid around the cut)."""
+    ra = (max(0, a_out - int(round(within_s * a.fps))), min(a.n_frames - 1, a_out + int(round(within_s * a.fps))))
+    rb = (max(0, b_in - int(round(within_s * b.fps))), min(b.n_frames - 1, b_in + int(round(within_s * b.fps))))
+    try:
+        r = compute(a, b, ra, rb, top=1, work=LIVE_WORK)
+    except ValueError:
+        return None
+    return r.matches[0] if r.matches else None
