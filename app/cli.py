@@ -20,6 +20,7 @@ COMMANDS = {
     "codec-stats": "size, error and speed of a codec on clips (the benchmark table)",
     "footslide": "foot slide of clips: contacts, cm per contact-frame, skating, the worst contacts",
     "index": "build (or refresh) the motion database of a folder, cached for transitions",
+    "match": "where clip A's out-points meet clip B's in-points: the best cut points, as a table, JSON or heat map",
     "transition": "join clip A's end to clip B's start with a transition, into one BVH",
     "inbetween": "fill the transition frames of in-betweening windows (a folder with windows.json)",
     "sequence": "join pieces of clips (FILE@IN:OUT ...) with transitions into one BVH, and save it as a project",
@@ -880,11 +881,18 @@ HANDLERS = {
     "codec-stats": cmd_codec_stats,
     "footslide": cmd_footslide,
     "index": cmd_index,
+    "match": lambda argv: _match_command(argv),
     "transition": cmd_transition,
     "inbetween": cmd_inbetween,
     "sequence": lambda argv: _sequence_command("cmd_sequence", argv),
     "render-sequence": lambda argv: _sequence_command("cmd_render_sequence", argv),
 }
+
+
+def _match_command(argv) -> int:
+    from app import match_cli
+
+    return match_cli.cmd_match(argv)
 
 
 def _sequence_command(name: str, argv) -> int:

@@ -52,7 +52,16 @@ def _database(folder: str | None, progress: bool):
     return _open_db(argparse.Namespace(db=folder, progress=progress, no_mirror=False, cache=None))
 
 
-def _render_and_write(project, clips, db, output: str, as_json: bool, progress: bool) -> int:
+def _snap_line(s) -> str:
+    if s.distance_cm is None:
+        return f"cut {s.index + 1}: kept at A out {s.a_out[0]}, B in {s.b_in[0]}: {s.note}"
+    return (
+        f"cut {s.index + 1}: A out {s.a_out[0]} -> {s.a_out[1]}, B in {s.b_in[0]} -> {s.b_in[1]} "
+        f"(match {s.distance_cm:.2f} cm, direct pop {s.pop:.2f}x)"
+    )
+
+
+def _render_and_write(project, clips, db, output: str, as_json: bool, progress: bool, extra=None) -> int:
     from core import io
     from core.sequence import Renderer, SequenceError
 
@@ -73,6 +82,7 @@ def _render_and_write(project, clips, db, output: str, as_json: bool, progress: 
         _fail(f"{output}: cannot write: {e.strerror or e}")
         return 1
     report = rendered.report()
+    report.update(extra or {})
     if as_json:
         print(json.dumps(report, indent=2))
     else:
@@ -100,7 +110,7 @@ def _check_output(output: str, inputs) -> str | None:
 
 def cmd_sequence(argv) -> int:
     from core import project as proj
-    from core.sequence import MODES, Cut, Sequence, Transition
+    from core.sequence import MODES, Cut, Sequence, Transition, snap_cuts
 
     p = argparse.ArgumentParser(
         prog="seam sequence",
@@ -114,10 +124,20 @@ def cmd_sequence(argv) -> int:
     p.add_argument("--db", metavar="DIR", help="folder of capture files the transition pieces come from")
     p.add_argument("--mode", choices=MODES, default=None, help="direct, search or graph (default: search with --db)")
     p.add_argument("--length", default="auto", metavar="L|auto", help="transition frames, or auto (default)")
+    p.add_argument(
+        "--snap",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="move each cut to the best match (seam match) within this many seconds of its out- and in-point",
+    )
     p.add_argument("--project", metavar="OUT.seamproj", help="also save the sequence as a project")
     p.add_argument("--progress", action="store_true", help="show the progress bars even when not on a terminal")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     args = p.parse_args(argv)
+    if args.snap is not None and not args.snap > 0:
+        _fail(f"--snap {args.snap:g}: the seconds a cut may move are more than 0")
+        return 2
     mode = args.mode or ("search" if args.db else "direct")
     if mode != "direct" and not args.db:
         _fail(f"--mode {mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
@@ -158,12 +178,19 @@ def cmd_sequence(argv) -> int:
             return 2
         cuts.append(Cut(k, a, b))
     seq = Sequence(tuple(cuts), tuple(Transition(mode, length, length) for _ in cuts[1:]))
+    snapped: list = []
+    if args.snap is not None:
+        seq, snapped = snap_cuts(seq, clips, args.snap)
+        if not args.json:
+            for s in snapped:
+                print(_snap_line(s))
     db, problem = _database(args.db, args.progress)
     if problem:
         _fail(problem)
         return 1
     project = proj.Project(paths, seq, os.path.abspath(args.db) if args.db else None)
-    status = _render_and_write(project, clips, db, args.output, args.json, args.progress)
+    extra = {"snapped": [s.as_dict() for s in snapped]} if args.snap is not None else None
+    status = _render_and_write(project, clips, db, args.output, args.json, args.progress, extra)
     if status == 0 and args.project:
         try:
             proj.save(project, args.project)

@@ -20,7 +20,7 @@ import numpy as np
 from . import fk
 from .clip import Clip
 from .resample import resample
-from .transition import blend, graph, join
+from .transition import blend, graph, join, match
 from .transition.blend import SHAPES, Seams
 from .transition.database import Database
 from .transition.distance import Alignment, cm, distance, joint_weights
@@ -143,6 +143,46 @@ class Sequence:
 
 
 # --- what rendering gives ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Snapped:
+    """What snap_cuts did at the cut between cuts `index` and `index + 1`: A's out-point and
+    B's in-point before and after, and the distance there (None: no match within reach)."""
+
+    index: int
+    a_out: tuple[int, int]
+    b_in: tuple[int, int]
+    distance_cm: float | None
+    pop: float | None = None  # the direct join's largest pop ratio there
+    note: str = ""  # why the cut was kept
+
+    def as_dict(self) -> dict:
+        return {
+            "transition": self.index,
+            "a_out": list(self.a_out),
+            "b_in": list(self.b_in),
+            "distance_cm": None if self.distance_cm is None else round(self.distance_cm, 4),
+            "pop": None if self.pop is None else round(self.pop, 3),
+            **({"note": self.note} if self.note else {}),
+        }
+
+
+def snap_cuts(sequence: Sequence, clips: list, within_s: float) -> tuple[Sequence, list[Snapped]]:
+    """Every cut moved to the best match (match.snap) within `within_s` seconds of its out-
+    and in-point, left to right, each piece kept whole (an out-point never before its
+    piece's first frame, an in-point never past its piece's last)."""
+    seq, done = sequence, []
+    for i in range(len(seq.cuts) - 1):
+        ca, cb = seq.cuts[i], seq.cuts[i + 1]
+        s = match.snap(clips[ca.clip], ca.end, clips[cb.clip], cb.start, within_s, a_first=ca.start, b_last=cb.end)
+        m = s.match
+        if m is None:
+            done.append(Snapped(i, (ca.end, ca.end), (cb.start, cb.start), None, note=s.note))
+            continue
+        seq = seq.with_cut(i, end=m.a_out).with_cut(i + 1, start=m.b_in)
+        done.append(Snapped(i, (ca.end, m.a_out), (cb.start, m.b_in), m.distance_cm, m.pop))
+    return seq, done
 
 
 @dataclass

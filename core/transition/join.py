@@ -145,6 +145,12 @@ def _sources_cm(a: Clip, a_out: int, b: Clip, b_in: int) -> tuple[np.ndarray, np
     )
 
 
+def direct_pop(a: Clip, a_out: int, b: Clip, b_in: int) -> float:
+    """The largest pop ratio (peak_pop) of the direct join at this cut, its length chosen as
+    direct() chooses it: how well a cut joins without a database."""
+    return peak_pop(direct(a, a_out, b, b_in), a, _sources_cm(a, a_out, b, b_in))[0]
+
+
 def peak_pop(j: Join, a: Clip, sources: tuple[np.ndarray, np.ndarray]) -> tuple[float, int]:
     """The join's largest pop ratio over the body's joints (metrics.pop_ratios against the
     sources' positions, _sources_cm) and the joint."""

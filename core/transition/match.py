@@ -35,6 +35,9 @@ TOP = 10  # matches reported
 MIN_GAP_S = 0.5  # matches at least this far apart in both clips
 WORK = 2.5e8  # pairs one grid computes at once (about 2 s here); past it, coarse to fine
 LIVE_WORK = 2.5e5  # the same while a cut is dragged: a grid inside one frame
+SNAP_TRIED = 4  # matches near a cut whose direct joins a snap tries, best first
+SNAP_GAP_S = 0.1  # those matches at least this far apart
+POP_SLACK = 0.1  # a snap pops at most this much more than the cut it moves
 EPS = 1e-6  # the grid's error bound, relative to its largest cost (float32 rounds at 6e-8)
 
 
@@ -43,9 +46,13 @@ class Match:
     a_out: int  # A's frame, in A's numbering
     b_in: int  # B's frame, in B's numbering
     distance_cm: float
+    pop: float | None = None  # snap(): the direct join's largest pop ratio (metrics.pop_ratios)
 
     def as_dict(self) -> dict:
-        return {"a_out": self.a_out, "b_in": self.b_in, "distance_cm": round(self.distance_cm, 4)}
+        d = {"a_out": self.a_out, "b_in": self.b_in, "distance_cm": round(self.distance_cm, 4)}
+        if self.pop is not None:
+            d["pop"] = round(self.pop, 3)
+        return d
 
 
 @dataclass
@@ -126,11 +133,16 @@ def side(clip: Clip, fps: float) -> Side:
 
 
 def check_pair(a: Clip, b: Clip) -> None:
-    if a.skeleton.n_joints != b.skeleton.n_joints or not np.array_equal(a.skeleton.parents, b.skeleton.parents):
-        raise ValueError(
-            f"{a.name or 'A'} and {b.name or 'B'} have different skeletons "
-            f"({a.n_joints} and {b.n_joints} joints): a match compares clips of one skeleton"
-        )
+    """A ValueError unless a and b are on one skeleton (the same joints, parented alike)."""
+    if a.skeleton.n_joints != b.skeleton.n_joints:
+        how = f"{a.n_joints} and {b.n_joints} joints"
+    elif not np.array_equal(a.skeleton.parents, b.skeleton.parents):
+        how = f"{a.n_joints} joints each, parented differently"
+    else:
+        return
+    raise ValueError(
+        f"{a.name or 'A'} and {b.name or 'B'} have different skeletons ({how}): a match compares clips of one skeleton"
+    )
 
 
 def _frames(s: Side, rng: tuple[int, int] | None, role: str, name: str) -> np.ndarray:
@@ -353,23 +365,57 @@ def compute(
     return Result(rows[rc], sb.to_own(cols[cc]), g, s, a_span, b_span, matches)
 
 
-def nearest(result: Result, a_out: int, b_in: int, within_s: float, fps_a: float, fps_b: float) -> Match | None:
-    """The best match within `within_s` seconds of (a_out, b_in) in both clips."""
-    ok = [
-        m
-        for m in result.matches
-        if abs(m.a_out - a_out) <= within_s * fps_a + 1e-9 and abs(m.b_in - b_in) <= within_s * fps_b + 1e-9
-    ]
-    return min(ok, key=lambda m: m.distance_cm) if ok else None
+@dataclass
+class Snap:
+    """What snap() found: the match to move the cut to (None: keep it) and why not."""
+
+    match: Match | None
+    note: str = ""
 
 
-def snap(a: Clip, a_out: int, b: Clip, b_in: int, within_s: float = 1.0) -> Match | None:
-    """The best match within `within_s` seconds of the cut (a_out, b_in), None if the ranges
-    have none (one match: the best local minimum of the grid around the cut)."""
-    ra = (max(0, a_out - int(round(within_s * a.fps))), min(a.n_frames - 1, a_out + int(round(within_s * a.fps))))
-    rb = (max(0, b_in - int(round(within_s * b.fps))), min(b.n_frames - 1, b_in + int(round(within_s * b.fps))))
+def snap(
+    a: Clip, a_out: int, b: Clip, b_in: int, within_s: float = 1.0, a_first: int = 0, b_last: int | None = None
+) -> Snap:
+    """Where to move the cut (a_out, b_in): of the best SNAP_TRIED matches within
+    `within_s` seconds of it in both clips (A's out-point no earlier than a_first, B's
+    in-point no later than b_last: the pieces either side stay whole), the best whose direct
+    join pops no joint past metrics.POP (join.direct_pop), else the one that pops least.
+    No move where there is no match within reach, or where it would pop more (by
+    POP_SLACK) than the cut as it is: a snap never makes a join worse. The Match's `pop`
+    says how its direct join pops."""
+    from . import join, metrics
+
+    wa, wb = int(round(within_s * a.fps)), int(round(within_s * b.fps))
+    b_last = b.n_frames - 1 if b_last is None else b_last
+    ra = (max(a_first, a_out - wa), min(a.n_frames - 1, a_out + wa))
+    rb = (max(0, b_in - wb), min(b_last, b_in + wb))
+    reach = f"within {within_s:g} s"
+    if ra[1] < ra[0] or rb[1] < rb[0]:
+        return Snap(None, f"no frames {reach}")
     try:
-        r = compute(a, b, ra, rb, top=1, work=LIVE_WORK)
-    except ValueError:
-        return None
-    return r.matches[0] if r.matches else None
+        r = compute(a, b, ra, rb, top=SNAP_TRIED, min_gap_s=SNAP_GAP_S, work=LIVE_WORK)
+    except ValueError as e:
+        return Snap(None, str(e))
+    if not r.matches:
+        return Snap(None, f"no match {reach}")
+    bj = resample(b, a.fps) if abs(b.fps - a.fps) > 1e-6 * a.fps else b
+
+    def pop(a_f: int, b_f: int) -> float:
+        return join.direct_pop(a, a_f, bj, min(bj.n_frames - 1, int(round(b_f * bj.fps / b.fps))))
+
+    best, least = r.matches[0], np.inf
+    for m in r.matches:
+        m.pop = p = pop(m.a_out, m.b_in)
+        if p <= metrics.POP:  # the best that joins without a pop
+            best, least = m, p
+            break
+        if p < least:
+            best, least = m, p
+    if (best.a_out, best.b_in) != (a_out, b_in):
+        here = pop(a_out, b_in)
+        if least > here + POP_SLACK:
+            return Snap(
+                None,
+                f"the matches {reach} join with a bigger pop ({least:.1f}x) than the cut as it is ({here:.1f}x)",
+            )
+    return Snap(best)

@@ -12,6 +12,7 @@ from core.resample import resample
 from core.transition import distance as D
 from core.transition import match as M
 from core.transition.blend import window_frames
+from core.transition.metrics import POP
 
 
 @pytest.fixture(scope="module")
@@ -133,5 +134,7 @@ def test_snap_finds_the_best_match_within_a_second(clips):
     a, b = clips
     r = M.compute(a, b, (60, 120), (60, 120), top=1)
     best = r.matches[0]
-    got = M.snap(a, 90, b, 90, within_s=1.0)
-    assert got is not None and (got.a_out, got.b_in) == (best.a_out, best.b_in)
+    got = M.snap(a, 90, b, 90, within_s=1.0).match
+    assert got is not None and got.pop is not None
+    if got.pop <= POP:  # the best match, unless its direct join pops
+        assert (got.a_out, got.b_in) == (best.a_out, best.b_in)
