@@ -375,9 +375,10 @@ def direct_move(a: Clip, a_out: int, b: Clip, b_in: int, length: int) -> Alignme
     k = window_frames(a.fps)
     wa = window(a, a_out, k, True)
     wb = window(b, b_in, k, False, a.fps)
+    n = min(len(wa), len(wb))  # a cut near a clip's end has fewer frames on that side
     from .distance import joint_weights
 
-    _, al = distance(wa, wb, joint_weights(a.skeleton))
+    _, al = distance(wa[len(wa) - n :], wb[:n], joint_weights(a.skeleton))
     turn = Alignment(al.theta, np.zeros(()), np.zeros(()))
     # the body's joint, wherever the rig has it (not a static reference above it); on a
     # lifted clip (core.motion_root) it is a root, and its translation is where it is

@@ -263,8 +263,10 @@ class Frames:
             theta[sl], tx[sl], tz[sl] = th, t_.imag, t_.real
         return cost, Alignment(theta, tx, tz)
 
-    def grid(self, other: Frames, a0: int, n: int, b0: int, m: int, k: int, step: int = 1) -> np.ndarray:
-        """Costs (n, m), float32, of the windows of k frames starting at a0 + step * i here
+    def grid(
+        self, other: Frames, a0: int, n: int, b0: int, m: int, k: int, step: int = 1, dtype=np.float32
+    ) -> np.ndarray:
+        """Costs (n, m) as `dtype` of the windows of k frames starting at a0 + step * i here
         (i < n) against those starting at b0 + step * j in `other` (the same weights):
         between() for every pair at once, in float64 to the end.
 
@@ -273,7 +275,7 @@ class Frames:
         products, one per offset of a frame in its window modulo `step` (a coarse grid costs
         1 / step of the full one). Each block's points are taken from its own middle so that
         the sums stay small beside their float64 digits."""
-        out = np.empty((n, m), np.float32)
+        out = np.empty((n, m), dtype)
         W = self.w.sum() * k
         sw = np.sqrt(self.w)
         J = len(self.w)
@@ -315,20 +317,19 @@ class Frames:
             sa = self.s[starts_a + k] - self.s[starts_a]
             va = self.ss[starts_a + k] - self.ss[starts_a] - (sa.real**2 + sa.imag**2) / W
             va += self.sy[starts_a + k] - self.sy[starts_a]
-            sa = sa - W * oa
-            # the centred clouds' cross sum: sum w a conj(b) - Sa conj(Sb) / W
-            re -= (sa.real[:, None] * sb.real[None, :] + sa.imag[:, None] * sb.imag[None, :]) / W
-            im -= (sa.imag[:, None] * sb.real[None, :] - sa.real[:, None] * sb.imag[None, :]) / W
+            sa = (sa - W * oa) / W
+            # the centred clouds' cross sum: sum w a conj(b) - Sa conj(Sb) / W, a rank-2 update
+            re -= np.stack([sa.real, sa.imag], 1) @ np.stack([sb.real, sb.imag])
+            im -= np.stack([sa.imag, -sa.real], 1) @ np.stack([sb.real, sb.imag])
             re *= re
             im *= im
             re += im
             cost = np.sqrt(re, out=re)
             cost += yy
-            cost *= -2.0
-            cost += va[:, None]
-            cost += vb[None, :]
-            np.maximum(cost, 0.0, out=cost)
-            out[r0 : r0 + r] = cost / W
+            cost *= -2.0 / W
+            cost += (va / W)[:, None]
+            cost += (vb / W)[None, :]
+            np.maximum(cost, 0.0, out=out[r0 : r0 + r])
         return out
 
 

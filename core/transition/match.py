@@ -33,11 +33,13 @@ from .distance import Frames, joint_weights
 
 TOP = 10  # matches reported
 MIN_GAP_S = 0.5  # matches at least this far apart in both clips
-WORK = 2.5e8  # pairs one grid computes at once (about 2 s here); past it, coarse to fine
-LIVE_WORK = 2.5e5  # the same while a cut is dragged: a grid inside one frame
+WORK = 1.5e6  # pairs computed in full at most; past it, coarse to fine (5000 x 5000: 7x faster)
+LIVE_WORK = WORK  # the same while a cut is dragged (a full grid of 481 x 481 is what is fastest)
 SNAP_TRIED = 4  # matches near a cut whose direct joins a snap tries, best first
 SNAP_GAP_S = 0.1  # those matches at least this far apart
 POP_SLACK = 0.1  # a snap pops at most this much more than the cut it moves
+BAND = 48  # fine rows refined at once (coarse to fine)
+BRIDGE = 384  # fine columns of a gap computed rather than split into two blocks
 EPS = 1e-6  # the grid's error bound, relative to its largest cost (float32 rounds at 6e-8)
 
 
@@ -132,6 +134,14 @@ def side(clip: Clip, fps: float) -> Side:
     return s
 
 
+def same_take(a: Clip, b: Clip) -> bool:
+    """a and b are one take (one clip, or read from one file at one frame rate): its own
+    moments are no match for each other."""
+    if a is b:
+        return True
+    return bool(a.source) and a.source == b.source and a.n_frames == b.n_frames and abs(a.fps - b.fps) < 1e-6
+
+
 def check_pair(a: Clip, b: Clip) -> None:
     """A ValueError unless a and b are on one skeleton (the same joints, parented alike)."""
     if a.skeleton.n_joints != b.skeleton.n_joints:
@@ -170,19 +180,19 @@ def exact(a: Side, b: Side, ia: np.ndarray, jb: np.ndarray) -> np.ndarray:
     return a.frames.between(ia - a.h, jb - b.h, a.k, b.frames)[0]
 
 
-def _block(a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, step: int = 1) -> np.ndarray:
+def _block(a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, step: int = 1, dtype=np.float32) -> np.ndarray:
     """The grid of the windows centred on rows[0], rows[0] + step, ... (len(rows) of them)
     of A and cols[0], cols[0] + step, ... of B."""
-    return a.frames.grid(b.frames, int(rows[0]) - a.h, len(rows), int(cols[0]) - b.h, len(cols), a.k, step)
+    return a.frames.grid(b.frames, int(rows[0]) - a.h, len(rows), int(cols[0]) - b.h, len(cols), a.k, step, dtype)
 
 
-def _grid(a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, step: int, progress) -> np.ndarray:
+def _grid(a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, step: int, progress, dtype=np.float32) -> np.ndarray:
     """The grid of the windows centred on frames rows (A) and cols (B), each every step-th
     frame of the clip, in row blocks, telling `progress`."""
-    out = np.empty((len(rows), len(cols)), np.float32)
+    out = np.empty((len(rows), len(cols)), dtype)
     block = max(1, 2_000_000 // max(1, len(cols)))
     for r0 in range(0, len(rows), block):
-        out[r0 : r0 + block] = _block(a, b, rows[r0 : r0 + block], cols, step)
+        out[r0 : r0 + block] = _block(a, b, rows[r0 : r0 + block], cols, step, dtype)
         if progress is not None:
             progress(min(1.0, (r0 + block) / len(rows)))
     return out
@@ -192,8 +202,10 @@ _NEIGHBOURS = np.array([(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di
 
 
 def _eps(g: np.ndarray) -> float:
-    """A bound (cm^2) on how far a cell of grid g may be from its float64 value."""
-    return float(EPS * (float(g.max()) if g.size else 0.0) + 1e-6)
+    """A bound (cm^2) on how far a cell of grid g may be from its exact value (float32: its
+    rounding; float64: the running sums' digits)."""
+    top = float(g.max()) if g.size else 0.0
+    return EPS * top + 1e-6 if g.dtype == np.float32 else 1e-10 * top + 1e-7
 
 
 def _low(v: np.ndarray) -> np.ndarray:
@@ -210,25 +222,44 @@ def _low(v: np.ndarray) -> np.ndarray:
 class _Fine:
     """The fine grid (A's frames `rows` by B's `cols`) as far as it is known: float32
     values, inf where not computed; `floor` is a lower bound (cm^2) on every cell not
-    computed, `e` a bound on a computed cell's error."""
+    computed, `e` a bound on a computed cell's error. Each block computed adds its
+    candidates (cells within `e` of being no more than their known neighbours)."""
 
     def __init__(self, a: Side, b: Side, rows: np.ndarray, cols: np.ndarray, e: float, values=None):
         self.a, self.b, self.rows, self.cols, self.e = a, b, rows, cols, e
-        self.v = np.full((len(rows), len(cols)), np.inf, np.float32) if values is None else values
-        self.floor = np.inf if values is not None else 0.0
+        self.same = same_take(a.clip, b.clip)
+        self._cand: list[np.ndarray] = []
+        if values is None:
+            self.v = np.full((len(rows), len(cols)), np.inf, np.float32)
+            self.floor = 0.0
+        else:
+            self.v, self.floor = values, np.inf
+            self._found(0, len(rows), 0, len(cols))
 
     def fill(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Compute the block of row indices r0..r1 - 1 by column indices c0..c1 - 1."""
         self.v[r0:r1, c0:c1] = _block(self.a, self.b, self.rows[r0:r1], self.cols[c0:c1])
+        self._found(r0, r1, c0, c1)
+
+    def _found(self, r0: int, r1: int, c0: int, c1: int) -> None:
+        """The block's candidates, against its neighbours known so far (a neighbour computed
+        later can only take a candidate away: minima() checks them all)."""
+        p0, p1, q0, q1 = max(0, r0 - 1), min(self.v.shape[0], r1 + 1), max(0, c0 - 1), min(self.v.shape[1], c1 + 1)
+        pad = self.v[p0:p1, q0:q1]
+        inner = (slice(r0 - p0, r0 - p0 + r1 - r0), slice(c0 - q0, c0 - q0 + c1 - c0))
+        ri, ci = np.nonzero(pad[inner] <= _low(pad)[inner] + 2 * self.e)
+        self._cand.append((ri + r0).astype(np.int64) * self.v.shape[1] + (ci + c0))
 
     def candidates(self) -> tuple[np.ndarray, np.ndarray]:
-        """Known cells within the error bound of being no more than their 8 neighbours
-        (a neighbour not known is more, for a cell below `floor`)."""
-        v = self.v
-        ri, ci = np.nonzero((v <= _low(v) + 2 * self.e) & (v - self.e < self.floor))
-        return ri, ci
+        """The candidates below `floor` (a neighbour not known is more, for a cell below it)."""
+        flat = np.unique(np.concatenate(self._cand)) if self._cand else np.zeros(0, np.int64)
+        ri, ci = np.divmod(flat, self.v.shape[1])
+        ok = self.v[ri, ci] - self.e < self.floor
+        return ri[ok], ci[ok]
 
     def exact(self, ri: np.ndarray, ci: np.ndarray) -> np.ndarray:
+        if self.v.dtype == np.float64 and self.floor == np.inf:  # a whole float64 grid: its own
+            return self.v[ri, ci]
         return exact(self.a, self.b, self.rows[ri], self.cols[ci])
 
     def minima(self, ri: np.ndarray, ci: np.ndarray):
@@ -262,6 +293,9 @@ def _select(fine: _Fine, top: int, gap: int):
     they are final: every cell left unverified is surely worse. Candidates are verified
     best first, in growing batches."""
     ri, ci = fine.candidates()
+    if fine.same:  # a clip against itself: not the moment itself, nor one within the gap
+        keep = np.abs(fine.rows[ri] - fine.cols[ci]) >= gap
+        ri, ci = ri[keep], ci[keep]
     order = np.argsort(fine.v[ri, ci], kind="stable")
     ri, ci = ri[order], ci[order]
     got_r, got_c, got_v = np.zeros(0, int), np.zeros(0, int), np.zeros(0)
@@ -279,6 +313,17 @@ def _select(fine: _Fine, top: int, gap: int):
             return got_r[picks], got_c[picks], got_v[picks], len(picks) >= top or fine.floor == np.inf
         if done >= len(ri):
             return got_r[final], got_c[final], got_v[final], False
+
+
+def _bridged(runs: list[tuple[int, int]], gap: int) -> list[tuple[int, int]]:
+    """Runs [start, stop) joined where less than `gap` apart."""
+    out: list[tuple[int, int]] = []
+    for a, b in runs:
+        if out and a - out[-1][1] < gap:
+            out[-1] = (out[-1][0], b)
+        else:
+            out.append((a, b))
+    return out
 
 
 def _cells(n: int, s: int) -> tuple[np.ndarray, np.ndarray]:
@@ -315,17 +360,23 @@ def _minima(a: Side, b: Side, rows, cols, s: int, g: np.ndarray, top: int, gap: 
     ra = _radii(a, rows, rs, rc, e)
     rb = _radii(b, cols, cs, cc, e)
     lb = np.maximum(np.sqrt(np.maximum(g.astype(np.float64) - e, 0.0)) - ra[:, None] - rb[None, :], 0.0) ** 2
-    fine.v[rc[:, None], cc[None, :]] = g
     ci, cj = np.nonzero(g <= _low(g))
     picks = _pick(rows[rc[ci]], cols[cc[cj]], g[ci, cj], top, gap)
     tau = float(g[ci[picks], cj[picks]].max()) if len(picks) >= top else np.inf
     refined = np.zeros(g.shape, bool)
     while True:
         todo = ~refined & (lb <= tau + e)
-        for r in np.flatnonzero(todo.any(axis=1)):
-            r1 = int(min(rs[r] + s, len(rows)))
-            for c0, c1 in true_runs(todo[r]):
-                fine.fill(int(rs[r]), r1, int(cs[c0]), int(min(cs[c1 - 1] + s, len(cols))))
+        # in bands of about BAND fine rows, over spans of columns that bridge short gaps: a
+        # few large blocks cost less than many small ones
+        band = max(1, -(-BAND // s))
+        for b0 in range(0, len(rs), band):
+            need = todo[b0 : b0 + band].any(axis=0)
+            if not need.any():
+                continue
+            r0, r1 = int(rs[b0]), int(min(rs[min(b0 + band, len(rs)) - 1] + s, len(rows)))
+            for c0, c1 in _bridged(true_runs(need), max(1, BRIDGE // s)):
+                fine.fill(r0, r1, int(cs[c0]), int(min(cs[c1 - 1] + s, len(cols))))
+            todo[b0 : b0 + band] |= need[None, :] & ~refined[b0 : b0 + band]  # all computed now
         refined |= todo
         fine.floor = float(lb[~refined].min()) if (~refined).any() else np.inf
         r, c, v, final = _select(fine, top, gap)
@@ -345,24 +396,25 @@ def compute(
     progress: Callable[[float], None] | None = None,
 ) -> Result:
     """The grid of A's out-points against B's in-points over the ranges (each clip's own
-    frame numbers, both ends included; None: the whole clip) and its `top` best local
-    minima at least min_gap_s apart in both clips. The grid is computed in full up to
-    `work` pairs, else coarse to fine (the matches are the same). `progress(fraction)` is
-    told how far the grid is (it may raise to stop)."""
+        frame numbers, both ends included; None: the whole clip) and its `top` best local
+        minima at least min_gap_s apart in both clips (a take against itself: and at least that
+    far from the moment itself, which always matches). The grid is computed in full up to
+        `work` pairs, else coarse to fine (the matches are the same). `progress(fraction)` is
+        told how far the grid is (it may raise to stop)."""
     check_pair(a, b)
     sa, sb = side(a, a.fps), side(b, a.fps)
     rows = _frames(sa, a_range, "A", a.name or "A")
     cols = _frames(sb, b_range, "B", b.name or "B")
     s = max(1, int(np.ceil(np.sqrt(len(rows) * len(cols) / work))))
     rc, cc = _cells(len(rows), s)[1], _cells(len(cols), s)[1]
-    g = _grid(sa, sb, rows[rc], cols[cc], s, progress)
+    g = _grid(sa, sb, rows[rc], cols[cc], s, progress, np.float64 if s == 1 else np.float32)
     gap = max(1, int(round(min_gap_s * a.fps)))
     ri, ci, cost = _minima(sa, sb, rows, cols, s, g, top, gap)
     # A is never resampled; B's frames go back to its own numbering
     matches = [Match(int(rows[i]), int(sb.to_own(cols[j])), float(np.sqrt(v))) for i, j, v in zip(ri, ci, cost)]
     a_span = (int(rows[0]), int(rows[-1]))
     b_span = (int(sb.to_own(cols[0])), int(sb.to_own(cols[-1])))
-    return Result(rows[rc], sb.to_own(cols[cc]), g, s, a_span, b_span, matches)
+    return Result(rows[rc], sb.to_own(cols[cc]), g.astype(np.float32, copy=False), s, a_span, b_span, matches)
 
 
 @dataclass

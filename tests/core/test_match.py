@@ -100,11 +100,16 @@ def test_matches_are_apart_best_first_and_in_the_ranges(clips):
     assert r.a_range == (h, a.n_frames - window_frames(30.0) + h)
 
 
-def test_a_clip_against_itself_matches_everywhere_at_zero(clips):
+def test_a_take_against_itself_matches_other_moments_not_the_same_one(clips):
     a, _ = clips
-    r = M.compute(a, a, (50, 60), (50, 60), top=3, min_gap_s=0.1)
-    assert r.matches[0].a_out == r.matches[0].b_in
-    assert r.matches[0].distance_cm == pytest.approx(0.0, abs=1e-3)
+    r = M.compute(a, a, (40, 200), (40, 200), top=4, min_gap_s=0.3)
+    assert r.cm[np.arange(len(r.a_frames)), np.arange(len(r.b_frames))] == pytest.approx(0.0, abs=1e-3)
+    assert r.matches and all(abs(m.a_out - m.b_in) >= 9 for m in r.matches)
+    # a copy of the take is another clip: its same moments are matches
+    other = resample(a, 30.0).slice(0, a.n_frames)
+    other.source = None
+    r2 = M.compute(a, other, (40, 200), (40, 200), top=10, min_gap_s=0.3)
+    assert any(m.a_out == m.b_in and m.distance_cm < 1e-3 for m in r2.matches)
 
 
 def test_b_at_another_rate_is_matched_at_a_s_and_reported_in_its_own_frames(clips):

@@ -95,6 +95,15 @@ def test_different_skeletons_and_points_outside_are_refused(data):
         join.searched(a, 10, b, -1, db, 10)
 
 
+def test_a_cut_at_a_clip_s_very_edge_joins(data):
+    """Cut points `seam match` may suggest: B's in-point on its last frames, A's out-point on
+    its first (fewer frames than a window on that side; this used to raise)."""
+    _, a, b = data
+    for a_out, b_in in ((a.n_frames - 1, b.n_frames - 2), (1, b.n_frames - 1), (0, 0)):
+        j = join.direct(a, a_out, b, b_in)
+        assert j.clip.n_frames == a_out + 1 + j.length + (b.n_frames - b_in)
+
+
 def _both_feet_apart(a, b):
     """Frames of A (the box step) and B (the step-touch) with both feet planted, B's feet 22
     and 42 cm from A's once B is placed: each foot must take a step."""
