@@ -38,6 +38,7 @@ LIVE_WORK = WORK  # the same while a cut is dragged (a full grid of 481 x 481 is
 SNAP_TRIED = 4  # matches near a cut whose direct joins a snap tries, best first
 SNAP_GAP_S = 0.1  # those matches at least this far apart
 POP_SLACK = 0.1  # a snap pops at most this much more than the cut it moves
+STRIDE_MAX = 9  # coarser, the bounds are too loose to save work (2 min at 120 fps: 12 costs 3x 9)
 BAND = 48  # fine rows refined at once (coarse to fine)
 BRIDGE = 384  # fine columns of a gap computed rather than split into two blocks
 EPS = 1e-6  # the grid's error bound, relative to its largest cost (float32 rounds at 6e-8)
@@ -405,7 +406,7 @@ def compute(
     sa, sb = side(a, a.fps), side(b, a.fps)
     rows = _frames(sa, a_range, "A", a.name or "A")
     cols = _frames(sb, b_range, "B", b.name or "B")
-    s = max(1, int(np.ceil(np.sqrt(len(rows) * len(cols) / work))))
+    s = min(STRIDE_MAX, max(1, int(np.ceil(np.sqrt(len(rows) * len(cols) / work)))))
     rc, cc = _cells(len(rows), s)[1], _cells(len(cols), s)[1]
     g = _grid(sa, sb, rows[rc], cols[cc], s, progress, np.float64 if s == 1 else np.float32)
     gap = max(1, int(round(min_gap_s * a.fps)))
