@@ -512,6 +512,22 @@ def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
 
 
+def frame_range(text: str, what: str, form: str = "S:E") -> tuple[int | None, int | None]:
+    """Frames S:E, S: or :E (both kept) of `what` (a --a-range, a FILE@IN:OUT); a ValueError
+    saying what is wrong, a reversed range included."""
+    start, colon, end = text.partition(":")
+    if not colon:
+        raise ValueError(f"{what}: a range of frames goes as {form}, both kept (e.g. 120:480)")
+    try:
+        s = int(start) if start.strip() else None
+        e = int(end) if end.strip() else None
+    except ValueError:
+        raise ValueError(f"{what}: the ends of {form} are frame numbers") from None
+    if s is not None and e is not None and e < s:
+        raise ValueError(f"{what}: the range is reversed (it ends at {e}, before its start {s})")
+    return s, e
+
+
 def _length(text: str) -> tuple[int | None, str | None]:
     """--length: frames (at least 1) or auto (None); or why not."""
     if text == "auto":

@@ -8,24 +8,12 @@ import json
 import os
 import time
 
-from app.cli import COMMANDS, _fail, _load_clip
+from app.cli import COMMANDS, _fail, _load_clip, frame_range
 
 
 def parse_range(text: str | None, flag: str) -> tuple[int | None, int | None] | None:
-    """S:E, S: or :E (frames, both kept) of a --a-range or --b-range; None for none."""
-    if text is None:
-        return None
-    start, colon, end = text.partition(":")
-    if not colon:
-        raise ValueError(f"{flag} {text!r}: a range goes as S:E (frames, both kept), e.g. 120:480")
-    try:
-        s = int(start) if start.strip() else None
-        e = int(end) if end.strip() else None
-    except ValueError:
-        raise ValueError(f"{flag} {text!r}: S and E are frame numbers") from None
-    if s is not None and e is not None and e < s:
-        raise ValueError(f"{flag} {text!r}: the range is reversed (its end {e} is before its start {s})")
-    return s, e
+    """--a-range or --b-range: S:E, S: or :E (frames, both kept); None for none."""
+    return None if text is None else frame_range(text, f"{flag} {text!r}")
 
 
 def _span(rng: tuple[int | None, int | None] | None, clip, path: str, flag: str) -> tuple[int, int] | None:

@@ -7,7 +7,7 @@ import argparse
 import json
 import os
 
-from app.cli import COMMANDS, _at, _bar, _fail, _length, _open_db, _warning_line
+from app.cli import COMMANDS, _at, _bar, _fail, _length, _open_db, _warning_line, frame_range
 
 
 def parse_piece(text: str) -> tuple[str, int | None, int | None]:
@@ -15,14 +15,7 @@ def parse_piece(text: str) -> tuple[str, int | None, int | None]:
     path, at, frames = text.rpartition("@")
     if not at or os.path.exists(text):
         return text, None, None
-    start, colon, end = frames.partition(":")
-    if not colon:
-        raise ValueError(f"{text!r}: the frames go as FILE@IN:OUT (e.g. walk.bvh@120:480)")
-    try:
-        a = int(start) if start.strip() else None
-        b = int(end) if end.strip() else None
-    except ValueError:
-        raise ValueError(f"{text!r}: IN and OUT are frame numbers (FILE@IN:OUT)") from None
+    a, b = frame_range(frames, repr(text), "FILE@IN:OUT")
     return path, a, b
 
 

@@ -180,6 +180,7 @@ def test_sequence_pieces_that_are_wrong(takes, tmp_path):
     assert "are outside" in one_line(seam("sequence", f"{a}@10:9999", f"{b}", "-o", out), 2)
     assert "FILE@IN:OUT" in one_line(seam("sequence", f"{a}@10", f"{b}", "-o", out), 2)
     assert "frame numbers" in one_line(seam("sequence", f"{a}@x:y", f"{b}", "-o", out), 2)
+    assert "reversed" in one_line(seam("sequence", f"{a}@300:200", f"{b}", "-o", out), 2)
     assert "needs --db" in one_line(seam("sequence", a, b, "--mode", "search", "-o", out), 2)
     assert "cannot" in one_line(seam("sequence", a, tmp_path / "nothing.bvh", "-o", out), 1)
     assert "refusing to write over an input" in one_line(seam("sequence", a, b, "-o", a), 2)
