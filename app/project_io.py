@@ -7,8 +7,9 @@ from __future__ import annotations
 import datetime
 import json
 import os
+from typing import TYPE_CHECKING
 
-from imgui_bundle import imgui
+from imgui_bundle import hello_imgui, imgui
 
 from core import io
 from core import project as proj
@@ -17,15 +18,18 @@ from core.sequence import Renderer, Sequence
 from .edit import clips_of
 from .state import BinItem, read_files
 
+if TYPE_CHECKING:
+    from .state import AppState
+
 PROJECT_FILTERS = ["Seam projects", "*.seamproj", "All files", "*"]
 RECENT = 10  # files in File > Open recent
 
 
 class ProjectActions:
     # provided by app.main.Editor
-    state: object
+    state: AppState
     config_dir: str | None
-    params: object
+    params: hello_imgui.RunnerParams
 
     # --- undo ---------------------------------------------------------------------------------
 
