@@ -11,6 +11,7 @@ import moderngl
 import numpy as np
 
 from .camera import Camera
+from .picture import Picture
 
 SHADERS = resources.files("app.render") / "shaders"  # package data: found installed too
 BACKGROUND = (0.115, 0.125, 0.145, 1.0)
@@ -71,6 +72,13 @@ class Renderer:
         self.fbo = None
         self.texture = None
         self.size = (0, 0)
+        self._pictures: dict[str, Picture] = {}
+
+    def picture(self, name: str) -> Picture:
+        """The picture called `name` (a panel's image), made on first use."""
+        if name not in self._pictures:
+            self._pictures[name] = Picture(self.ctx)
+        return self._pictures[name]
 
     # --- targets -------------------------------------------------------------------------
 
