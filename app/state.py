@@ -24,6 +24,7 @@ from .edit import Edit, clips_of
 from .follow import Follow
 from .footslide_view import FootSlideView
 from .jobs import Jobs
+from .match_view import MatchView, preview_pose
 from .render.camera import Camera
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
@@ -241,6 +242,7 @@ class AppState:
         self.compression = CompressionPreview()
         self.preview_restore: dict | None = None  # what a preview took over on A and B
         self.footslide = FootSlideView()
+        self.match = MatchView()
         self.jobs = Jobs()
         self.edit = Edit(config_dir, analyse=lambda clip: self.footslide.analysis(clip))
         self.timeline = TimelineView()
@@ -667,6 +669,26 @@ class AppState:
             a.world_positions(a.frame_at(self.playback.time), self.view.actor_size)[body_of(a.motion)] for a in actors
         ]
         return np.concatenate(pts) if pts else np.zeros((0, 3))
+
+    def match_poses(self, frame: int) -> dict[str, tuple[Clip, np.ndarray]]:
+        """While the mouse is over a cell of the Match view (in imgui frame `frame` or the
+        one before): the poses A and B show instead, by actor, (clip, world positions), each
+        where its actor stands now."""
+        cell = self.match.hovered(frame)
+        shown = self.match.shown
+        if cell is None or shown is None:
+            return {}
+        out = {}
+        for actor, clip, f in ((self.actors["A"], shown.a, cell[0]), (self.actors["B"], shown.b, cell[1])):
+            if actor.motion is not None:
+                now = actor.world_positions(actor.frame_at(self.playback.time), self.view.actor_size)
+                hips = now[body_of(actor.motion)][0]
+                at = np.array([hips[0], hips[2]])
+            else:
+                at = actor.offset
+            f = min(max(f, 0), clip.n_frames - 1)
+            out[actor.label] = (clip, preview_pose(clip, f, at, clip.meters_per_unit * self.view.actor_size))
+        return out
 
     def frame_camera(self, aspect: float | None = None) -> None:
         """F: frame the followed actors' current pose now, and follow them again."""

@@ -13,7 +13,7 @@ from .. import follow
 from ..compression import error_colors
 from ..footslide_view import slide_colors
 from ..render.renderer import Figure, Renderer
-from ..state import AppState
+from ..state import Actor, AppState, BinItem
 from . import viewport_marks as marks
 from .tips import tip
 
@@ -40,13 +40,19 @@ def has_keys() -> bool:
 
 
 def figures(state: AppState) -> list[tuple]:
-    """(actor, world positions, Figure) for every actor with a clip, at the current time."""
+    """(actor, world positions, Figure) for every actor with a clip, at the current time;
+    while the mouse is over the Match view, A and B in the poses of the cell under it."""
     out = []
     size = state.view.actor_size
     points = state.view.mode == "points"
-    for k, a in enumerate(state.active_actors()):
-        f = a.frame_at(state.playback.time)
-        pos = a.world_positions(f, size)
+    poses = state.match_poses(imgui.get_frame_count())
+    actors = [a for a in state.actors.values() if a.motion is not None or a.label in poses]
+    for k, a in enumerate(actors):
+        if a.label in poses:  # the actor as it stands, in a pose of a clip of the cut
+            clip, pos = poses[a.label]
+            a = Actor(a.label, a.color, BinItem(clip.name, motion=clip, derived=True))
+        else:
+            pos = a.world_positions(a.frame_at(state.playback.time), size)
         markers = isinstance(a.motion, Markers)
         fig = Figure(
             pos,
@@ -58,7 +64,7 @@ def figures(state: AppState) -> list[tuple]:
             # depth fighting between them, and B stands where it is everywhere else
             lift=k * LIFT * 0.017 * size,
         )
-        errors = state.preview_errors(a)
+        errors = state.preview_errors(a) if a.label not in poses else None
         if errors is not None:  # the decoded preview: joints coloured by their error now
             fig.joint_colors = error_colors(errors, state.shown_result(a).legend_scale)
             fig.joint_radius *= 1.35  # the error colours must read
