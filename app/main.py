@@ -23,6 +23,7 @@ from .panels import bin as bin_panel
 from .panels import compression as compression_panel
 from .panels import footslide as footslide_panel
 from .panels import inspector, menus, shortcuts, status, timeline, transport, viewport
+from .panels import match as match_panel
 from .panels import sequence as sequence_panel
 from .panels.tips import tip
 from .project_io import ProjectActions
@@ -230,8 +231,9 @@ class Editor(ProjectActions):
         self.autosave_tick()
         self._update_title()
         has_cuts = bool(st.edit.sequence.cuts)
-        if has_cuts and not self._had_cuts and self.frames:  # a sequence begins: its inspector to the front
+        if has_cuts and not self._had_cuts and self.frames:  # a sequence begins: its panels to the front
             self.params.docking_params.focus_dockable_window("Sequence")
+            self.params.docking_params.focus_dockable_window("Match")
         self._had_cuts = has_cuts
         st.advance(imgui.get_io().delta_time if self.frames else 0.0)
         moving = st.playback.playing or st.view.follow.moving
@@ -260,13 +262,16 @@ class Editor(ProjectActions):
                     self.export_sequence_dialog()
                 if imgui.is_key_pressed(K.n, False):
                     self.new_project()
-            elif not viewport.has_keys():  # I and O in the viewport move the actors
-                if imgui.is_key_pressed(K.i, False):
-                    self.state.mark(0)
-                if imgui.is_key_pressed(K.o, False):
-                    self.state.mark(1)
-                if imgui.is_key_pressed(K.delete, False) and self.state.edit.selection is not None:
-                    self.delete_selected()
+            else:
+                if imgui.is_key_pressed(K.m, False):  # the viewport has no M of its own
+                    match_panel.snap(self.state)
+                if not viewport.has_keys():  # I and O in the viewport move the actors
+                    if imgui.is_key_pressed(K.i, False):
+                        self.state.mark(0)
+                    if imgui.is_key_pressed(K.o, False):
+                        self.state.mark(1)
+                    if imgui.is_key_pressed(K.delete, False) and self.state.edit.selection is not None:
+                        self.delete_selected()
             if imgui.is_key_pressed(K.f1, False) or (io.key_shift and imgui.is_key_pressed(K.slash)):
                 self.state.view.help_open = not self.state.view.help_open
         self._path_prompt()
@@ -409,7 +414,8 @@ class Editor(ProjectActions):
             split("TimelineSpace", imgui.Dir.down, 0.25),
             split("BinSpace", imgui.Dir.left, 0.17),
             split("InspectorSpace", imgui.Dir.right, 0.34),
-            split("CompressionSpace", imgui.Dir.down, 0.55, initial="InspectorSpace"),
+            # the Inspector's space holds the Match view too: the larger part of the column
+            split("CompressionSpace", imgui.Dir.down, 0.45, initial="InspectorSpace"),
         ]
         # one close button per panel (its tab's), not a second one at the dock node's right
         p.docking_params.main_dock_space_node_flags |= imgui.internal.DockNodeFlagsPrivate_.no_close_button
@@ -429,6 +435,7 @@ class Editor(ProjectActions):
             window("Viewport", "MainDockSpace", self._viewport),
             window("Timeline", "TimelineSpace", lambda: timeline.show(st)),
             window("Inspector", "InspectorSpace", lambda: inspector.show(st)),
+            window("Match", "InspectorSpace", lambda: match_panel.show(st, self)),
             window("Compression", "CompressionSpace", lambda: compression_panel.show(st, self)),
             window("Foot slide", "CompressionSpace", lambda: footslide_panel.show(st)),
             window("Sequence", "CompressionSpace", lambda: sequence_panel.show(st, self)),

@@ -38,6 +38,7 @@ SHORTCUTS = {
     "mark_out": Shortcut("O", "mark its out point (mouse away from the viewport)", ANYWHERE),
     "delete": Shortcut("Delete", "delete the selected cut (mouse away from the viewport)", ANYWHERE),
     "snap": Shortcut("Ctrl + drag a cut's end", "snap it to a foot landing or lifting", ANYWHERE),
+    "match_snap": Shortcut("M", "move the selected transition's cut to its best match within 1 s", ANYWHERE),
     "timeline_zoom": Shortcut("wheel over the timeline", "zoom it around the mouse (Shift+wheel: scroll)", ANYWHERE),
     "help": Shortcut("F1 or ?", "show this list of keys", ANYWHERE),
     "follow": Shortcut("C", "follow the selected actors on / off", VIEWPORT),
