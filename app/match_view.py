@@ -2,14 +2,13 @@
 distance grid of A's frames against B's around it (core.transition.match) and its minima.
 
 A grid is kept until the clips, the cut's frames or the range change. One that fits in a
-frame (match.LIVE_WORK pairs or fewer, both clips seen before) is computed in the frame;
-while a cut is dragged, with work=LIVE_WORK. A larger one, or the first of a clip (its
-positions are computed then), runs as a job, one at a time, the newest wanted next; the
-grid shown meanwhile is the previous one. Plain state; no GL, no imgui."""
+frame (FRAME_PAIRS pairs or fewer, both clips seen before) is computed in the frame, so
+that it follows a dragged cut. A larger one, or the first of a clip (its positions are
+computed then), runs as a job, one at a time, the newest wanted next; the grid shown
+meanwhile is the previous one. Plain state; no GL, no imgui."""
 
 from __future__ import annotations
 
-import math
 import time
 import weakref
 from dataclasses import dataclass, field
@@ -26,7 +25,7 @@ from .jobs import Cancelled, Job, Jobs
 
 RANGES = (("±2 s", 2.0), ("±5 s", 5.0), ("whole clips", None))  # the grid around the cut
 SNAP_S = 1.0  # Snap finds the best match this close to the cut, in both clips
-FRAME_PAIRS = match.LIVE_WORK  # a grid this size or smaller is computed inside a frame
+FRAME_PAIRS = 2.5e5  # a grid this size or smaller is computed inside a frame (481 x 481: about 11 ms)
 
 
 @dataclass(frozen=True)
@@ -79,11 +78,6 @@ def pairs(p: CutPoints, a_range, b_range) -> float:
     return float(na) * nb * p.a.fps / p.b.fps
 
 
-def stride(n_pairs: float, work: float) -> int:
-    """The grid's stride for `n_pairs` pairs and a work budget, as match.compute picks it."""
-    return max(1, int(math.ceil(math.sqrt(n_pairs / work))))
-
-
 _serials = count()
 
 
@@ -132,7 +126,7 @@ class MatchView:
         """The grid for cut p at the range chosen: kept, computed now, or asked of a job."""
         ranges = self.ranges(p)
         n = pairs(p, *ranges)
-        full = stride(n, match.WORK)
+        full = match.stride_for(n)
         s = self.shown
         # while dragging, any grid of these clips and ranges will do; else the full one
         if s is not None and s.is_for(p.a, p.b, ranges) and (dragging or s.stride == full):
@@ -150,10 +144,9 @@ class MatchView:
         self._start(p, ranges, full, jobs)
 
     def _now(self, p: CutPoints, ranges: tuple, dragging: bool) -> None:
-        work = match.LIVE_WORK if dragging else match.WORK
         t = time.perf_counter()
         try:
-            r, err = match.compute(p.a, p.b, ranges[0], ranges[1], work=work), None
+            r, err = match.compute(p.a, p.b, ranges[0], ranges[1]), None
         except ValueError as e:
             r, err = None, str(e)
         self.computed += 1

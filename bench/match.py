@@ -111,9 +111,9 @@ def main() -> int:
         pairs = len(rows) * len(cols)
         runs = 3 if pairs > 1e8 else (args.runs if pairs > 1e6 else 4 * args.runs)
         match.compute(a, b, ra, rb)  # warm
-        t, r = median_time(lambda: match.compute(a, b, ra, rb), runs)
+        t, r = median_time(lambda a=a, b=b, ra=ra, rb=rb: match.compute(a, b, ra, rb), runs)
         br = rows if base_rows is None else rows[:base_rows]
-        tb, _ = median_time(lambda: baseline(sa, sb, br, cols), 1 if base_rows else runs)
+        tb, _ = median_time(lambda sa=sa, sb=sb, br=br, cols=cols: baseline(sa, sb, br, cols), 1 if base_rows else runs)
         tb *= len(rows) / len(br)  # the 2-minute row: its baseline timed on 1500 rows
         full = match.compute(a, b, ra, rb, work=np.inf)
         same = [(m.a_out, m.b_in) for m in r.matches] == [(m.a_out, m.b_in) for m in full.matches]

@@ -86,14 +86,16 @@ def snap(state: AppState) -> None:
     except ValueError as e:
         state.status = str(e)
         return
-    m = match.snap(p.a, p.a_out, p.b, p.b_in, SNAP_S)
+    s = match.snap(p.a, p.a_out, p.b, p.b_in, SNAP_S, a_first=p.a_start, b_last=p.b_end)
+    m = s.match
     where = f"within {SNAP_S:g} s of transition {p.index + 1}'s cut (A out {p.a_out}, B in {p.b_in})"
     if m is None:
-        state.status = f"No match {where}: the cut stays"
+        state.status = f"Transition {p.index + 1}: the cut stays: {s.note}"
     elif (m.a_out, m.b_in) == (p.a_out, p.b_in):
         state.status = f"Transition {p.index + 1} is at its best match already ({m.distance_cm:.1f} cm)"
     else:
-        move_cut(state, p, m.a_out, m.b_in, "snap to match", f"the best match {where}, {m.distance_cm:.1f} cm")
+        pop = f", direct pop {m.pop:.1f}x" if m.pop is not None else ""
+        move_cut(state, p, m.a_out, m.b_in, "snap to match", f"the best match {where}, {m.distance_cm:.1f} cm{pop}")
 
 
 _lut: list[np.ndarray] = []

@@ -34,7 +34,6 @@ from .distance import Frames, joint_weights
 TOP = 10  # matches reported
 MIN_GAP_S = 0.5  # matches at least this far apart in both clips
 WORK = 1.5e6  # pairs computed in full at most; past it, coarse to fine (5000 x 5000: 7x faster)
-LIVE_WORK = WORK  # the same while a cut is dragged (a full grid of 481 x 481 is what is fastest)
 SNAP_TRIED = 4  # matches near a cut whose direct joins a snap tries, best first
 SNAP_GAP_S = 0.1  # those matches at least this far apart
 POP_SLACK = 0.1  # a snap pops at most this much more than the cut it moves
@@ -386,6 +385,11 @@ def _minima(a: Side, b: Side, rows, cols, s: int, g: np.ndarray, top: int, gap: 
         tau = max(2.0 * tau, fine.floor) if np.isfinite(tau) else np.inf
 
 
+def stride_for(pairs: float, work: float = WORK) -> int:
+    """The coarse grid's stride compute() takes for a grid of `pairs` cells (1: in full)."""
+    return min(STRIDE_MAX, max(1, int(np.ceil(np.sqrt(pairs / work)))))
+
+
 def compute(
     a: Clip,
     b: Clip,
@@ -406,7 +410,7 @@ def compute(
     sa, sb = side(a, a.fps), side(b, a.fps)
     rows = _frames(sa, a_range, "A", a.name or "A")
     cols = _frames(sb, b_range, "B", b.name or "B")
-    s = min(STRIDE_MAX, max(1, int(np.ceil(np.sqrt(len(rows) * len(cols) / work)))))
+    s = stride_for(len(rows) * len(cols), work)
     rc, cc = _cells(len(rows), s)[1], _cells(len(cols), s)[1]
     g = _grid(sa, sb, rows[rc], cols[cc], s, progress, np.float64 if s == 1 else np.float32)
     gap = max(1, int(round(min_gap_s * a.fps)))
@@ -446,7 +450,7 @@ def snap(
     if ra[1] < ra[0] or rb[1] < rb[0]:
         return Snap(None, f"no frames {reach}")
     try:
-        r = compute(a, b, ra, rb, top=SNAP_TRIED, min_gap_s=SNAP_GAP_S, work=LIVE_WORK)
+        r = compute(a, b, ra, rb, top=SNAP_TRIED, min_gap_s=SNAP_GAP_S)
     except ValueError as e:
         return Snap(None, str(e))
     if not r.matches:

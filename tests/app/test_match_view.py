@@ -245,14 +245,14 @@ def test_match_view_hover_click_snap_key_and_drag(shots, monkeypatch):
     assert seen["clicked"] == (seen["hover_cell"], 1)
     assert seen["undone"] == ((A_OUT, B_IN), 0)
     # Snap and M do what match.snap says
-    snapped = match.snap(a, A_OUT, b, B_IN, match_view.SNAP_S)
+    snapped = match.snap(a, A_OUT, b, B_IN, match_view.SNAP_S).match
     assert snapped is not None and (snapped.a_out, snapped.b_in) != (A_OUT, B_IN)
     assert seen["snap_button"] == (snapped.a_out, snapped.b_in)
     assert seen["snap_undone"] == (A_OUT, B_IN)
     assert seen["snap_key"][0] == (snapped.a_out, snapped.b_in)
-    again = match.snap(a, snapped.a_out, b, snapped.b_in, match_view.SNAP_S)  # from where it went
-    assert seen["snap_again"][0] == (again.a_out, again.b_in)
-    if again == snapped:
+    again = match.snap(a, snapped.a_out, b, snapped.b_in, match_view.SNAP_S).match  # from where it went
+    assert again is not None and seen["snap_again"][0] == (again.a_out, again.b_in)
+    if (again.a_out, again.b_in) == (snapped.a_out, snapped.b_in):
         assert "already" in seen["snap_again"][1]
     assert seen["help"] and tips.SHORTCUTS["match_snap"].keys == "M"
     # the drag: every frame's grid was around that frame's out-point
