@@ -76,7 +76,9 @@ def move_cut(state: AppState, p: CutPoints, a_out: int, b_in: int, label: str, w
 
 
 def snap(state: AppState) -> None:
-    """The selected cut to the best match within SNAP_S of it (the button, and M)."""
+    """The selected cut to the best match within SNAP_S of it (the button, and M). A snap
+    tries direct joins of the best matches near the cut (tenths of a second), so it runs as
+    a job; the cut moves when it is done, unless the cut was edited meanwhile."""
     p = selected(state)
     if not isinstance(p, CutPoints):
         state.status = p or "Select a transition to snap its cut to the best match"
@@ -86,16 +88,33 @@ def snap(state: AppState) -> None:
     except ValueError as e:
         state.status = str(e)
         return
-    s = match.snap(p.a, p.a_out, p.b, p.b_in, SNAP_S, a_first=p.a_start, b_last=p.b_end)
-    m = s.match
+    if state.jobs.busy("snap"):
+        state.status = "Snapping already: one moment"
+        return
     where = f"within {SNAP_S:g} s of transition {p.index + 1}'s cut (A out {p.a_out}, B in {p.b_in})"
-    if m is None:
-        state.status = f"Transition {p.index + 1}: the cut stays: {s.note}"
-    elif (m.a_out, m.b_in) == (p.a_out, p.b_in):
-        state.status = f"Transition {p.index + 1} is at its best match already ({m.distance_cm:.1f} cm)"
-    else:
-        pop = f", direct pop {m.pop:.1f}x" if m.pop is not None else ""
-        move_cut(state, p, m.a_out, m.b_in, "snap to match", f"the best match {where}, {m.distance_cm:.1f} cm{pop}")
+    state.status = f"Looking for the best match {where}..."
+
+    def run(job):
+        return match.snap(p.a, p.a_out, p.b, p.b_in, SNAP_S, a_first=p.a_start, b_last=p.b_end)
+
+    def done(s: match.Snap) -> None:
+        now = selected(state)
+        if not isinstance(now, CutPoints) or (now.index, now.a_out, now.b_in) != (p.index, p.a_out, p.b_in):
+            state.status = f"Transition {p.index + 1}'s cut changed while snapping: it stays as it is"
+            return
+        m = s.match
+        if m is None:
+            state.status = f"Transition {p.index + 1}: the cut stays: {s.note}"
+        elif (m.a_out, m.b_in) == (p.a_out, p.b_in):
+            state.status = f"Transition {p.index + 1} is at its best match already ({m.distance_cm:.1f} cm)"
+        else:
+            pop = f", direct pop {m.pop:.1f}x" if m.pop is not None else ""
+            move_cut(state, p, m.a_out, m.b_in, "snap to match", f"the best match {where}, {m.distance_cm:.1f} cm{pop}")
+
+    def failed(e: BaseException) -> None:
+        state.status = f"Snap failed: {type(e).__name__}: {e}"
+
+    state.jobs.start("snap", run, on_done=done, on_error=failed)
 
 
 _lut: list[np.ndarray] = []

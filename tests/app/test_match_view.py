@@ -51,6 +51,16 @@ def wait_grid(ctx, ed: Editor, frames: int = 600) -> None:
     ctx.yield_(2)
 
 
+def wait_snap(ctx, st, frames: int = 600) -> None:
+    """Until the snap's job has handed its answer back."""
+    ctx.yield_(1)
+    for _ in range(frames):
+        if not st.jobs.busy("snap"):
+            break
+        ctx.yield_(1)
+    ctx.yield_(2)
+
+
 def at(drawn: dict, a_out: float, b_in: float) -> tuple[float, float]:
     """Where a heat map as drawn shows A's frame a_out against B's b_in (A runs down)."""
     x, y, w, h = drawn["area"]
@@ -161,17 +171,17 @@ def test_match_view_hover_click_snap_key_and_drag(shots, monkeypatch):
         # Snap, the button and the key
         ctx.set_ref("Match")
         ctx.item_click("Snap to best match")
-        ctx.yield_(3)
+        wait_snap(ctx, st)
         seen["snap_button"] = cuts(st)
         ctx.key_press(imgui.Key.z | imgui.Key.mod_ctrl)
         ctx.yield_(3)
         seen["snap_undone"] = cuts(st)
         ctx.mouse_move_to_pos(imgui.ImVec2(100, 300))
         ctx.key_press(imgui.Key.m)
-        ctx.yield_(3)
+        wait_snap(ctx, st)
         seen["snap_key"] = (cuts(st), st.status)
         ctx.key_press(imgui.Key.m)  # there already
-        ctx.yield_(2)
+        wait_snap(ctx, st)
         seen["snap_again"] = (cuts(st), st.status)
         ctx.key_press(imgui.Key.z | imgui.Key.mod_ctrl)
         ctx.yield_(3)
