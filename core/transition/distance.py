@@ -344,8 +344,11 @@ def _window_sums(p: np.ndarray, k: int) -> np.ndarray:
     run = p  # in place: the caller's products are not used again
     for i in range(1, R):
         run[..., i, 1:] += run[..., i - 1, :-1]
-    out = run[..., k - 1 :, k - 1 :].copy()
-    out[..., 1:, 1:] -= run[..., : n - 1, : m - 1]
+    # out[i, j] = run[i + k - 1, j + k - 1] - run[i - 1, j - 1] (nothing before row or column 0)
+    out = np.empty(p.shape[:-2] + (n, m))
+    out[..., 0, :] = run[..., k - 1, k - 1 :]
+    out[..., 1:, 0] = run[..., k:, k - 1]
+    np.subtract(run[..., k:, k:], run[..., : n - 1, : m - 1], out=out[..., 1:, 1:])
     return out
 
 
