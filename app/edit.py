@@ -24,7 +24,8 @@ DRAFT_AVERAGE = 5
 # and re-blends at most this often (s): the UI thread and the software rasteriser share two
 # cores with the worker, and a length that changes every frame need not be blended every frame
 DRAFT_INTERVAL_S = 1 / 30
-AUTOSAVE_S = 60.0  # seconds between autosaves while there are unsaved changes
+AUTOSAVE_S = 60.0  # seconds between autosaves while edits go on without a pause
+SETTLE_S = 2.0  # an edit is autosaved this long after the last change, once they pause
 
 
 @dataclass
@@ -172,6 +173,10 @@ class Edit:
         self._drag: tuple[str, Sequence] | None = None
         self._saved: tuple | None = self.snapshot([])
         self._last_autosave = time.monotonic()
+        self._seen: tuple | None = self._saved  # the project as the last autosave tick saw it
+        self._changed_at = time.monotonic()  # when it last changed
+        self._autosaved: tuple | None = self._saved  # what the last autosave holds
+        self.data_dir = config_dir  # where an untitled project's autosave goes
         self.offer: str | None = None  # an autosave to offer back
         self.message = ""
 
@@ -303,21 +308,30 @@ class Edit:
     def autosave_path(self) -> str | None:
         if self.path is not None:
             return proj.autosave_path(self.path)
-        if self.config_dir is None:
+        if self.data_dir is None:
             return None
-        return os.path.join(self.config_dir, "untitled.seamproj.autosave")
+        return os.path.join(self.data_dir, "untitled.seamproj.autosave")
 
     def autosave(self, bin_items: list, bin_paths: list, force: bool = False) -> bool:
-        """Write the autosave sidecar when there are unsaved changes and a minute has gone
-        by (or `force`); the project file itself is never touched."""
+        """Write the autosave sidecar (atomically; the project file itself is never touched)
+        when there are unsaved changes it does not hold yet: SETTLE_S after the last change,
+        or AUTOSAVE_S after the last autosave while changes go on, or now with `force`.
+        Called once a frame."""
         now = time.monotonic()
-        if not self.dirty(bin_paths) or (not force and now - self._last_autosave < AUTOSAVE_S):
+        snap = self.snapshot(bin_paths)
+        if snap != self._seen:
+            self._seen, self._changed_at = snap, now
+        if not self.dirty(bin_paths) or (snap == self._autosaved and not force):
+            return False
+        settled = now - self._changed_at >= SETTLE_S and not self.dragging
+        if not (force or settled or now - self._last_autosave >= AUTOSAVE_S):
             return False
         self._last_autosave = now
         target = self.autosave_path()
         project, problem = self.project(bin_items)
         if target is None or project is None:
             return False
+        self._autosaved = snap
         try:
             os.makedirs(os.path.dirname(target), exist_ok=True)
             proj.save(project, target)

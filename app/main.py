@@ -34,6 +34,12 @@ from .state import AppState, read_files
 DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")
 
 
+def user_data_dir() -> str:
+    """Where an untitled project's autosave goes: $XDG_DATA_HOME/seam (~/.local/share/seam)."""
+    base = os.environ.get("XDG_DATA_HOME") or os.path.join(os.path.expanduser("~"), ".local", "share")
+    return os.path.join(base, "seam")
+
+
 def user_config_dir() -> str:
     return os.path.join(hello_imgui.ini_folder_location(hello_imgui.IniFolderType.app_user_config_folder), "Seam")
 
@@ -47,12 +53,19 @@ class Editor(ProjectActions):
         demo_clips=True,
         config_dir: str | None = "user",
         project: str | None = None,
+        offer_autosave: bool = True,
     ):
         # scripted runs (tests, screenshots: no ini file) keep no untitled autosave of their own
-        if config_dir == "user":
+        user = config_dir == "user"
+        if user:
             config_dir = user_config_dir() if ini_path is not None else None
         self.config_dir = config_dir
         self.state = AppState(self.config_dir)
+        self.state.edit.data_dir = user_data_dir() if user and ini_path is not None else config_dir
+        self.offer_autosave = offer_autosave  # screenshots: never a dialog in the picture
+        self._quitting = False
+        self.unsaved_ask: tuple[str, object] | None = None  # (what the person is doing, what follows)
+        self.unsaved_open = False
         self.renderer: Renderer | None = None
         self.dialog = None
         self.dialog_action = None  # what the native dialog's answer is for
@@ -193,6 +206,33 @@ class Editor(ProjectActions):
             glfw.set_drop_callback(glfw_utils.glfw_window_hello_imgui(), self._drop_callback)
         except Exception as e:  # drops are a convenience; the editor works without them
             self.state.status = f"Dropping files is not available here ({type(e).__name__})"
+        try:
+            import glfw
+            from imgui_bundle import glfw_utils
+
+            self._close_callback = lambda win: self.on_close_request(win)
+            glfw.set_window_close_callback(glfw_utils.glfw_window_hello_imgui(), self._close_callback)
+        except Exception as e:  # without it, closing the window quits as Quit would not
+            self.state.status = f"Closing the window cannot ask about unsaved changes here ({type(e).__name__})"
+
+    def on_close_request(self, window) -> None:
+        """The window's close button (or Alt+F4): with unsaved changes, the window stays
+        and the editor asks, as Quit does."""
+        if self._quitting or not self.unsaved():
+            return
+        import glfw
+
+        glfw.set_window_should_close(window, False)
+        self.params.app_shall_exit = False
+        self.guarded("closing", self.quit_now)
+
+    def quit(self) -> None:
+        """File > Quit: asks first when there are unsaved changes."""
+        self.guarded("quitting", self.quit_now)
+
+    def quit_now(self) -> None:
+        self._quitting = True
+        self.params.app_shall_exit = True
 
     def _style(self) -> None:
         """Windows without backgrounds: the cleared frame is their background. A software
@@ -262,6 +302,8 @@ class Editor(ProjectActions):
                     self.export_sequence_dialog()
                 if imgui.is_key_pressed(K.n, False):
                     self.new_project()
+                if imgui.is_key_pressed(K.q, False):
+                    self.quit()
             else:
                 if imgui.is_key_pressed(K.m, False):  # the viewport has no M of its own
                     match_panel.snap(self.state)
@@ -275,6 +317,7 @@ class Editor(ProjectActions):
             if imgui.is_key_pressed(K.f1, False) or (io.key_shift and imgui.is_key_pressed(K.slash)):
                 self.state.view.help_open = not self.state.view.help_open
         self._path_prompt()
+        self._unsaved_prompt()
         self._autosave_offer()
         shortcuts.show(self.state)
 
@@ -318,7 +361,7 @@ class Editor(ProjectActions):
                 for k, path in enumerate(self.recent):
                     if imgui.menu_item(f"{os.path.basename(path)}###recent{k}", "", False)[0]:
                         if path.endswith(proj.SUFFIX):
-                            self.open_project(path)
+                            self.guarded("opening another project", lambda path=path: self.open_project(path))
                         else:
                             self.open_files([path])
                     tip(path)
@@ -334,8 +377,8 @@ class Editor(ProjectActions):
             if imgui.menu_item("Motion database...", "", False)[0]:
                 self.choose_database()
             imgui.separator()
-            if imgui.menu_item("Quit", "", False)[0]:
-                self.params.app_shall_exit = True
+            if imgui.menu_item("Quit", "Ctrl+Q", False)[0]:
+                self.quit()
             imgui.end_menu()
         if imgui.begin_menu("Edit"):
             ed = self.state.edit
@@ -463,7 +506,9 @@ def run(files, screenshot=None, frame=0, size=(1280, 720), project=None) -> int:
         ed = Editor(files, size=size, project=project)
         ed.run()
         return 0
-    ed = Editor(files, size=size, ini_path=None, config_dir=None, project=project, demo_clips=not project)
+    ed = Editor(
+        files, size=size, ini_path=None, config_dir=None, project=project, demo_clips=not project, offer_autosave=False
+    )
     # open the files now so that a bad one is reported before any window opens
     ed.state.pending_files = []
     ed.open_files_now(files)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import datetime
 import json
 import os
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import hello_imgui, imgui
 
@@ -30,6 +30,9 @@ class ProjectActions:
     state: AppState
     config_dir: str | None
     params: hello_imgui.RunnerParams
+    offer_autosave: bool
+    unsaved_ask: tuple[str, Any] | None
+    unsaved_open: bool
 
     # --- undo ---------------------------------------------------------------------------------
 
@@ -81,11 +84,92 @@ class ProjectActions:
             pass
 
     def new_project(self) -> None:
+        """File > New project: asks first when there are unsaved changes."""
+        self.guarded("starting a new project", self.new_project_now)
+
+    def new_project_now(self) -> None:
         st = self.state
-        if st.edit.dirty(st.bin_paths()):  # kept, to be offered back: nothing a person made is lost
-            self.autosave_tick(force=True)
         self._set_project(None, [], Sequence(), None, {})
         st.status = "New project"
+
+    # --- unsaved changes ------------------------------------------------------------------
+
+    def unsaved(self) -> bool:
+        st = self.state
+        return st.edit.dirty(st.bin_paths())
+
+    def guarded(self, doing: str, then) -> None:
+        """`then()`, now or, with unsaved changes, once the person has answered Save, Don't
+        save or Cancel (what every desktop editor asks before quitting, New and Open)."""
+        if not self.unsaved():
+            then()
+            return
+        self.unsaved_ask = (doing, then)
+        self.unsaved_open = True
+
+    def answer_unsaved(self, answer: str) -> None:
+        """'save', 'discard' or 'cancel' to the question guarded() asked. Save saves (asking
+        where, for an untitled project) and then goes on, only if the save worked; Don't
+        save drops the autosave and goes on; Cancel does nothing."""
+        if self.unsaved_ask is None:
+            return
+        doing, then = self.unsaved_ask
+        self.unsaved_ask = None
+        st = self.state
+        if answer == "cancel":
+            st.status = f"Not {doing}: the changes are still here"
+        elif answer == "discard":
+            st.edit.drop_autosave()
+            then()
+        elif st.edit.path is not None:
+            if self.save_project_to(st.edit.path):
+                then()
+        else:
+            self.ask_path(
+                "Save project as",
+                "where to save the project (.seamproj)",
+                lambda path: self.save_project_to(path) and then(),
+                ("save", PROJECT_FILTERS, False),
+            )
+
+    def _unsaved_prompt(self) -> None:
+        title = "Unsaved changes"
+        if self.unsaved_ask is None:
+            return
+        if self.unsaved_open:
+            imgui.open_popup(title)
+            self.unsaved_open = False
+        if imgui.begin_popup_modal(title, None, imgui.WindowFlags_.always_auto_resize)[0]:
+            doing, _ = self.unsaved_ask
+            ed = self.state.edit
+            name = os.path.basename(ed.path) if ed.path else "the untitled project"
+            imgui.text(f"Save the changes to {name} before {doing}?")
+            n = len(ed.sequence.cuts)
+            imgui.text_disabled(
+                f"{n} cut{'s' if n != 1 else ''}. Don't save loses the changes since the last save."
+                " Enter saves, Esc cancels."
+            )
+            K = imgui.Key
+            answer = None
+            if (
+                imgui.button("Save")
+                or imgui.is_key_pressed(K.enter, False)
+                or imgui.is_key_pressed(K.keypad_enter, False)
+            ):
+                answer = "save"
+            imgui.same_line()
+            if imgui.button("Don't save"):
+                answer = "discard"
+            imgui.same_line()
+            if imgui.button("Cancel") or imgui.is_key_pressed(K.escape, False):
+                answer = "cancel"
+            if answer is not None:
+                imgui.close_current_popup()
+            imgui.end_popup()
+            if answer is not None:
+                self.answer_unsaved(answer)
+        elif self.unsaved_ask is not None and not imgui.is_popup_open(title):
+            self.unsaved_open = True
 
     def _set_project(self, path, items: list[BinItem], sequence: Sequence, database: str | None, settings) -> None:
         st = self.state
@@ -117,8 +201,12 @@ class ProjectActions:
                 st.assign(item, label)
 
     def open_project_dialog(self) -> None:
-        self.ask_path(
-            "Open project", "the path of a .seamproj file", self.open_project, ("open", PROJECT_FILTERS, False)
+        """File > Open project: asks first when there are unsaved changes."""
+        self.guarded(
+            "opening another project",
+            lambda: self.ask_path(
+                "Open project", "the path of a .seamproj file", self.open_project, ("open", PROJECT_FILTERS, False)
+            ),
         )
 
     def _read_project(self, path):
@@ -158,12 +246,12 @@ class ProjectActions:
             f": {len(missing)} clip(s) missing ({', '.join(missing)})" if missing else ""
         )
         recent = st.edit.newer_autosave()
-        if recent:
+        if recent and self.offer_autosave:
             st.edit.offer = recent
 
     def offer_untitled_autosave(self) -> None:
         recent = self.state.edit.newer_autosave()
-        if recent and self.state.edit.path is None:
+        if recent and self.state.edit.path is None and self.offer_autosave:
             self.state.edit.offer = recent
 
     def save_project(self) -> None:
@@ -227,9 +315,13 @@ class ProjectActions:
         if not imgui.is_popup_open(title):
             imgui.open_popup(title)
         if imgui.begin_popup_modal(title, None, imgui.WindowFlags_.always_auto_resize)[0]:
-            when = datetime.datetime.fromtimestamp(os.path.getmtime(ed.offer)).strftime("%Y-%m-%d %H:%M")
+            try:
+                when = datetime.datetime.fromtimestamp(os.path.getmtime(ed.offer)).strftime("%Y-%m-%d %H:%M:%S")
+            except OSError:
+                when = "a time unknown"
             what = os.path.basename(ed.path) if ed.path else "an untitled project"
             imgui.text(f"Seam kept changes to {what} that were not saved (autosave of {when}).")
+            imgui.text_disabled(self._autosave_holds(ed.offer))
             if imgui.button("Restore"):
                 self.restore_autosave()
                 imgui.close_current_popup()
@@ -241,7 +333,21 @@ class ProjectActions:
                     pass
                 ed.offer = None
                 imgui.close_current_popup()
+            imgui.same_line()
+            if imgui.button("Keep for later"):  # offered again next time; nothing is deleted
+                ed.offer = None
+                imgui.close_current_popup()
             imgui.end_popup()
+
+    def _autosave_holds(self, path: str) -> str:
+        """What an autosave holds, in a line: its clips and cuts."""
+        try:
+            p = proj.load(path)
+        except proj.ProjectError as e:
+            return f"(it cannot be read: {e})"
+        names = ", ".join(os.path.basename(c) for c in p.clips[:4]) + (", ..." if len(p.clips) > 4 else "")
+        n = len(p.sequence.cuts)
+        return f"It holds {len(p.clips)} clip(s) ({names}) and {n} cut{'s' if n != 1 else ''}."
 
     def restore_autosave(self) -> None:
         st = self.state
