@@ -32,7 +32,10 @@ USAGE = """usage: seam [FILES...] [--project P.seamproj] [--screenshot OUT.png [
 
 Seam: an editor for motion-capture dance clips (BVH, ASE, TRC, C3D).
 
-Without a command, the editor opens on FILES (or on built-in demo clips).
+Without a command, the editor opens on FILES (or on built-in demo clips). --screenshot
+renders one frame of it into a PNG and quits; a --frame outside A's clip is refused (exit
+status 2), as is a PNG in a folder that does not exist. Without a display (no DISPLAY),
+the editor says so in one line (exit status 1): run it under xvfb-run -a.
 
 commands:
 {commands}

@@ -493,6 +493,42 @@ class Editor(ProjectActions):
         immapp.run(self.params, self.addons)
 
 
+NO_DISPLAY = (
+    "seam: no display to open a window on{why}: run the editor on a desktop, or under a virtual "
+    "display: xvfb-run -a seam ..."
+)
+
+
+def _display_problem() -> str | None:
+    """Why no window can open here (Linux without X or Wayland), or None."""
+    if not sys.platform.startswith("linux"):
+        return None
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return " (DISPLAY is not set)"
+    try:  # a display that is set but cannot be reached: ask glfw quietly, before the window
+        import glfw
+
+        glfw.ERROR_REPORTING = "ignore"
+        ok = glfw.init()
+        if ok:
+            glfw.terminate()
+    except Exception:  # no python glfw to ask: the window will tell
+        return None
+    return None if ok else f" ({os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY')!r} cannot be opened)"
+
+
+def _run_window(ed: Editor) -> int:
+    """ed.run(), or one line and status 1 where no window can open."""
+    try:
+        ed.run()
+    except RuntimeError as e:
+        if "glfwInit" in str(e) or "window" in str(e).lower():
+            print(NO_DISPLAY.format(why=f" ({os.environ.get('DISPLAY', '')!r} cannot be opened)"), file=sys.stderr)
+            return 1
+        raise
+    return 0
+
+
 def run(files, screenshot=None, frame=0, size=(1280, 720), project=None) -> int:
     """`seam [FILES...]`: the editor; with `screenshot`, render once at `frame` and save;
     with `project`, that project open."""
@@ -502,10 +538,18 @@ def run(files, screenshot=None, frame=0, size=(1280, 720), project=None) -> int:
         except proj.ProjectError as e:
             print(f"seam: {e}", file=sys.stderr)
             return 2
+    if screenshot is not None:
+        folder = os.path.dirname(os.path.abspath(screenshot))
+        if not os.path.isdir(folder):
+            print(f"seam: {screenshot}: the folder {folder} does not exist", file=sys.stderr)
+            return 2
+    why = _display_problem()
+    if why is not None:
+        print(NO_DISPLAY.format(why=why), file=sys.stderr)
+        return 1
     if screenshot is None:
         ed = Editor(files, size=size, project=project)
-        ed.run()
-        return 0
+        return _run_window(ed)
     ed = Editor(
         files, size=size, ini_path=None, config_dir=None, project=project, demo_clips=not project, offer_autosave=False
     )
@@ -520,7 +564,15 @@ def run(files, screenshot=None, frame=0, size=(1280, 720), project=None) -> int:
         print(f"seam: {item.error}", file=sys.stderr)
     if (files or project) and not ed.state.active_actors():
         return 1
-    ed.state.set_frame(frame, ed.state.actors["A"] if ed.state.actors["A"].motion else None)
+    shown = ed.state.actors["A"] if ed.state.actors["A"].motion else None
+    if shown is not None and not 0 <= frame < shown.motion.n_frames:
+        what = shown.item.name if shown.item is not None else "A's clip"
+        print(
+            f"seam: --frame {frame} is outside {what} (frames 0-{shown.motion.n_frames - 1})",
+            file=sys.stderr,
+        )
+        return 2
+    ed.state.set_frame(frame, shown)
 
     def finish(editor):
         if editor.frames >= 6:
@@ -528,7 +580,9 @@ def run(files, screenshot=None, frame=0, size=(1280, 720), project=None) -> int:
 
     ed.on_frame = finish
     ed.params.fps_idling.enable_idling = False
-    ed.run()
+    status = _run_window(ed)
+    if status:
+        return status
     image = hello_imgui.final_app_window_screenshot()
     png.save(screenshot, image)
     print(f"{screenshot}: {image.shape[1]}x{image.shape[0]}, frame {frame}")
