@@ -270,6 +270,9 @@ class Editor(ProjectActions):
                     action(path)
         self.autosave_tick()
         self._update_title()
+        if st.focus_panel is not None:
+            self.params.docking_params.focus_dockable_window(st.focus_panel)
+            st.focus_panel = None
         has_cuts = bool(st.edit.sequence.cuts)
         if has_cuts and not self._had_cuts and self.frames:  # a sequence begins: its panels to the front
             self.params.docking_params.focus_dockable_window("Sequence")
@@ -471,6 +474,8 @@ class Editor(ProjectActions):
 
             w = hello_imgui.DockableWindow()
             w.label, w.dock_space_name, w.gui_function = label, dock, self._timed(gui)
+            if label == "Timeline":  # its wheel zooms and scrolls the timeline, never the panel
+                w.imgui_window_flags = imgui.WindowFlags_.no_scroll_with_mouse
             return w
 
         p.docking_params.dockable_windows = [

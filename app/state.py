@@ -177,6 +177,7 @@ class TimelineView:
     start: float = 0.0
     span: float | None = None
     drag: tuple | None = None  # a handle being dragged: (mouse x, sequence, frames) at its start
+    moving: int | None = None  # a cut block being dragged to another place in the sequence
 
 
 @dataclass
@@ -245,6 +246,7 @@ class AppState:
         self.match = MatchView()
         self.jobs = Jobs()
         self.edit = Edit(config_dir, analyse=lambda clip: self.footslide.analysis(clip))
+        self.focus_panel: str | None = None  # a panel to bring to the front
         self.timeline = TimelineView()
         # the rendered sequence (played on A) and its directly joined twin (on B): not bin clips
         self.sequence_item = BinItem("Sequence", None, derived=True)
@@ -359,6 +361,10 @@ class AppState:
 
     def bin_paths(self) -> list:
         return [i.path if i.path and not i.derived else None for i in self.bin]
+
+    def focus(self, panel: str) -> None:
+        """Bring a panel to the front (the editor does it before the next frame)."""
+        self.focus_panel = panel
 
     def edit_sequence(self, sequence, label: str) -> None:
         """An edit of the sequence: one undo step, and the sequence rendered anew."""

@@ -2,7 +2,9 @@
 clip ends, and the sequence's track of cut and transition blocks. A cut's in and out
 handles and a transition's length handle are dragged frame by frame (Ctrl snaps a cut
 handle to the clip's contact changes); a drag is one undo step, and the viewport shows the
-re-blended result while dragging. The wheel zooms around the mouse, Shift+wheel scrolls,
+re-blended result while dragging; a cut's block drags to another place in the sequence, and
+a click on a block selects it and brings the Sequence panel forward. The wheel zooms around
+the mouse (over the ruler, the track and its blocks), Shift+wheel or Ctrl+wheel scrolls,
 and the range bar below sets the part shown. Clips are dropped here from the bin."""
 
 from __future__ import annotations
@@ -197,7 +199,7 @@ def _zoom_and_scroll(state: AppState, axis: _Axis, total: float) -> None:
         return
     tv = state.timeline
     span = tv.span if tv.span is not None else total
-    if io.key_shift:  # scroll
+    if io.key_shift or io.key_ctrl:  # scroll (Ctrl+wheel pans, as in Blender's timeline)
         tv.start = tv.start - io.mouse_wheel * 0.1 * span
     else:  # zoom around the mouse
         at = axis.t(io.mouse_pos.x)
@@ -330,7 +332,10 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
     x0 = axis.x0
     imgui.set_next_item_allow_overlap()
     imgui.invisible_button("track", imgui.ImVec2(width, TRACK_H))
-    track_hover = imgui.is_item_hovered()
+    # over the track, its blocks and their handles alike (each block is an item of its own)
+    track_hover = imgui.is_window_hovered() and imgui.is_mouse_hovering_rect(
+        imgui.ImVec2(x0, y), imgui.ImVec2(x0 + width, y + TRACK_H)
+    )
     if imgui.begin_drag_drop_target():
         payload = imgui.accept_drag_drop_payload_py_id(PAYLOAD)
         if payload is not None:
@@ -378,7 +383,11 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         imgui.invisible_button(f"{b.kind}{b.index}", imgui.ImVec2(max(min(e, x0 + width) - max(a, x0), 1), TRACK_H))
         if imgui.is_item_clicked():
             ed.selection = (b.kind, b.index)
-        tip(_block_tip(state, b))
+            state.focus("Sequence")
+        if b.kind == "cut" and imgui.is_item_active() and imgui.is_mouse_dragging(0, 6.0) and len(seq.cuts) > 1:
+            state.timeline.moving = b.index
+        tip(_block_tip(state, b) + ("; drag it to move the cut" if b.kind == "cut" and len(seq.cuts) > 1 else ""))
+    _moving(state, bl, axis, y)
     for b in bl:
         a, e = axis.x(b.start), axis.x(b.end)
         if b.kind == "cut" and not b.missing:
@@ -389,6 +398,36 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
     _ticks(state, warned, axis, y)
     if track_hover:
         _zoom_and_scroll(state, axis, total)
+
+
+def move_target(bl: list, index: int, t: float) -> int:
+    """Where cut `index`, dropped at time t, goes: before the first other cut whose middle
+    is after t."""
+    others = [b for b in bl if b.kind == "cut" and b.index != index]
+    return sum(1 for b in others if (b.start + b.end) / 2 < t)
+
+
+def _moving(state: AppState, bl: list, axis: _Axis, y: float) -> None:
+    """A cut block dragged along the track: a marker where it would go; on release, the cut
+    moves there (one undo step; the transitions are rebuilt as the sequence renders)."""
+    tv = state.timeline
+    if tv.moving is None:
+        return
+    t = axis.t(imgui.get_io().mouse_pos.x)
+    to = move_target(bl, tv.moving, t)
+    if imgui.is_mouse_down(0):
+        cuts = [b for b in bl if b.kind == "cut" and b.index != tv.moving]
+        at = cuts[to].start if to < len(cuts) else (cuts[-1].end if cuts else 0.0)
+        x = axis.x(at)
+        dl = imgui.get_window_draw_list()
+        dl.add_line(imgui.ImVec2(x, y - 2), imgui.ImVec2(x, y + TRACK_H + 2), _u32(COLORS["selected"]), 3.0)
+        imgui.set_tooltip(f"Move cut {tv.moving + 1} to place {to + 1}")
+        return
+    index, tv.moving = tv.moving, None
+    if to != index:
+        state.edit_sequence(state.edit.sequence.move(index, to), "move cut")
+        state.edit.selection = ("cut", to)
+        state.status = f"Cut {index + 1} moved to place {to + 1}"
 
 
 def _warnings(state: AppState) -> list:

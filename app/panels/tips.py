@@ -40,7 +40,12 @@ SHORTCUTS = {
     "delete": Shortcut("Delete", "delete the selected cut (mouse away from the viewport)", ANYWHERE),
     "snap": Shortcut("Ctrl + drag a cut's end", "snap it to a foot landing or lifting", ANYWHERE),
     "match_snap": Shortcut("M", "move the selected transition's cut to its best match within 1 s", ANYWHERE),
-    "timeline_zoom": Shortcut("wheel over the timeline", "zoom it around the mouse (Shift+wheel: scroll)", ANYWHERE),
+    "timeline_zoom": Shortcut(
+        "wheel over the timeline",
+        "zoom it around the mouse (Shift+wheel or Ctrl+wheel: scroll, as in Blender)",
+        ANYWHERE,
+    ),
+    "timeline_move": Shortcut("drag a cut's block", "move the cut to another place in the sequence", ANYWHERE),
     "help": Shortcut("F1 or ?", "show this list of keys", ANYWHERE),
     "follow": Shortcut("C", "follow the selected actors on / off", VIEWPORT),
     "frame": Shortcut("F", "frame the selected actors' pose now, and follow them again", VIEWPORT),
