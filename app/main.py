@@ -34,6 +34,9 @@ from .state import AppState, read_files
 DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")
 
 
+CAPTURE_FILTERS = ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC *.c3d *.C3D", "All files", "*"]
+
+
 def user_data_dir() -> str:
     """Where an untitled project's autosave goes: $XDG_DATA_HOME/seam (~/.local/share/seam)."""
     base = os.environ.get("XDG_DATA_HOME") or os.path.join(os.path.expanduser("~"), ".local", "share")
@@ -129,16 +132,25 @@ class Editor(ProjectActions):
                     break
         self.state.render_sequence()  # a missing clip of the sequence may be here now
 
+    def locate(self, item) -> None:
+        """Ask where a clip that is not there is now (the bin's Locate..., a red block)."""
+        self.ask_path(
+            f"Locate {item.name}",
+            f"where {item.name} is now (it was {item.path})",
+            lambda path: self.state.relink(item, path),
+            native=(
+                "open",
+                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC *.c3d *.C3D", "All files", "*"],
+                False,
+            ),
+        )
+
     def open_dialog(self) -> None:
         self.ask_path(
             "Open file",
             "the path of a BVH, ASE, TRC or C3D file",
             lambda path: self.open_files([path]),
-            native=(
-                "open",
-                ["Capture files", "*.bvh *.BVH *.ase *.ASE *.trc *.TRC *.c3d *.C3D", "All files", "*"],
-                True,
-            ),
+            native=("open", CAPTURE_FILTERS, True),
         )
 
     def ask_path(self, title: str, hint: str, action, native=None) -> None:
@@ -270,6 +282,9 @@ class Editor(ProjectActions):
                     action(path)
         self.autosave_tick()
         self._update_title()
+        if st.locate_request is not None:
+            item, st.locate_request = st.locate_request, None
+            self.locate(item)
         if st.focus_panel is not None:
             self.params.docking_params.focus_dockable_window(st.focus_panel)
             st.focus_panel = None

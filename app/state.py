@@ -247,6 +247,7 @@ class AppState:
         self.jobs = Jobs()
         self.edit = Edit(config_dir, analyse=lambda clip: self.footslide.analysis(clip))
         self.focus_panel: str | None = None  # a panel to bring to the front
+        self.locate_request: BinItem | None = None  # a missing clip to ask the file of
         self.timeline = TimelineView()
         # the rendered sequence (played on A) and its directly joined twin (on B): not bin clips
         self.sequence_item = BinItem("Sequence", None, derived=True)
@@ -307,6 +308,18 @@ class AppState:
         else:
             self.tell(f"Could not open {item.name}: {item.error}", "error")
         return item.ok
+
+    def relink(self, item: BinItem, path: str) -> bool:
+        """A clip that is not there pointed at where it is now: read from `path`, in place,
+        so that its cuts find it; the project keeps the new path when saved."""
+        again = read_file(path)
+        if not again.ok:
+            self.tell(f"Could not use {path} for {item.name}: {again.error}", "error")
+            return False
+        item.path, item.motion, item.error = again.path, again.motion, None
+        self.status = f"{item.name} is read from {path} now: save the project to keep it"
+        self.render_sequence()
+        return True
 
     def add_motion(self, motion, name: str | None = None) -> BinItem:
         item = BinItem(name or motion.name, motion.source, motion=motion)

@@ -128,6 +128,10 @@ def show(state: AppState, actions) -> None:
                 state.retry(item)
             tip("Read the file again (after putting it right, or back)")
             imgui.same_line()
+            if imgui.small_button(f"Locate...##bin{i}"):
+                state.locate_request = item
+            tip("Point it at the file where it is now; its cuts come back, and the project keeps the new path")
+            imgui.same_line()
         if imgui.small_button(f"Remove##bin{i}"):
             remove = item
         tip(f"Remove {item.name} from the bin (and from the actor showing it); the file stays")

@@ -30,7 +30,7 @@ SNAP_PX = 12  # Ctrl: a cut handle snaps to a contact change this close
 PAYLOAD = "SEAM_BIN_CLIP"  # drag and drop from the bin: the bin index
 COLORS = {
     "cut": (0.30, 0.36, 0.46),
-    "missing": (0.55, 0.18, 0.18),
+    "missing": (0.75, 0.16, 0.16),
     "direct": (0.42, 0.42, 0.42),
     "search": (0.16, 0.50, 0.50),
     "graph": (0.42, 0.30, 0.58),
@@ -356,7 +356,7 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
     dl.push_clip_rect(imgui.ImVec2(x0, y), imgui.ImVec2(x0 + width, y + TRACK_H), True)
     warned = _warnings(state)
     for b in bl:
-        a, e = axis.x(b.start), axis.x(b.end)
+        a, e = _px(b, axis, width)
         sel = ed.selection == (b.kind, b.index)
         if b.kind == "cut":
             col = COLORS["missing"] if b.missing else COLORS["cut"]
@@ -364,7 +364,6 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         else:
             col = COLORS.get(b.mode, COLORS["direct"])
             y0, y1 = y + 8, y + TRACK_H - 8
-        e = max(e, a + (10 if b.missing else 2))
         dl.add_rect_filled(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), _u32(col), 3.0)
         if sel:
             dl.add_rect(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), _u32(COLORS["selected"]), 3.0, 2.0)
@@ -374,8 +373,7 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
             dl.pop_clip_rect()
     dl.pop_clip_rect()
     for b in bl:  # blocks to click, then handles over them
-        a, e = axis.x(b.start), axis.x(b.end)
-        e = max(e, a + (10 if b.missing else 2))
+        a, e = _px(b, axis, width)
         if e < x0 or a > x0 + width:
             continue
         imgui.set_cursor_screen_pos(imgui.ImVec2(max(a, x0), y))
@@ -384,6 +382,10 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         if imgui.is_item_clicked():
             ed.selection = (b.kind, b.index)
             state.focus("Sequence")
+            if b.missing:  # a red block: where is its clip now?
+                c = seq.cuts[b.index].clip
+                if 0 <= c < len(state.bin):
+                    state.locate_request = state.bin[c]
         if b.kind == "cut" and imgui.is_item_active() and imgui.is_mouse_dragging(0, 6.0) and len(seq.cuts) > 1:
             state.timeline.moving = b.index
         tip(_block_tip(state, b) + ("; drag it to move the cut" if b.kind == "cut" and len(seq.cuts) > 1 else ""))
@@ -398,6 +400,19 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
     _ticks(state, warned, axis, y)
     if track_hover:
         _zoom_and_scroll(state, axis, total)
+
+
+MISSING_PX = 90  # a missing clip's cut has no frames: its red block is this wide, to be seen
+
+
+def _px(b: Block, axis: _Axis, width: float) -> tuple[float, float]:
+    """Where a block is drawn on the track (pixels): its frames, at least 2 px; a missing
+    clip's block MISSING_PX wide around its place, kept inside the track."""
+    a, e = axis.x(b.start), axis.x(b.end)
+    if b.missing:
+        a = min(max(a - MISSING_PX / 2, axis.x0), axis.x0 + width - MISSING_PX)
+        return a, a + MISSING_PX
+    return a, max(e, a + 2)
 
 
 def move_target(bl: list, index: int, t: float) -> int:
@@ -475,7 +490,7 @@ def _ticks(state: AppState, warned: list, axis: _Axis, y: float) -> None:
 def _block_tip(state: AppState, b: Block) -> str:
     if b.kind == "cut":
         if b.missing:
-            return f"Cut {b.index + 1}: its clip is missing (left out of the sequence)"
+            return f"Cut {b.index + 1}: its clip is missing (left out of the sequence): click to locate it"
         return f"Cut {b.index + 1}: {b.label}, {b.frames} frames. Drag its ends to trim (Ctrl snaps to contact changes)"
     return f"Transition {b.index + 1}: {b.label} frames. Drag its right end to change its length"
 

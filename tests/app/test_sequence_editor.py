@@ -261,12 +261,37 @@ def test_a_project_with_a_missing_clip_opens_with_that_cut_marked(shots, takes):
         seen["blocks"] = [(b.kind, b.index, b.missing) for b in timeline.blocks(st)]
         seen["a"] = st.actors["A"].motion.n_frames
         testing.capture(ctx, str(shots / "23_missing_clip.png"))
+        # the red block: there to see, and a click asks where the clip is now
+        r = ctx.item_info("**/cut1").rect_full
+        seen["red_block"] = read_png(shots / "23_missing_clip.png")[int(r.min.y) + 8, int(r.min.x) + 5]
+        ctx.mouse_move_to_pos(imgui.ImVec2(r.min.x + 5, (r.min.y + r.max.y) / 2))
+        ctx.mouse_click(0)
+        ctx.yield_(3)
+        seen["asked"] = ed.prompt is not None and ed.prompt[0] == "Locate gone.bvh"
+        ed.prompt = None
+        # Locate... in the bin asks the same; the answer brings the cut back
+        ctx.set_ref("Clip Bin")
+        ctx.item_click("**/Locate...##bin1")
+        ctx.yield_(3)
+        answer_path(ctx, None, "Locate gone.bvh", files[1])
+        settle(ctx, ed)
+        seen["located"] = ([(i.name, i.ok) for i in st.bin], st.edit.rendered.missing, st.bin[1].path)
+        seen["dirty"] = ed.unsaved()
+        ed.save_project_to(str(path))
+        seen["saved_clips"] = proj.load(path).clips
 
     run(ed, test)
     assert seen["bin"] == [("demo_step_touch.bvh", True), ("gone.bvh", False)]
     assert seen["missing"] == [1]
     assert ("cut", 1, True) in seen["blocks"] and ("cut", 0, False) in seen["blocks"]
     assert seen["a"] == 201  # the cut that is there plays
+    red = seen["red_block"][:3].astype(int)
+    assert red[0] > 150 and red[1] < 80 and red[2] < 80, red  # the missing clip's block is red
+    assert seen["asked"]
+    bin_after, missing_after, new_path = seen["located"]
+    assert bin_after == [("demo_step_touch.bvh", True), ("gone.bvh", True)] and missing_after == []
+    assert new_path == str(files[1]) and seen["dirty"]
+    assert [os.path.abspath(c) for c in seen["saved_clips"]] == [os.path.abspath(files[0]), os.path.abspath(files[1])]
 
 
 def test_autosave_is_offered_back_after_a_crash(shots, takes):
