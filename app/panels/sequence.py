@@ -207,7 +207,7 @@ def _transition(state: AppState, i: int) -> None:
     _warnings(state, span)
     if span.pieces:
         c = span.chosen
-        imgui.text(f"C: {c.entry.name}{' (mirrored)' if c.entry.mirrored else ''} frames {c.first}-{c.last}")
+        imgui.text(f"C: {c.entry.name} frames {c.first}-{c.last}")  # a mirror's name says so
         if span.seam_cm is not None:
             imgui.text(f"seams: A-C {span.seam_cm[0]:.1f} cm, C-B {span.seam_cm[1]:.1f} cm")
             _tip(
@@ -290,7 +290,7 @@ def _alternatives(state: AppState, i: int, t, span) -> None:
             ):
                 state.edit_sequence(seq.with_transition(i, pick=k), f"use piece {k + 1}")
             imgui.table_next_column()
-            imgui.text(f"{p.entry.name}{' (m)' if p.entry.mirrored else ''} {p.first}-{p.last}")
+            imgui.text(f"{p.entry.name} {p.first}-{p.last}")
             imgui.table_next_column()
             imgui.text(f"{float(cm(p.cost_a)):.1f}")
             imgui.table_next_column()
