@@ -83,6 +83,7 @@ class Actor:
     item: BinItem | None = None
     offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))  # file units
+    anchor: np.ndarray | None = None  # (F, 2) per-frame ground shift, file units (B compared: anchored)
     _cached: tuple | None = None
 
     @property
@@ -109,7 +110,12 @@ class Actor:
         return pos
 
     def world_positions(self, f: int, size: float) -> np.ndarray:
-        return self.to_world(self.local_positions(f), size)
+        pos = self.local_positions(f)
+        if self.anchor is not None and 0 <= f < len(self.anchor):
+            pos = pos.copy()
+            pos[..., 0] += self.anchor[f, 0]
+            pos[..., 2] += self.anchor[f, 1]
+        return self.to_world(pos, size)
 
     def to_world(self, pos: np.ndarray, size: float) -> np.ndarray:
         """File-unit positions (..., 3) of this actor's clip to world metres."""
@@ -117,6 +123,37 @@ class Actor:
         p[..., 0] += self.offset[0]
         p[..., 2] += self.offset[1]
         return p
+
+
+def cut_anchors(a, b) -> np.ndarray | None:
+    """Per frame of b (a Rendered: the sequence joined directly), the ground shift (file
+    units, (F, 2)) that puts its body where a's (the sequence as rendered) is at the first
+    frame of each cut, eased across the transitions between: compared side by side, the two
+    dancers start every cut together instead of drifting apart as their transitions
+    differ. None where the two do not have the same cuts."""
+    if a is None or b is None or a.clip is None or b.clip is None or len(a.cuts) != len(b.cuts) or not b.cuts:
+        return None
+    body = body_joints(b.clip.skeleton)[0]
+    fa = [c.start for c in a.cuts]
+    fb = [c.start for c in b.cuts]
+    pa = np.array([fk.frame(a.clip, f)[body][[0, 2]] for f in fa])
+    pb = np.array([fk.frame(b.clip, f)[body][[0, 2]] for f in fb])
+    off = pa - pb  # (K, 2), at each cut's first frame
+    out = np.empty((b.clip.n_frames, 2))
+    starts = np.array(fb)
+    ends = np.array([c.start + c.frames for c in b.cuts])  # one past each cut's last frame
+    for k in range(len(b.cuts)):
+        lo = 0 if k == 0 else ends[k - 1]
+        out[lo : starts[k]] = off[k - 1] if k else off[0]
+        if k:  # the transition before cut k: eased from the last cut's shift to this one's
+            n = starts[k] - lo
+            if n > 0:
+                u = (np.arange(n) + 1) / (n + 1)
+                u = u * u * (3 - 2 * u)
+                out[lo : starts[k]] = off[k - 1] + u[:, None] * (off[k] - off[k - 1])
+        out[starts[k] : ends[k]] = off[k]
+    out[ends[-1] :] = off[-1]
+    return out
 
 
 def read_file(path) -> BinItem:
@@ -335,6 +372,7 @@ class AppState:
         actor = self.actors[label]
         actor.item = item
         actor.origin = placement(item.motion)
+        actor.anchor = None  # a clip of its own plays where it goes
         actor._cached = None
         self.frame_camera_pending = True
         self.status = f"{item.name} on {label}"
@@ -465,9 +503,10 @@ class AppState:
             if b.item is not self.direct_item:
                 b.item = self.direct_item
             b.origin = a.origin.copy()
+            b.anchor = cut_anchors(r.rendered, r.direct)
             b._cached = None
         elif b.item is self.direct_item:
-            b.item, b._cached = None, None
+            b.item, b._cached, b.anchor = None, None, None
 
     # --- compression previews ------------------------------------------------------------
 
