@@ -136,3 +136,66 @@ def pytest_report_header(config):
         else f"corpus: not found at {DATA} (set SEAM_CORPUS): its tests are skipped, the fixtures' run"
     )
     return [where]
+
+
+# --- the user's machine is left alone -------------------------------------------------------
+# Every test (and every process it starts) sees a HOME and XDG folders of its own: a test run
+# neither writes into the user's cache, config or data (the motion database's cache, the
+# editor's settings, autosaves) nor reads what is there. The session fails if anything of
+# Seam's changed under the real ones.
+
+PRIVATE = (
+    ("HOME", ""),
+    ("XDG_CACHE_HOME", ".cache"),
+    ("XDG_CONFIG_HOME", ".config"),
+    ("XDG_DATA_HOME", ".local/share"),
+)
+
+
+_REAL = pytest.StashKey[dict]()
+_BEFORE = pytest.StashKey[dict]()
+
+
+def _seam_folders(env: dict) -> list[Path]:
+    """Where Seam writes in a user's folders, for the environment `env`."""
+    home = Path(env.get("HOME") or os.path.expanduser("~"))
+    cache = Path(env.get("XDG_CACHE_HOME") or home / ".cache")
+    config = Path(env.get("XDG_CONFIG_HOME") or home / ".config")
+    data = Path(env.get("XDG_DATA_HOME") or home / ".local" / "share")
+    return [cache / "seam", config / "Seam", config / "seam", data / "seam"]
+
+
+def _listing(folders: list[Path]) -> dict:
+    out = {}
+    for f in folders:
+        for dirpath, _, names in os.walk(f):
+            for n in names:
+                p = os.path.join(dirpath, n)
+                try:
+                    st = os.stat(p)
+                except OSError:
+                    continue
+                out[p] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+def pytest_configure(config):
+    real = {k: os.environ.get(k) for k, _ in PRIVATE}
+    config.stash[_REAL] = real
+    config.stash[_BEFORE] = _listing(_seam_folders(real))
+    home = Path(tempfile.mkdtemp(prefix="seam-test-home-"))
+    for key, sub in PRIVATE:
+        (home / sub).mkdir(parents=True, exist_ok=True)
+        os.environ[key] = str(home / sub)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    config = session.config
+    if _REAL not in config.stash:
+        return
+    after = _listing(_seam_folders(config.stash[_REAL]))
+    before = config.stash[_BEFORE]
+    changed = sorted(p for p in after if before.get(p) != after[p])
+    if changed:
+        print(f"\nseam tests wrote into the user's folders ({len(changed)} files), e.g. {changed[:3]}", file=sys.stderr)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
