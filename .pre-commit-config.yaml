@@ -2,7 +2,7 @@
 # commit, as CI (.ci/run) does on every push.
 repos:
   - repo: https://github.com/astral-sh/ruff-pre-commit
-    rev: v0.17.7
+    rev: v0.17.8  # the ruff of constraints.txt
     hooks:
       - id: ruff
       - id: ruff-format

@@ -40,10 +40,12 @@ seam_venv() {
         fi
     fi
     local stamp="$venv/.seam-installed"
-    if [ ! -f "$stamp" ] || [ "$SEAM_ROOT/pyproject.toml" -nt "$stamp" ]; then
+    if [ ! -f "$stamp" ] || [ "$SEAM_ROOT/pyproject.toml" -nt "$stamp" ] || [ "$SEAM_ROOT/constraints.txt" -nt "$stamp" ]; then
         echo "seam: installing the project into $venv" >&2
+        # the test, lint and type tools at their pinned versions (constraints.txt)
         if ! { "$venv/bin/python" -m pip install -q --upgrade pip &&
-               "$venv/bin/python" -m pip install -q -e "$SEAM_ROOT[test]"; } >"$venv/pip.log" 2>&1; then
+               "$venv/bin/python" -m pip install -q -e "$SEAM_ROOT[test]" -c "$SEAM_ROOT/constraints.txt"; } \
+               >"$venv/pip.log" 2>&1; then
             tail -n 30 "$venv/pip.log" >&2
             echo "seam: installing failed (full log: $venv/pip.log)" >&2
             return 1
