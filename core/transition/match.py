@@ -10,12 +10,12 @@ does not fit in its clip has no distance. B at another frame rate is resampled t
 a transition does; its frames are reported in its own numbering.
 
 The grid is distance.Frames.grid: the windows' distances for every pair at once, in
-float64, rounded to float32. Its local minima are checked with Frames.between (the sums
-of distance.distance, the search's, pair by pair): a cell is a match when its distance is
-no more than its 8 neighbours'. A grid of more than `work` pairs goes coarse to fine:
-every s-th frame of both clips, then, lowest first, the coarse cells the triangle
-inequality cannot rule out, until the best matches found are below every bound left. The
-matches are those of the full grid either way.
+float64 (the sums of distance.distance, the search's, to 1e-8 cm^2); a cell is a match
+when its distance is no more than its 8 neighbours'. Cells kept in float32 (a coarse
+grid's refined blocks) are checked again in float64 with Frames.between. A grid of more
+than `work` pairs goes coarse to fine: every s-th frame of both clips, then, lowest first,
+the coarse cells the triangle inequality cannot rule out, until the best matches found are
+below every bound left. The matches are those of the full grid either way.
 """
 
 from __future__ import annotations
