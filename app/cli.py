@@ -708,7 +708,9 @@ def cmd_transition(argv) -> int:
         metavar="L|auto",
         help="frames of the transition, or auto: from the best piece found (default)",
     )
-    p.add_argument("--mode", choices=("direct", "search", "graph"), default="search")
+    p.add_argument(
+        "--mode", choices=("direct", "search", "graph"), default=None, help="default: search with --db, direct without"
+    )
     p.add_argument("--top-k", type=int, default=join.TOP_K, metavar="K", help="pieces looked at (default %(default)s)")
     p.add_argument(
         "--average",
@@ -748,6 +750,7 @@ def cmd_transition(argv) -> int:
     if problem:
         _fail(problem)
         return 2
+    args.mode = args.mode or ("search" if args.db else "direct")  # the rule of seam sequence
     if args.mode != "direct" and not args.db:
         _fail(f"--mode {args.mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
         return 2

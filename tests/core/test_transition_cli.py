@@ -259,3 +259,13 @@ def test_inbetween_bad_inputs_write_nothing(files, tmp_path):
         line = one_line(seam("inbetween", tmp_path / "in", "-o", tmp_path / "out", *db), status)
         assert text in line, line
         assert not (tmp_path / "out").exists()
+
+
+def test_transition_without_a_database_joins_directly_as_sequence_does(files, tmp_path):
+    """One rule for seam transition and seam sequence: search with --db, direct without."""
+    root, a_path, b_path = files
+    out = tmp_path / "direct.bvh"
+    r = seam("transition", a_path, b_path, "--a-out", 200, "--b-in", 50, "-o", out, "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    assert rep["mode"] == "direct" and rep["asked_mode"] == "direct" and out.exists()
