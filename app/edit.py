@@ -277,12 +277,13 @@ class Edit:
     def snapshot(self, bin_paths: list) -> tuple:
         return (self.sequence, tuple(bin_paths), self.database_folder)
 
-    def dirty(self, bin_paths: list) -> bool:
+    def dirty(self, bin_paths: list, snap: tuple | None = None) -> bool:
         """Unsaved changes: the project differs from what was saved or opened. Clips opened
-        to look at, with no sequence and no project file, are nothing to save."""
+        to look at, with no sequence and no project file, are nothing to save. `snap`: the
+        snapshot of bin_paths, if the caller has it."""
         if self.path is None and not self.sequence.cuts:
             return False
-        return self.snapshot(bin_paths) != self._saved
+        return (self.snapshot(bin_paths) if snap is None else snap) != self._saved
 
     def mark_saved(self, bin_paths: list) -> None:
         self._saved = self.snapshot(bin_paths)
@@ -321,22 +322,23 @@ class Edit:
         snap = self.snapshot(bin_paths)
         if snap != self._seen:
             self._seen, self._changed_at = snap, now
-        if not self.dirty(bin_paths) or (snap == self._autosaved and not force):
+        if not self.dirty(bin_paths, snap) or (snap == self._autosaved and not force):
             return False
         settled = now - self._changed_at >= SETTLE_S and not self.dragging
         if not (force or settled or now - self._last_autosave >= AUTOSAVE_S):
             return False
         self._last_autosave = now
+        before, self._autosaved = self._autosaved, snap  # dealt with: not tried again every frame
         target = self.autosave_path()
         project, problem = self.project(bin_items)
         if target is None or project is None:
             return False
-        self._autosaved = snap
         try:
             os.makedirs(os.path.dirname(target), exist_ok=True)
             proj.save(project, target)
         except OSError as e:
             self.message = f"autosave failed: {e.strerror or e}"
+            self._autosaved = before  # tried again on the minute's timer
             return False
         return True
 
