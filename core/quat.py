@@ -21,11 +21,38 @@ def identity(shape=()) -> np.ndarray:
     return q
 
 
+def norm(v: np.ndarray) -> np.ndarray:
+    """Euclidean length over the last axis, (...): np.linalg.norm's, at a third of its cost
+    (no reduction machinery, one pass of products)."""
+    v = np.asarray(v, float)
+    return np.sqrt(np.einsum("...i,...i->...", v, v))
+
+
 def normalize(q: np.ndarray) -> np.ndarray:
-    return q / np.maximum(np.linalg.norm(q, axis=-1, keepdims=True), _EPS)
+    return q / np.maximum(norm(q), _EPS)[..., None]
+
+
+def _product_table() -> np.ndarray:
+    """T with (a b)_i = sum_jk T_ijk a_j b_k: the Hamilton product as one tensor."""
+    t = np.zeros((4, 4, 4))
+    for i, j, k, sign in (
+        (0, 0, 0, 1), (0, 1, 1, -1), (0, 2, 2, -1), (0, 3, 3, -1),
+        (1, 0, 1, 1), (1, 1, 0, 1), (1, 2, 3, 1), (1, 3, 2, -1),
+        (2, 0, 2, 1), (2, 1, 3, -1), (2, 2, 0, 1), (2, 3, 1, 1),
+        (3, 0, 3, 1), (3, 1, 2, 1), (3, 2, 1, -1), (3, 3, 0, 1),
+    ):  # fmt: skip
+        t[i, j, k] = sign
+    return t
+
+
+_PRODUCT = _product_table()
+_SMALL = 256  # quaternions: below this, one einsum call beats thirty array operations
 
 
 def mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.size <= 4 * _SMALL and b.size <= 4 * _SMALL:
+        return np.einsum("ijk,...j,...k->...i", _PRODUCT, a, b)
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
     return np.stack(
@@ -75,20 +102,33 @@ def mul_vec(q: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def log(q: np.ndarray) -> np.ndarray:
     """Logarithm of a unit quaternion: axis * half angle, shape (..., 3)."""
+    q = np.asarray(q, float)
     v = q[..., 1:]
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    w = q[..., :1]
-    half = np.arctan2(n, w)
+    w = q[..., 0]
+    n = norm(v)
     # half / n tends to 1 / w as n -> 0 (w is then close to +-1)
     small = n < 1e-9
-    scale = np.where(small, 1.0 / np.where(small, w, 1.0), half / np.where(small, 1.0, n))
-    return v * scale
+    scale = np.divide(np.arctan2(n, w), n, out=np.ones_like(n), where=~small)
+    if small.any():
+        scale[small] = 1.0 / w[small]
+    return v * scale[..., None]
 
 
 def exp(v: np.ndarray) -> np.ndarray:
     """Exponential of a pure quaternion (..., 3): inverse of log."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.concatenate([np.cos(n), v * np.sinc(n / np.pi)], axis=-1)
+    v = np.asarray(v, float)
+    n2 = np.einsum("...i,...i->...", v, v)
+    n = np.sqrt(n2)
+    # sin(n) / n, by its series where the division loses digits (the error is below n^4 / 120)
+    small = n < 1e-4
+    s = np.sin(n, out=np.empty_like(n))
+    np.divide(s, n, out=s, where=~small)
+    if small.any():
+        s[small] = 1.0 - n2[small] / 6.0
+    out = np.empty(v.shape[:-1] + (4,))
+    out[..., 0] = np.cos(n)
+    np.multiply(v, s[..., None], out=out[..., 1:])
+    return out
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -98,17 +138,21 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def slerp(a: np.ndarray, b: np.ndarray, t, shortest: bool = True) -> np.ndarray:
     """Spherical linear interpolation from a (t=0) to b (t=1)."""
     t = np.asarray(t, dtype=float)
-    d = dot(a, b)
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = np.einsum("...i,...i->...", a, b)
+    sign = None
     if shortest:
-        b = np.where((d < 0)[..., None], -b, b)
-        d = np.abs(d)
+        sign = np.where(d < 0, -1.0, 1.0)
+        d = d * sign
     d = np.clip(d, -1.0, 1.0)
     theta = np.arccos(d)
-    s = np.sin(theta)
+    s = np.sqrt(np.maximum(1.0 - d * d, 0.0))  # sin(theta), theta in [0, pi]
     near = s < 1e-6
     s_safe = np.where(near, 1.0, s)
     wa = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) / s_safe)
     wb = np.where(near, t, np.sin(t * theta) / s_safe)
+    if sign is not None:
+        wb = wb * sign
     out = wa[..., None] * a + wb[..., None] * b
     return normalize(out)
 
