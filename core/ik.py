@@ -132,28 +132,70 @@ def solve_targets(
     tolerance_cm: float = TOLERANCE_CM,
 ) -> tuple[Clip, Solve]:
     """A copy of `clip` whose `effector` reaches `targets` (n, 3, file units) at `frames`."""
+    out, sols = solve_many(clip, [(effector, frames, targets)], order, chain_length, tolerance_cm)
+    return out, sols[0]
+
+
+def solve_many(
+    clip: Clip, items: list, order: str = "top-down", chain_length: int = 3, tolerance_cm: float = TOLERANCE_CM
+) -> tuple[Clip, list[Solve]]:
+    """solve_targets() of several effectors at once, `items` = [(effector, frames, targets)]:
+    their chains must share no joint and none may hold another's effector below it (two
+    legs). Their frames are solved side by side in one CCD run, each frame as it would be
+    alone (a frame stops when it is within tolerance)."""
     sk = clip.skeleton
-    chain = leg_chain(sk, effector, chain_length)
-    frames = np.asarray(frames, int)
-    top_parent = int(sk.parents[chain[0]])
-    wrot, wpos = fk.forward(sk, clip.rotations[frames], clip.translations[frames], [max(top_parent, 0)])
-    if top_parent >= 0:
-        pr, pp = wrot[:, top_parent], wpos[:, top_parent]
-    else:
-        pr = np.tile([1.0, 0, 0, 0], (len(frames), 1))
-        pp = np.zeros((len(frames), 3))
+    chains = [leg_chain(sk, int(e), chain_length) for e, _, _ in items]
+    if len({len(c) for c in chains}) > 1:
+        raise ValueError("solve_many: the chains are not of one length")
+    frames = [np.asarray(f, int) for _, f, _ in items]
+    tops = [int(sk.parents[c[0]]) for c in chains]
+    every = np.unique(np.concatenate(frames))  # the chains' parents, at the frames solved
+    wrot, wpos = fk.forward(sk, clip.rotations[every], clip.translations[every], [max(t, 0) for t in tops])
+    pr, pp, lr, lt = [], [], [], []
+    for chain, f, top in zip(chains, frames, tops):
+        if top >= 0:
+            k = np.searchsorted(every, f)
+            pr.append(wrot[k, top])
+            pp.append(wpos[k, top])
+        else:
+            pr.append(np.tile([1.0, 0, 0, 0], (len(f), 1)))
+            pp.append(np.zeros((len(f), 3)))
+        lr.append(clip.rotations[f][:, chain])
+        lt.append(clip.translations[f][:, chain])
     sol = ccd(
-        pr,
-        pp,
-        clip.rotations[frames][:, chain],
-        clip.translations[frames][:, chain],
-        np.asarray(targets, float),
+        np.concatenate(pr),
+        np.concatenate(pp),
+        np.concatenate(lr),
+        np.concatenate(lt),
+        np.concatenate([np.asarray(t, float).reshape(-1, 3) for _, _, t in items]),
         tolerance_cm / clip.cm_per_unit,
         order,
     )
     rot = clip.rotations.copy()
-    rot[np.ix_(frames, np.asarray(chain))] = sol.rotations
-    return clip.with_motion(rot, clip.translations.copy()), sol
+    sols = []
+    at = 0
+    for chain, f in zip(chains, frames):
+        part = slice(at, at + len(f))
+        at += len(f)
+        rot[np.ix_(f, np.asarray(chain))] = sol.rotations[part]
+        sols.append(Solve(sol.rotations[part], sol.reached[part], sol.error[part], sol.iterations))
+    return clip.with_motion(rot, clip.translations.copy()), sols
+
+
+def _batches(sk: Skeleton, effectors: list[int], chain_length: int) -> bool:
+    """Whether the effectors' chains can be solved in one solve_many() run."""
+    chains = [leg_chain(sk, j, chain_length) for j in effectors]
+    return len({len(c) for c in chains}) == 1 and _independent(sk, chains)
+
+
+def _independent(sk: Skeleton, chains: list[list[int]]) -> bool:
+    """No chain's joint lies on another's way from the root to its effector: solving one
+    moves neither the other's joints nor its effector (two legs)."""
+    for c in chains:
+        above = set(sk.chain(c[-1]))
+        if any(above & set(d) for d in chains if d is not c):
+            return False
+    return True
 
 
 # --- foot locking after decoding or blending ----------------------------------------------------
@@ -206,30 +248,38 @@ def lock(
     depth = sk.depth
     out = clip
     reached = {}
-    for j in sorted(targets, key=lambda j: depth[j]):
-        frames, tgt = targets[j]
-        frames = np.asarray(frames, int)
-        if not len(frames):
-            continue
-        pos = fk.forward(sk, out.rotations, out.translations, [j])[1][:, j]
-        goal = pos.copy()
-        weight = np.zeros(clip.n_frames)
-        goal[frames] = tgt
-        weight[frames] = 1.0
-        # ramps: before each run's first frame and after its last, the run's offset fades
-        runs = np.split(frames, np.flatnonzero(np.diff(frames) > 1) + 1)
-        for run in runs:
-            s, e = int(run[0]), int(run[-1])
-            for r in range(1, ramp + 1):
-                w = _smoothstep(1.0 - r / (ramp + 1))
-                for f, edge in ((s - r, s), (e + r, e)):
-                    if 0 <= f < clip.n_frames and weight[f] < w:
-                        weight[f] = w
-                        goal[f] = pos[f] + w * (goal[edge] - pos[edge])
-        todo = np.flatnonzero(weight > 0)
-        out, sol = solve_targets(out, j, todo, goal[todo], order, chain_length)
-        inside = np.isin(todo, frames)
-        reached[j] = float(sol.reached[inside].mean()) if inside.any() else 1.0
+    todo_joints = [j for j in sorted(targets, key=lambda j: depth[j]) if len(targets[j][0])]
+    while todo_joints:
+        # joints whose chains do not touch are solved together, in one CCD run (two feet)
+        batch = [todo_joints.pop(0)]
+        while todo_joints and _batches(sk, batch + todo_joints[:1], chain_length):
+            batch.append(todo_joints.pop(0))
+        pos_all = fk.forward(sk, out.rotations, out.translations, batch)[1]
+        items, inside = [], []
+        for j in batch:
+            frames, tgt = targets[j]
+            frames = np.asarray(frames, int)
+            pos = pos_all[:, j]
+            goal = pos.copy()
+            weight = np.zeros(clip.n_frames)
+            goal[frames] = tgt
+            weight[frames] = 1.0
+            # ramps: before each run's first frame and after its last, the run's offset fades
+            runs = np.split(frames, np.flatnonzero(np.diff(frames) > 1) + 1)
+            for run in runs:
+                s, e = int(run[0]), int(run[-1])
+                for r in range(1, ramp + 1):
+                    w = _smoothstep(1.0 - r / (ramp + 1))
+                    for f, edge in ((s - r, s), (e + r, e)):
+                        if 0 <= f < clip.n_frames and weight[f] < w:
+                            weight[f] = w
+                            goal[f] = pos[f] + w * (goal[edge] - pos[edge])
+            todo = np.flatnonzero(weight > 0)
+            items.append((j, todo, goal[todo]))
+            inside.append(np.isin(todo, frames))
+        out, sols = solve_many(out, items, order, chain_length)
+        for (j, _, _), sol, ins in zip(items, sols, inside):
+            reached[j] = float(sol.reached[ins].mean()) if ins.any() else 1.0
     return out, reached
 
 

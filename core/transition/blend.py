@@ -409,8 +409,9 @@ def piece_motion(piece, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray]:
     return rot[0], tr[0]
 
 
-def piece_motions(pieces: list, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """piece_motion of every piece at once: (P, n, J, 4) and (P, n, J, 3)."""
+def piece_motions(pieces: list, a: Clip, n: int, joints=None) -> tuple[np.ndarray, np.ndarray]:
+    """piece_motion of every piece at once: (P, n, J, 4) and (P, n, J, 3); of `joints` alone
+    (their indices, the roots among them) where given."""
     g = pieces[0].group
     motions = [p.motion() for p in pieces]
     # every piece's frames one after the other, sampled at once at each one's own times
@@ -424,18 +425,32 @@ def piece_motions(pieces: list, a: Clip, n: int) -> tuple[np.ndarray, np.ndarray
     tr_g = np.concatenate([x for _, x in motions])
     if reference_chain(g.skeleton):  # on A's lifted skeleton (core.motion_root), as A is
         rot_g, tr_g = lift_motion(g.skeleton, rot_g, tr_g)
-    i0, i1 = (first[:, None] + i0).ravel(), (first[:, None] + i1).ravel()
-    rot = quat.slerp(rot_g[i0], rot_g[i1], u)
     roots = a.skeleton.roots
+    cols = np.arange(a.n_joints) if joints is None else np.asarray(joints, np.int64)
+    at = {int(j): k for k, j in enumerate(cols)}
+    i0, i1 = (first[:, None] + i0).ravel(), (first[:, None] + i1).ravel()
+    rot = quat.slerp(rot_g[i0][:, cols], rot_g[i1][:, cols], u)
     root_cm = (tr_g[i0][:, roots] + (tr_g[i1][:, roots] - tr_g[i0][:, roots]) * u[..., None]) * g.cm_per_unit
     P = len(pieces)
     rot = rot.reshape((P, n) + rot.shape[1:])
     root_cm = root_cm.reshape((P, n) + root_cm.shape[1:])
     align = Alignment(*(np.array([getattr(p.align_a, k) for p in pieces], float) for k in ("theta", "x", "z")))
-    tr = np.broadcast_to(a.translations[-1], (P, n) + a.translations.shape[1:]).copy()
-    tr[:, :, roots] = align.apply(root_cm) / a.cm_per_unit
-    rot[:, :, roots] = quat.mul(align.rotation[:, None, None], rot[:, :, roots])
+    tr = np.broadcast_to(a.translations[-1, cols], (P, n, len(cols), 3)).copy()
+    rk = [at[r] for r in roots]
+    tr[:, :, rk] = align.apply(root_cm) / a.cm_per_unit
+    rot[:, :, rk] = quat.mul(align.rotation[:, None, None], rot[:, :, rk])
     return rot, tr
+
+
+def bent_joints(skeleton, fingers_elsewhere: bool) -> np.ndarray:
+    """The joints whose motion a bent average computes: those with channels (the others hold
+    their rest pose in every piece), but fingers' rotations where they come from elsewhere
+    (`fingers_elsewhere`)."""
+    rotated = set(int(j) for j in skeleton.rotated_joints)
+    if fingers_elsewhere:
+        rotated -= set(int(j) for j in finger_joints(skeleton))
+    keep = rotated | set(int(j) for j in skeleton.translated_joints) | set(skeleton.roots)
+    return np.array(sorted(keep), np.int64)
 
 
 def eased_ramp(n: int, ease: int) -> np.ndarray:
@@ -617,7 +632,10 @@ def match_velocities(rot: np.ndarray, tr: np.ndarray, roots, start_vel, end_vel,
         extra += _decay_from_rest(dv, n, k)[::-1]
         dt = -(end_vel[1] - (tr[-1, roots] - tr[-2, roots]))
         extra_t += _decay_from_rest(dt, n, k)[::-1]
-    out_r = from_rotvec(rot, extra)
+    # the offsets are zero but for k frames at either end: the frames between stay as they are
+    out_r = rot.copy()
+    ends = np.r_[0 : min(k, n), max(n - k, k) : n] if 2 * k < n else slice(None)
+    out_r[ends] = from_rotvec(rot[ends], extra[ends])
     out_t = tr.copy()
     out_t[:, roots] = tr[:, roots] + extra_t
     return out_r, out_t

@@ -377,18 +377,27 @@ def _bent_average(a: Clip, use: list, n: int, poses, shape: str, lengths, legs: 
     included), the direct interpolation `direct` counted as one more."""
     ease = min(int(round(blend.EASE_S * a.fps)), (n - 1) // 8)
     start_rot, start_root, end_rot, end_root = poses
-    rot, tr = blend.piece_motions(use, a, n)
+    # joints without channels hold their rest pose in every piece, and fingers come from
+    # the direct path: only the others are bent and averaged (a fifth of LAFAN1's joints
+    # are End Sites, two thirds of a rig with fingers are fingers)
+    J = a.n_joints
+    keep = blend.bent_joints(a.skeleton, direct is not None)
+    at = np.full(J, -1)
+    at[keep] = np.arange(len(keep))
+    legs_k = Legs({s: at[js][at[js] >= 0] for s, js in legs.joints.items()}, legs.foot, legs.toe)
+    vel_k = tuple(None if v is None else (v[0][keep], v[1]) for v in vel) if vel is not None else None
+    rot, tr = blend.piece_motions(use, a, n, keep)
     rots, trs = blend.correct_many(
         rot,
         tr,
-        start_rot,
+        start_rot[keep],
         start_root,
-        end_rot,
+        end_rot[keep],
         end_root,
-        a.skeleton.roots,
-        legs,
+        [int(at[r]) for r in a.skeleton.roots],
+        legs_k,
         order,
-        vel,
+        vel_k,
         shape=shape,
         lengths=lengths,
         ease=ease,
@@ -398,10 +407,14 @@ def _bent_average(a: Clip, use: list, n: int, poses, shape: str, lengths, legs: 
     if direct is not None:
         # where the pieces disagree with each other, the plain path between A and B
         dr, dt = direct
-        rots = np.concatenate([rots, np.concatenate([start_rot[None], dr, end_rot[None]])[None]])
-        trs = np.concatenate([trs, np.concatenate([trs[0, :1], dt, trs[0, -1:]])[None]])
+        rots = np.concatenate([rots, np.concatenate([start_rot[None, keep], dr[:, keep], end_rot[None, keep]])[None]])
+        trs = np.concatenate([trs, np.concatenate([trs[0, :1], dt[:, keep], trs[0, -1:]])[None]])
         w = np.r_[w, DIRECT_SHARE * w.sum()]
-    return blend.average(rots, trs, w)
+    mean_r, mean_t = blend.average(rots, trs, w)
+    out_r = np.broadcast_to(start_rot, (n, J, 4)).copy()
+    out_t = np.broadcast_to(a.translations[-1], (n, J, 3)).copy()
+    out_r[:, keep], out_t[:, keep] = mean_r, mean_t
+    return out_r, out_t
 
 
 def _piece_contacts(pieces, g: Group, first: int, L: int, ends: Ends, n_out: int) -> dict:
