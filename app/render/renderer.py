@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from importlib import resources
+from typing import cast
 
 import moderngl
 import numpy as np
@@ -24,7 +25,7 @@ class Figure:
 
     positions: np.ndarray  # (J, 3)
     bones: np.ndarray  # (K, 2) joint index pairs
-    color: tuple
+    color: tuple[float, float, float]
     joint_radius: float
     bone_radius: float
     joint_colors: np.ndarray | None = None  # (J, 3) per-joint colours (overlays), else `color`
@@ -33,6 +34,12 @@ class Figure:
 
 def _read_shader(name: str) -> str:
     return (SHADERS / name).read_text()
+
+
+def _uniform(prog: moderngl.Program, name: str) -> moderngl.Uniform:
+    # the stubs type prog[name] as any program member (uniform, block, attribute,
+    # varying); these names are plain uniforms of our shaders
+    return cast(moderngl.Uniform, prog[name])
 
 
 class Renderer:
@@ -67,10 +74,10 @@ class Renderer:
         self._overlay = self.ctx.buffer(reserve=7 * 4 * 1024, dynamic=True)
         self._overlay_cap = 1024
         self._overlay_vao = self.ctx.vertex_array(self.line_prog, [(self._overlay, "3f 4f", "in_position", "in_color")])
-        self._grid = None
-        self._grid_key = None
-        self.fbo = None
-        self.texture = None
+        self._grid: tuple[moderngl.VertexArray, moderngl.Buffer] | None = None
+        self._grid_key: tuple[float, float, float] | None = None
+        self.fbo: moderngl.Framebuffer | None = None  # made by ensure_size()
+        self.texture: moderngl.Texture | None = None
         self.size = (0, 0)
         self._pictures: dict[str, Picture] = {}
 
@@ -95,12 +102,17 @@ class Renderer:
         self.fbo = self.ctx.framebuffer([self.texture], self._depth)
         self.size = (width, height)
 
-    def _grid_vao(self, floor_size: float, center: np.ndarray):
+    def _target(self) -> tuple[moderngl.Framebuffer, moderngl.Texture]:
+        """The framebuffer and its colour texture (the viewport calls ensure_size() first)."""
+        assert self.fbo is not None and self.texture is not None, "ensure_size() before drawing"
+        return self.fbo, self.texture
+
+    def _grid_vao(self, floor_size: float, center: np.ndarray) -> tuple[moderngl.VertexArray, moderngl.Buffer]:
         """The floor grid, `floor_size` across, around `center` (x, z) in whole metres: the
         lines stay where they are in the world while the grid goes where the camera looks."""
         cx, cz = (float(np.round(v)) for v in center)
         key = (round(floor_size, 3), cx, cz)
-        if self._grid_key == key:
+        if self._grid_key == key and self._grid is not None:  # the key is set with the grid
             return self._grid
         if self._grid is not None:
             for obj in self._grid:
@@ -127,7 +139,7 @@ class Renderer:
     # --- drawing -------------------------------------------------------------------------
 
     @staticmethod
-    def _fill(buf, cap: int, data: np.ndarray, cols: list[int], width: int) -> int:
+    def _fill(buf: moderngl.Buffer, cap: int, data: np.ndarray, cols: list[int], width: int) -> int:
         """Write rows of `data` (those columns) into a dynamic buffer; returns its capacity."""
         if len(data) > cap:
             cap = 1 << int(np.ceil(np.log2(len(data))))
@@ -135,12 +147,12 @@ class Renderer:
         buf.write(np.ascontiguousarray(data[:, cols], dtype="f4").tobytes())
         return cap
 
-    def _set_camera(self, prog, camera: Camera) -> np.ndarray:
+    def _set_camera(self, prog: moderngl.Program, camera: Camera) -> np.ndarray:
         w, h = self.size
         proj = camera.projection(w / h)
-        prog["u_view"].write(camera.view().T.astype("f4").tobytes())
-        prog["u_projection"].write(proj.T.astype("f4").tobytes())
-        prog["u_depth"].value = (float(proj[2, 2]), float(proj[2, 3]))
+        _uniform(prog, "u_view").write(camera.view().T.astype("f4").tobytes())
+        _uniform(prog, "u_projection").write(proj.T.astype("f4").tobytes())
+        _uniform(prog, "u_depth").value = (float(proj[2, 2]), float(proj[2, 3]))
         return proj
 
     def _draw_bones(self, camera: Camera, bones: np.ndarray) -> None:
@@ -155,7 +167,7 @@ class Renderer:
             return
         self._sprites_cap = self._fill(self._sprites, self._sprites_cap, spheres, [0, 1, 2, 6, 7, 8, 9, 10], 8)
         self._set_camera(self.sprite_prog, camera)
-        self.sprite_prog["u_pixels_per_unit"].value = height / (2 * np.tan(np.radians(camera.fov) / 2))
+        _uniform(self.sprite_prog, "u_pixels_per_unit").value = height / (2 * np.tan(np.radians(camera.fov) / 2))
         self._sprite_vao.render(moderngl.POINTS, vertices=len(spheres))
 
     @staticmethod
@@ -202,11 +214,12 @@ class Renderer:
         t0 = time.perf_counter()
         w, h = self.size
         vp = camera.view_projection(w / h).T.astype("f4").tobytes()  # column-major for GL
-        self.fbo.use()
+        fbo, texture = self._target()
+        fbo.use()
         self.ctx.viewport = (0, 0, w, h)
-        self.fbo.clear(*BACKGROUND, depth=1.0)
+        fbo.clear(*BACKGROUND, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.PROGRAM_POINT_SIZE)
-        self.line_prog["u_view_projection"].write(vp)
+        _uniform(self.line_prog, "u_view_projection").write(vp)
         if floor:  # no filled ground: in software a full-frame fill costs like the figures
             self._grid_vao(floor_size, camera.target[[0, 2]])[0].render(moderngl.LINES)
         self._draw_bones(camera, bones)
@@ -217,10 +230,11 @@ class Renderer:
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.screen.use()
         self.gl_seconds += time.perf_counter() - t0
-        return self.texture.glo
+        return texture.glo
 
     def read_pixels(self) -> np.ndarray:
         """The framebuffer as (H, W, 4) uint8, top row first (for tests)."""
         w, h = self.size
-        data = np.frombuffer(self.fbo.read(components=4), dtype=np.uint8).reshape(h, w, 4)
+        fbo, _ = self._target()
+        data = np.frombuffer(fbo.read(components=4), dtype=np.uint8).reshape(h, w, 4)
         return data[::-1].copy()
