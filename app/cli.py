@@ -302,7 +302,8 @@ def _compress_jobs(inputs: list[str], output: str) -> tuple[list[tuple[str, str]
         else:
             named.append((path, os.path.basename(path)))
     many = len(named) > 1 or os.path.isdir(output) or any(os.path.isdir(p) for p in inputs)
-    jobs, taken = [], {}
+    jobs: list[tuple[str, str]] = []
+    taken: dict[str, str] = {}  # output -> the input written there
     for path, rel in named:
         out = os.path.join(output, os.path.splitext(rel)[0] + ".seamz") if many else output
         if out in taken:
@@ -356,7 +357,7 @@ def cmd_compress(argv) -> int:
             path, out = jobs[o.index]
             done += 1
             _at(bar, done, os.path.basename(path))
-            if not o.ok:
+            if o.error is not None:  # not o.ok
                 bar.write(f"seam: {_problem(path, o.error)}", file=sys.stderr)
                 failed += 1
                 continue
@@ -435,6 +436,7 @@ def cmd_decompress(argv) -> int:
 
 def cmd_codec_stats(argv) -> int:
     from core import io
+    from core.clip import Markers
     from core.codec.stats import STAT_COLUMNS, format_table, measure
 
     p = argparse.ArgumentParser(prog="seam codec-stats", description=COMMANDS["codec-stats"])
@@ -447,6 +449,15 @@ def cmd_codec_stats(argv) -> int:
     for path in args.files:
         try:
             clip = io.load(path)
+        except io.FormatError as e:
+            _fail(str(e))
+            status = 1
+            continue
+        if isinstance(clip, Markers):  # as seam compress refuses them
+            _fail(f"{path}: a {clip.format.upper()} file has markers, no skeleton to compress")
+            status = 1
+            continue
+        try:
             rows.append(measure(clip, args.codec, args.max_error_cm, args.shell_cm, runs=args.runs))
         except io.FormatError as e:
             _fail(str(e))
@@ -796,8 +807,10 @@ def cmd_transition(argv) -> int:
     if args.mode == "direct":
         j = join.direct(a, a_out, b, b_in, length, seams, group=db.group_for(a.skeleton) if db is not None else None)
     elif args.mode == "search":
+        assert db is not None  # --mode search and graph without --db returned above
         j = join.searched(a, a_out, b, b_in, db, length, seams, top_k=args.top_k, average_k=args.average)
     else:
+        assert db is not None
         j = graph.joined(a, a_out, b, b_in, db, length, seams, top_k=args.top_k, average_k=args.average)
     j.notes = notes + j.notes
     try:

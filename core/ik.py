@@ -9,6 +9,7 @@ intermediate joints stay close to where they were; the usual bottom-up order is 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -233,7 +234,7 @@ def lock(
     return out, reached
 
 
-def stored_targets(plants_: list[Plant]) -> dict:
+def stored_targets(plants_: Sequence[Plant]) -> dict:
     """lock() targets from planted contacts: each joint on its plant's path."""
     by_joint: dict[int, tuple[list[np.ndarray], list[np.ndarray]]] = {}
     for p in plants_:
@@ -263,7 +264,7 @@ def spline_targets(
 
 def repair(
     decoded: Clip,
-    plants_: list[Plant] | None = None,
+    plants_: Sequence[Plant] | None = None,
     kept: np.ndarray | None = None,
     method: str = "stored",
     order: str = "top-down",

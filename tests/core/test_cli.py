@@ -153,6 +153,16 @@ def test_compress_decompress_and_stats(tmp_path):
     assert row["max_cm"] <= 0.05 and row["bytes"] > 0 and row["ratio"] > 1
 
 
+def test_codec_stats_refuses_markers_and_goes_on():
+    # a TRC file has no skeleton: one line, as seam compress says, not a traceback
+    trc = fixture_file("trc", "walk_mm.trc")
+    r = seam("codec-stats", trc, fixture_file("bvh", "sine.bvh"), "--runs", "1", "--json")
+    assert r.returncode == 1
+    assert "Traceback" not in r.stderr
+    assert "has markers, no skeleton to compress" in r.stderr
+    assert [row["clip"] for row in json.loads(r.stdout)] == ["sine"]
+
+
 def test_decompress_refuses_a_damaged_file_and_keeps_the_target(tmp_path):
     src = fixture_file("bvh", "sine.bvh")
     out = tmp_path / "s.seamz"
