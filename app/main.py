@@ -7,12 +7,16 @@ the pose (FK of the current frame only), moves the camera and renders.
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import sys
 import time
 import traceback
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from imgui_bundle import hello_imgui, imgui, immapp
 
 from core import demo
@@ -30,6 +34,9 @@ from .project_io import ProjectActions
 from .render import png
 from .render.renderer import Renderer
 from .state import AppState, read_files
+
+if TYPE_CHECKING:
+    from imgui_bundle import portable_file_dialogs as pfd
 
 DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")
 
@@ -67,12 +74,13 @@ class Editor(ProjectActions):
         self.state.edit.data_dir = user_data_dir() if user and ini_path is not None else config_dir
         self.offer_autosave = offer_autosave  # screenshots: never a dialog in the picture
         self._quitting = False
-        self.unsaved_ask: tuple[str, object] | None = None  # (what the person is doing, what follows)
+        self.unsaved_ask: tuple[str, Callable[[], object]] | None = None  # (what the person is doing, what follows)
         self.unsaved_open = False
         self.renderer: Renderer | None = None
-        self.dialog = None
-        self.dialog_action = None  # what the native dialog's answer is for
-        self.prompt: tuple[str, str, object] | None = None  # (title, hint, action) of a path prompt
+        self.dialog: pfd.open_file | pfd.save_file | pfd.select_folder | None = None
+        self.dialog_action: Callable[[str], object] | None = None  # what the native dialog's answer is for
+        # (title, hint, action) of a path prompt
+        self.prompt: tuple[str, str, Callable[[str], object]] | None = None
         self.prompt_open = False
         self.path_text = ""
         self._title = ""
@@ -81,9 +89,9 @@ class Editor(ProjectActions):
         self._pixels_to: str | None = None  # where the next viewport frame is saved as PNG
         self.recent = self.read_recent()
         self.frames = 0
-        self._drop_callback = None
-        self.on_frame = None  # hook for scripted runs (screenshots, benches)
-        self.pixels = None  # the viewport's last frame, when asked for (tests)
+        self._drop_callback: Callable[[Any, list[str]], None] | None = None
+        self.on_frame: Callable[[Editor], None] | None = None  # hook for scripted runs (screenshots, benches)
+        self.pixels: np.ndarray | None = None  # the viewport's last frame, when asked for (tests)
         files = list(files)
         if project is not None:
             self.open_project_now(project)
@@ -153,7 +161,13 @@ class Editor(ProjectActions):
             native=("open", CAPTURE_FILTERS, True),
         )
 
-    def ask_path(self, title: str, hint: str, action, native=None) -> None:
+    def ask_path(
+        self,
+        title: str,
+        hint: str,
+        action: Callable[[str], object],
+        native: tuple[str, list[str] | None, bool] | None = None,
+    ) -> None:
         """A path from the person: the system's file dialog where there is one (native =
         (kind, filters, many)), else a path box. `action(path)` gets the answer."""
         if native is not None and any(shutil.which(t) for t in DIALOG_TOOLS):
@@ -215,7 +229,8 @@ class Editor(ProjectActions):
             from imgui_bundle import glfw_utils
 
             self._drop_callback = lambda _win, paths: self.on_drop(paths)
-            glfw.set_drop_callback(glfw_utils.glfw_window_hello_imgui(), self._drop_callback)
+            # the stubs give the C callback's (window, count, paths); pyGLFW calls ours with (window, paths)
+            glfw.set_drop_callback(glfw_utils.glfw_window_hello_imgui(), self._drop_callback)  # type: ignore[arg-type]
         except Exception as e:  # drops are a convenience; the editor works without them
             self.state.status = f"Dropping files is not available here ({type(e).__name__})"
         try:
@@ -379,7 +394,7 @@ class Editor(ProjectActions):
                 for k, path in enumerate(self.recent):
                     if imgui.menu_item(f"{os.path.basename(path)}###recent{k}", "", False)[0]:
                         if path.endswith(proj.SUFFIX):
-                            self.guarded("opening another project", lambda path=path: self.open_project(path))
+                            self.guarded("opening another project", functools.partial(self.open_project, path))
                         else:
                             self.open_files([path])
                     tip(path)
@@ -423,6 +438,7 @@ class Editor(ProjectActions):
         self._want_pixels = True
 
     def _viewport(self) -> None:
+        assert self.renderer is not None, "made in _post_init, before the first frame"
         viewport.show(self.state, self.renderer)
         if getattr(self, "_want_pixels", False):
             self.pixels = self.renderer.read_pixels()

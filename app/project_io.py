@@ -7,7 +7,8 @@ from __future__ import annotations
 import datetime
 import json
 import os
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from imgui_bundle import hello_imgui, imgui
 
@@ -31,8 +32,23 @@ class ProjectActions:
     config_dir: str | None
     params: hello_imgui.RunnerParams
     offer_autosave: bool
-    unsaved_ask: tuple[str, Any] | None
+    unsaved_ask: tuple[str, Callable[[], object]] | None
     unsaved_open: bool
+    recent: list[str]
+    _title: str
+    _pixels_to: str | None
+
+    if TYPE_CHECKING:  # methods of app.main.Editor
+
+        def ask_path(
+            self,
+            title: str,
+            hint: str,
+            action: Callable[[str], object],
+            native: tuple[str, list[str] | None, bool] | None = None,
+        ) -> None: ...
+
+        def request_pixels(self) -> None: ...
 
     # --- undo ---------------------------------------------------------------------------------
 
@@ -98,7 +114,7 @@ class ProjectActions:
         st = self.state
         return st.edit.dirty(st.bin_paths())
 
-    def guarded(self, doing: str, then) -> None:
+    def guarded(self, doing: str, then: Callable[[], object]) -> None:
         """`then()`, now or, with unsaved changes, once the person has answered Save, Don't
         save or Cancel (what every desktop editor asks before quitting, New and Open)."""
         if not self.unsaved():

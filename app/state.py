@@ -10,6 +10,7 @@ import math
 import os
 import weakref
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,13 +20,16 @@ from core.io import FormatError, load
 from core.motion_root import body_joints
 
 from . import follow
-from .compression import CompressionPreview
+from .compression import CompressionPreview, PreviewResult
 from .edit import Edit, clips_of
 from .follow import Follow
 from .footslide_view import FootSlideView
 from .jobs import Jobs
 from .match_view import MatchView, preview_pose
 from .render.camera import Camera
+
+if TYPE_CHECKING:
+    from core.sequence import Cut
 
 ACTOR_COLORS = {"A": (1.00, 0.52, 0.12), "B": (0.15, 0.70, 1.00)}
 SPEED_RANGE = (0.1, 4.0)
@@ -43,7 +47,7 @@ class BinItem:
     motion: Clip | Markers | None = None
     error: str | None = None
     derived: bool = False  # made in the editor (a decoded preview), not read from a file
-    preview: object = None  # a compression result (app.compression.PreviewResult)
+    preview: PreviewResult | None = None  # a compression result
 
     @property
     def ok(self) -> bool:
@@ -79,7 +83,7 @@ class Actor:
     actor-size dial), then adding the actor's own ground offset (moved with I J K L)."""
 
     label: str
-    color: tuple
+    color: tuple[float, float, float]
     item: BinItem | None = None
     offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))  # file units
@@ -290,7 +294,7 @@ class AppState:
         self.sequence_item = BinItem("Sequence", None, derived=True)
         self.direct_item = BinItem("Sequence, joined directly", None, derived=True)
         self.sequence_on_actors = True  # A (and B, comparing) show the sequence once it has cuts
-        self._sequence_start = None  # the first cut A was placed for
+        self._sequence_start: Cut | None = None  # the first cut A was placed for
         self.picked: Pick | None = None
         self._path: tuple | None = None  # (clip, joint, its path): the trail's cache
 
@@ -545,7 +549,7 @@ class AppState:
         """The compression results in the bin, oldest first."""
         return [i for i in self.bin if i.preview is not None]
 
-    def result_for(self, actor):
+    def result_for(self, actor: Actor) -> PreviewResult | None:
         """The compression result `actor` shows (decoded, or its IK version), if any."""
         m = actor.motion
         if m is None:
@@ -560,6 +564,7 @@ class AppState:
         """Put a result on B over (or beside) its original on A; what A and B showed, and
         where, comes back with hide_preview."""
         r = item.preview
+        assert r is not None, "a preview is a compression result's bin item"
         a, b = self.actors["A"], self.actors["B"]
         if self.preview_restore is None:
             self.preview_restore = {"B": (b.item, b.origin.copy(), b.offset.copy()), "A": None}
@@ -606,7 +611,7 @@ class AppState:
         if r is None:
             return
         want = fs.repaired(r.decoded) if fs.ik_on_b else r.decoded
-        if fs.ik_on_b and want is None:
+        if want is None:  # IK asked for and not made yet (r.decoded is never None)
             fs.start_repair(r.decoded, r.plants)
             return
         if b.motion is not want:
@@ -635,7 +640,7 @@ class AppState:
             return self.footslide.cached(actor.motion)
         return self.footslide.analysis(actor.motion, ref)
 
-    def shown_result(self, actor):
+    def shown_result(self, actor: Actor) -> PreviewResult | None:
         """The result whose decoded clip (not its IK version) `actor` shows, if any."""
         r = self.result_for(actor)
         return r if r is not None and actor.motion is r.decoded else None
@@ -758,7 +763,7 @@ class AppState:
     def pick(self, label: str | None, joint: int | None = None) -> None:
         """Inspect `joint` of actor `label`; None lets go."""
         a = self.actors.get(label) if label else None
-        if a is None or a.motion is None or joint is None:
+        if label is None or a is None or a.motion is None or joint is None:
             self.picked = None
             return
         self.picked = Pick(label, int(joint), a.motion)
