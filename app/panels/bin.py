@@ -44,6 +44,7 @@ def elide_middle(text: str, width: float) -> str:
 def _summary(item: BinItem) -> tuple[str, str, str]:
     s = item.summary()
     m = item.motion
+    assert m is not None  # the bin sums up the items that loaded
     if isinstance(m, Markers):
         count = f"{s['joints']} markers"
         detail = f"{s['joints']} markers, no skeleton"

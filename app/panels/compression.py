@@ -78,6 +78,7 @@ def _results(state: AppState) -> None:
     remove = None
     for k, item in enumerate(items):
         r = item.preview
+        assert r is not None  # state.previews(): the items with a result
         imgui.table_next_row()
         imgui.table_next_column()
         label = elide_middle(item.name, imgui.get_content_region_avail().x)

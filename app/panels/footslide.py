@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 from imgui_bundle import imgui
 
-from ..state import AppState
+from ..footslide_view import Analysis
+from ..state import Actor, AppState
 from . import plots
 from .bin import elide_middle
 from .tips import tip
@@ -29,6 +30,7 @@ TERMS = {
     "slid": "How far the joint moved over the ground during the contact (cm)",
     "clip": "The clip each actor shows; B's slide is measured on the original's contacts",
 }
+Row = tuple[str, Actor, Analysis]  # an actor with something to measure: its label and analysis
 
 
 def _header(name: str, term: str) -> None:
@@ -37,7 +39,7 @@ def _header(name: str, term: str) -> None:
     tip(TERMS[term])
 
 
-def _table(state: AppState, rows, ik_change) -> None:
+def _table(state: AppState, rows: list[Row], ik_change: tuple[float, float] | None) -> None:
     flags = imgui.TableFlags_.row_bg | imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
     if not imgui.begin_table("##slide", 3, flags):
         return
@@ -49,6 +51,7 @@ def _table(state: AppState, rows, ik_change) -> None:
     _header("slide cm/contact-frame", "slide")
     _header("skating cm/s", "skating")
     for label, actor, an in rows:
+        assert actor.item is not None  # an actor with an analysis shows a clip
         rep = an.report
         imgui.table_next_row()
         imgui.table_next_column()
@@ -74,6 +77,7 @@ def _table(state: AppState, rows, ik_change) -> None:
         tip(TERMS["ik"])
     imgui.end_table()
     for label, actor, an in rows:  # which clip the figures belong to
+        assert actor.item is not None
         imgui.text_colored(imgui.ImVec4(*actor.color, 1.0), label)
         imgui.same_line()
         contacts = f"  {len(an.report.contacts)} contacts"
@@ -100,7 +104,7 @@ def show(state: AppState) -> None:
     else:
         imgui.text_disabled("IK correction: for a compression result on B")
         tip("Compress a clip and show the result on B to correct its feet with IK")
-    rows = []
+    rows: list[Row] = []
     for label in ("A", "B"):
         actor = state.actors[label]
         an = state.slide_analysis(actor)
@@ -122,7 +126,7 @@ def show(state: AppState) -> None:
     _worst(state, rows)
 
 
-def _plot(state: AppState, rows) -> None:
+def _plot(state: AppState, rows: list[Row]) -> None:
     curves = [(label, actor, an.report.per_frame_cm) for label, actor, an in rows]
     original = next((an for label, actor, an in rows if state.result_for(actor) is None), None)
     level = float(np.mean(original.report.per_frame_cm)) if original is not None else None
@@ -145,7 +149,7 @@ def _plot(state: AppState, rows) -> None:
     )
 
 
-def _worst(state: AppState, rows) -> None:
+def _worst(state: AppState, rows: list[Row]) -> None:
     imgui.separator_text("Worst contacts")
     tip("The contacts that slid most; click one to go to its first frame")
     flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit

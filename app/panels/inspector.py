@@ -64,13 +64,13 @@ def _actors(state: AppState) -> None:
         imgui.same_line()
         _, state.selected[label] = imgui.checkbox(f"selected##insp{label}", state.selected[label])
         tip(f"Select actor {label}: the camera follows the selected actors, I J K L move them")
-        m = actor.motion
-        if m is None:
+        item, m = actor.item, actor.motion
+        if item is None or m is None:
             imgui.text_disabled("  empty: A or B in the Clip Bin")
             continue
         f = actor.frame_at(state.playback.time)
-        imgui.text("  " + elide_middle(actor.item.name, imgui.get_content_region_avail().x - 12))
-        tip(actor.item.path or actor.item.name)
+        imgui.text("  " + elide_middle(item.name, imgui.get_content_region_avail().x - 12))
+        tip(item.path or item.name)
         imgui.text_disabled(f"  frame {f} / {m.n_frames - 1}, {m.display_fps:g} fps")
         imgui.text_disabled(f"  at x {actor.offset[0]:+.2f} m, z {actor.offset[1]:+.2f} m")
         tip(f"Where the actor stands on the ground (its clip starts there); move it with {keys('move')}")

@@ -5,6 +5,8 @@ plot sits in a child window whose bottom edge can be dragged to make it taller."
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from imgui_bundle import imgui, implot
 
@@ -37,26 +39,32 @@ def end(plot_id: str) -> None:
     imgui.end_child()
 
 
-def top_of(*values: float) -> float:
+def top_of(*values: float | None) -> float:
     """Room above the highest curve or line."""
     finite = [v for v in values if v is not None and np.isfinite(v)]
     return 1.15 * max(finite) if finite and max(finite) > 0 else 1.0
 
 
-def curve(label: str, values: np.ndarray, color) -> None:
+def _opaque(color: Sequence[float]) -> imgui.ImVec4:
+    """The colour's red, green and blue (an alpha it has is left out), fully opaque."""
+    r, g, b = color[:3]
+    return imgui.ImVec4(r, g, b, 1.0)
+
+
+def curve(label: str, values: np.ndarray, color: Sequence[float]) -> None:
     spec = implot.Spec()
-    spec.line_color = imgui.ImVec4(*color[:3], 1.0)
+    spec.line_color = _opaque(color)
     implot.plot_line(label, np.asarray(values, np.float64), spec=spec)
 
 
-def level(label: str, value: float, color, text: str) -> None:
+def level(label: str, value: float, color: Sequence[float], text: str) -> None:
     """A horizontal reference line, labelled on the y axis."""
     spec = implot.Spec()
     spec.flags = implot.InfLinesFlags_.horizontal
-    spec.line_color = imgui.ImVec4(*color[:3], 1.0)
+    spec.line_color = _opaque(color)
     spec.line_weight = 1.5
     implot.plot_inf_lines(label, np.array([float(value)]), spec)
-    implot.tag_y(float(value), imgui.ImVec4(*color[:3], 1.0), text)
+    implot.tag_y(float(value), _opaque(color), text)
 
 
 def playhead(frame: int) -> None:

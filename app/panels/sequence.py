@@ -103,7 +103,7 @@ def _cut(state: AppState, i: int) -> None:
     imgui.text(f"Cut {i + 1}: {item.name if item is not None else 'missing clip'}")
     if item is None or not item.ok:
         imgui.text_colored(WARN, "its clip is missing: it is left out of the sequence")
-    n = item.motion.n_frames if item is not None and item.ok else c.end + 1
+    n = item.motion.n_frames if item is not None and item.motion is not None else c.end + 1
     imgui.set_next_item_width(110)
     ch_in, v_in = imgui.input_int("in", c.start, 1, 10, imgui.InputTextFlags_.enter_returns_true)
     _tip("The cut's first frame (of its clip); Enter to apply")
@@ -194,7 +194,7 @@ def _transition(state: AppState, i: int) -> None:
     if span is None:
         imgui.text_disabled("rendering..." if ed.worker.busy else "not rendered")
         return
-    if not up_to_date:
+    if not up_to_date or ed.result is None:
         imgui.text_disabled("(updating)")
     elif ed.result.draft:
         imgui.text_disabled(f"(while dragging: the best {DRAFT_AVERAGE} pieces averaged; all on release)")

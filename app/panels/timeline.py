@@ -282,6 +282,7 @@ def show(state: AppState) -> None:
         else None
     )
     for a in actors:
+        assert a.item is not None  # an active actor shows a clip
         end = a.last_time()
         col = a.color
         dl.add_rect_filled(
@@ -318,8 +319,8 @@ def show(state: AppState) -> None:
     if ref is not None:
         x = axis.x(ref.frame_at(pb.time) / ref.motion.fps)
         if pos.x <= x <= pos.x + width:
-            col = imgui.get_color_u32(imgui.ImVec4(1, 1, 1, 0.95))
-            dl.add_line(imgui.ImVec2(x, pos.y), imgui.ImVec2(x, track_y + TRACK_H), col, 2.0)
+            white = imgui.get_color_u32(imgui.ImVec4(1, 1, 1, 0.95))
+            dl.add_line(imgui.ImVec2(x, pos.y), imgui.ImVec2(x, track_y + TRACK_H), white, 2.0)
     imgui.set_cursor_screen_pos(imgui.ImVec2(pos.x, track_y + TRACK_H + 4))
     _range_bar(state, pos.x, track_y + TRACK_H + 4, width, total)
     imgui.set_cursor_screen_pos(imgui.ImVec2(pos.x, track_y + TRACK_H + 4 + RANGE_H + 2))

@@ -64,9 +64,10 @@ def figures(state: AppState) -> list[tuple]:
             # depth fighting between them, and B stands where it is everywhere else
             lift=k * LIFT * 0.017 * size,
         )
-        errors = state.preview_errors(a) if a.label not in poses else None
-        if errors is not None:  # the decoded preview: joints coloured by their error now
-            fig.joint_colors = error_colors(errors, state.shown_result(a).legend_scale)
+        shown = state.shown_result(a) if a.label not in poses else None
+        if shown is not None:  # the decoded preview: joints coloured by their error now
+            errors = shown.joint_errors(a.frame_at(state.playback.time))  # as state.preview_errors(a)
+            fig.joint_colors = error_colors(errors, shown.legend_scale)
             fig.joint_radius *= 1.35  # the error colours must read
         out.append((a, pos, fig))
     return out
@@ -280,6 +281,7 @@ def trail_overlay(state: AppState) -> np.ndarray:
     if t is None or len(t[0]) < 2:
         return np.zeros((0, 7))
     p, now = t
+    assert state.picked is not None  # joint_trail() found the pick
     a = state.actors[state.picked.label]
     n = len(p) - 1
     k = np.arange(n)

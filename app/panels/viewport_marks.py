@@ -18,8 +18,8 @@ drawn_labels: list[tuple[str, float, float, float, float]] = []
 
 
 def _lighter(color, k: float = 0.5) -> int:
-    c = (1 - k) * np.asarray(color) + k
-    return imgui.get_color_u32(imgui.ImVec4(*c, 1.0))
+    r, g, b = (1 - k) * np.asarray(color) + k
+    return imgui.get_color_u32(imgui.ImVec4(r, g, b, 1.0))
 
 
 def labels(dl, state: AppState, figs, origin, w: int, h: int) -> None:
@@ -44,7 +44,7 @@ def labels(dl, state: AppState, figs, origin, w: int, h: int) -> None:
         idx = idx[np.argsort(np.linalg.norm(pos[idx] - eye, axis=1))]
         col = _lighter(actor.color)
         for j in idx:
-            text = names[j] if markers else str(j)
+            text = names[j] if names is not None else str(j)  # names: the markers'
             x, y = px[j, 0] + 5, px[j, 1] - line / 2
             width = imgui.calc_text_size(text).x
             cells = {
@@ -108,10 +108,10 @@ def legend(dl, scale: float, origin, w: int, h: int) -> None:
     x0, y1 = origin.x + w - 40, origin.y + h - 20
     steps = 24
     for k in range(steps):
-        c = error_colors(np.array([(k + 0.5) / steps * scale]), scale)[0]
+        r, g, b = error_colors(np.array([(k + 0.5) / steps * scale]), scale)[0]
         y = y1 - (k + 1) * 6
         dl.add_rect_filled(
-            imgui.ImVec2(x0, y), imgui.ImVec2(x0 + 14, y + 6), imgui.get_color_u32(imgui.ImVec4(*c, 1.0))
+            imgui.ImVec2(x0, y), imgui.ImVec2(x0 + 14, y + 6), imgui.get_color_u32(imgui.ImVec4(r, g, b, 1.0))
         )
     text = imgui.get_color_u32(imgui.Col_.text)
     for frac in (0.0, 0.5, 1.0):
