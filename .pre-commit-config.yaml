@@ -9,8 +9,8 @@ repos:
   - repo: local
     hooks:
       - id: mypy
-        name: mypy (core/)
+        name: mypy (core/, app/)
         entry: .venv/bin/mypy
         language: system
         pass_filenames: false
-        files: ^core/
+        files: ^(core|app)/
