@@ -100,14 +100,15 @@ def peak_acceleration(positions_cm: np.ndarray) -> np.ndarray:
 
 
 def pop_ratios(
-    joined_cm: np.ndarray, first: int, length: int, a_cm: np.ndarray, b_cm: np.ndarray, body=None
+    joined_cm: np.ndarray, first: int, length: int, a_cm: np.ndarray, b_cm: np.ndarray, body=None, peaks=None
 ) -> np.ndarray:
     """How much each joint pops (J,) in a join: its largest acceleration over the transition
     (frames first..first + length - 1 of `joined_cm`, (F, J, 3) in cm) and one frame either
     side, divided by the larger of its peaks in A's and B's frames (`a_cm`, `b_cm`); a
     joint's peak is taken as at least half the median joint's, so that a joint that barely
     moves is held to the body's scale. Joints not in `body` (the reference chain above the
-    body: core.motion_root) are 0. A ratio above POP is a pop."""
+    body: core.motion_root) are 0. A ratio above POP is a pop. `peaks`: A's and B's
+    peak_acceleration, where already known."""
     J = joined_cm.shape[1]
     lo, hi = max(first - 1, 1), min(first + length, len(joined_cm) - 2)
     out = np.zeros(J)
@@ -115,7 +116,8 @@ def pop_ratios(
         return out
     p = joined_cm[lo - 1 : hi + 2]
     trans = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max(axis=0)
-    src = np.maximum(peak_acceleration(a_cm), peak_acceleration(b_cm))
+    pa, pb = peaks if peaks is not None else (peak_acceleration(a_cm), peak_acceleration(b_cm))
+    src = np.maximum(pa, pb)
     keep = np.ones(J, bool) if body is None else np.isin(np.arange(J), body)
     floor = 0.5 * float(np.median(src[keep])) if keep.any() else 0.0
     out[keep] = trans[keep] / np.maximum(np.maximum(src[keep], floor), 1e-9)

@@ -69,18 +69,35 @@ class _Source:
     fps: float
     ground: dict
     down: dict
+    peak: np.ndarray  # each joint's peak acceleration, cm/frame^2 (metrics.peak_acceleration)
 
 
 def _source(clip: Clip, pos_cm: np.ndarray, lo: int, hi: int, limbs, ground_cm: dict | None = None) -> _Source:
-    """frames lo..hi - 1 of `clip`, whose world positions in cm are `pos_cm`."""
+    """frames lo..hi - 1 of `clip`, whose world positions in cm are `pos_cm`; kept for the
+    next check of the same cut, as source_positions_cm keeps its positions."""
+    key = (id(clip), lo, hi, None if ground_cm is None else tuple(sorted(ground_cm.items())))
+    hit = _SOURCE_FACTS.get(key)
+    if hit is not None and hit[0] is clip and hit[1] is pos_cm:
+        return hit[2]
+    if len(_SOURCE_FACTS) > 64:
+        _SOURCE_FACTS.clear()
+    peak = metrics.peak_acceleration(pos_cm)
     if not limbs.foot:
-        return _Source(pos_cm, clip.fps, {}, {})
-    cm = clip.cm_per_unit
-    levels = None if ground_cm is None else {j: g / cm for j, g in ground_cm.items()}
-    c = contact.detect(clip.slice(lo, hi), ("foot", "toe"), positions=pos_cm / cm, limbs=limbs, ground_levels=levels)
-    ground = {int(j): float(g) * cm for j, g in zip(c.joints, c.ground)}
-    down = {int(j): c.mask[:, k] for k, j in enumerate(c.joints)}
-    return _Source(pos_cm, clip.fps, ground, down)
+        out = _Source(pos_cm, clip.fps, {}, {}, peak)
+    else:
+        cm = clip.cm_per_unit
+        levels = None if ground_cm is None else {j: g / cm for j, g in ground_cm.items()}
+        c = contact.detect(
+            clip.slice(lo, hi), ("foot", "toe"), positions=pos_cm / cm, limbs=limbs, ground_levels=levels
+        )
+        ground = {int(j): float(g) * cm for j, g in zip(c.joints, c.ground)}
+        down = {int(j): c.mask[:, k] for k, j in enumerate(c.joints)}
+        out = _Source(pos_cm, clip.fps, ground, down, peak)
+    _SOURCE_FACTS[key] = (clip, pos_cm, out)
+    return out
+
+
+_SOURCE_FACTS: dict = {}  # (id(clip), lo, hi, ground) -> (clip, positions, _Source)
 
 
 _LIMBS: dict = {}  # id(skeleton) -> (skeleton, Legs, Limbs): found once per rig
@@ -180,7 +197,7 @@ def check(
 
     # pop
     body = body_joints(sk)
-    ratios = metrics.pop_ratios(pj, f0, length, src_a.pos, src_b.pos, body)
+    ratios = metrics.pop_ratios(pj, f0, length, src_a.pos, src_b.pos, body, peaks=(src_a.peak, src_b.peak))
     if report is not None:
         report.update(pop=ratios, skate=0.0, source_skate=0.0, skate_limit=SKATE_MARGIN_CM_S / fps)
     j = int(np.argmax(ratios))
