@@ -487,12 +487,16 @@ class Editor(ProjectActions):
             s.initial_dock, s.new_dock, s.direction, s.ratio = initial, new, direction, ratio
             return s
 
+        # the right column runs the window's height (the Inspector and the Sequence panel read
+        # best tall); the timeline runs under the bin and the viewport, as tall as its rows
+        # need, the viewport taking what is left
+        w, h = size
         p.docking_params.docking_splits = [
-            split("TimelineSpace", imgui.Dir.down, 0.25),
-            split("BinSpace", imgui.Dir.left, 0.17),
-            split("InspectorSpace", imgui.Dir.right, 0.34),
-            # the Inspector's space holds the Match view too: the larger part of the column
-            split("CompressionSpace", imgui.Dir.down, 0.45, initial="InspectorSpace"),
+            split("InspectorSpace", imgui.Dir.right, RIGHT_COLUMN),
+            split("TimelineSpace", imgui.Dir.down, min(0.4, TIMELINE_PX / max(h - MENU_STATUS_PX, 1))),
+            split("BinSpace", imgui.Dir.left, min(0.4, BIN_PX / max(w * (1 - RIGHT_COLUMN), 1))),
+            # the Inspector's space holds the Match view too
+            split("CompressionSpace", imgui.Dir.down, 0.55, initial="InspectorSpace"),
         ]
         # one close button per panel (its tab's), not a second one at the dock node's right
         p.docking_params.main_dock_space_node_flags |= imgui.internal.DockNodeFlagsPrivate_.no_close_button
@@ -528,6 +532,12 @@ class Editor(ProjectActions):
     def run(self) -> None:
         immapp.run(self.params, self.addons)
 
+
+# the default layout, in pixels where a panel's rows decide it (hello_imgui takes ratios)
+RIGHT_COLUMN = 0.3  # of the window's width: Inspector and Match above, Compression, Foot slide, Sequence below
+TIMELINE_PX = 178  # its title, transport, ruler, two actor bars, the track and the range bar
+BIN_PX = 220
+MENU_STATUS_PX = 52  # the menu bar and the status bar
 
 NO_DISPLAY = (
     "seam: no display to open a window on{why}: run the editor on a desktop, or under a virtual "

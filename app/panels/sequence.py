@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 from imgui_bundle import imgui, implot
+from imgui_bundle.implot import internal as implot_internal
 
 from core.sequence import MODES
 from core.transition.blend import SHAPES
@@ -298,6 +299,24 @@ def _alternatives(state: AppState, i: int, t, span) -> None:
         imgui.end_table()
 
 
+PLOT_LINES = 9  # a plot is at least this many text lines tall: room for its legend, title, ticks
+# each plot as last drawn (a plot scrolled out of view is not): title -> (frame rect, plot
+# area, legend rect, y tick labels), rects as (x0, y0, x1, y1) in screen pixels
+drawn_plots: dict[str, tuple[tuple, tuple, tuple, list[str]]] = {}
+
+
+def _rect(r) -> tuple[float, float, float, float]:
+    return (r.min.x, r.min.y, r.max.x, r.max.y)
+
+
+def _record(title: str) -> None:
+    """What the current plot laid out, for the layout test."""
+    p = implot_internal.get_current_plot()
+    y = p.y_axis(0)
+    ticks = [y.ticker.get_text(i) for i in range(y.ticker.tick_count())]
+    drawn_plots[title] = (_rect(p.frame_rect), _rect(p.plot_rect), _rect(p.items.legend.rect), ticks)
+
+
 def _curves(state: AppState, span) -> None:
     r = state.edit.result
     if r is None or r.curves is None or r.rendered is None:
@@ -311,39 +330,51 @@ def _curves(state: AppState, span) -> None:
     x = np.arange(lo, hi, dtype=np.float64)
     a = state.actors["A"]
     f_now = a.frame_at(state.playback.time) if a.item is state.sequence_item else None
+    # the legend names the two curves only (the marks are said in the tooltip): two names
+    # fit on one line above a plot as narrow as the panel at 1280x720
     legend = implot.LegendFlags_.horizontal | implot.LegendFlags_.outside
+    unnamed = implot.Spec()
+    unnamed.flags = implot.ItemFlags_.no_legend
+    level = implot.Spec()
+    level.flags = implot.ItemFlags_.no_legend | implot.InfLinesFlags_.horizontal
 
     def marks(y_label: str):
-        implot.setup_axes("frame", y_label, implot.AxisFlags_.none, implot.AxisFlags_.auto_fit)
+        # the x axis's ticks are frames (the tooltip says so): its label's line is the plot's
+        implot.setup_axes("", y_label, implot.AxisFlags_.none, implot.AxisFlags_.auto_fit)
         implot.setup_axis_limits(implot.ImAxis_.x1, float(lo), float(hi - 1), implot.Cond_.always)
         implot.setup_legend(implot.Location_.north, legend)
-        implot.plot_inf_lines("transition", np.array([float(s.start), float(s.start + s.frames)]))
+        implot.plot_inf_lines("transition", np.array([float(s.start), float(s.start + s.frames)]), unnamed)
         if f_now is not None:
-            implot.plot_inf_lines("playhead", np.array([float(f_now)]))
+            implot.plot_inf_lines("playhead", np.array([float(f_now)]), unnamed)
         if implot.is_plot_hovered() and imgui.is_mouse_clicked(0) and a.item is state.sequence_item:
             state.set_frame(int(round(implot.get_plot_mouse_pos().x)), a)  # a click goes to that frame
             state.playback.playing = False
 
-    spec = implot.Spec()
-    spec.flags = implot.InfLinesFlags_.horizontal
-    if implot.begin_plot("Skate and pops##tcurves", imgui.ImVec2(-1, 150)):
+    height = max(PLOT_LINES * imgui.get_text_line_height_with_spacing(), 200.0)
+    if implot.begin_plot("Skate and pops##tcurves", imgui.ImVec2(-1, height)):
         marks("cm/frame")
         implot.plot_line("foot skate", x, cv.skate_cm[lo:hi].astype(np.float64))
         implot.plot_line("velocity jump", x, cv.jump_cm[lo:hi].astype(np.float64))
-        implot.plot_inf_lines("cuts' skate", np.array([cv.skate_level]), spec)
-        implot.plot_inf_lines("cuts' jump", np.array([cv.jump_level]), spec)
+        implot.plot_inf_lines("cuts' skate", np.array([cv.skate_level]), level)
+        implot.plot_inf_lines("cuts' jump", np.array([cv.jump_level]), level)
+        _record("Skate and pops")
         implot.end_plot()
     _tip(
-        "Foot skate (cm/frame) and the largest joint-velocity jump (cm/frame^2) over the transition,\n"
-        "against the cuts' own 99th percentiles. Click to go to a frame."
+        "Foot skate (cm/frame) and the largest joint-velocity jump (cm/frame^2) over the transition;\n"
+        "the level lines are the cuts' own 99th percentiles, the vertical lines the transition's\n"
+        "ends and the playhead, along the sequence's frames. Click to go to a frame."
     )
-    if implot.begin_plot("Seam distance##tseams", imgui.ImVec2(-1, 130)):
+    if implot.begin_plot("Seam distance##tseams", imgui.ImVec2(-1, height)):
         marks("cm")
         tx = np.arange(s.start, s.start + s.frames, dtype=np.float64)
         implot.plot_line("to A's last pose", tx, cv.seam_cm[k][0].astype(np.float64))
         implot.plot_line("to B's first pose", tx, cv.seam_cm[k][1].astype(np.float64))
+        _record("Seam distance")
         implot.end_plot()
-    _tip("Each transition frame's point-cloud distance (cm) to the pose it leaves and to the one it reaches")
+    _tip(
+        "Each transition frame's point-cloud distance (cm) to the pose it leaves and to the one it\n"
+        "reaches, along the sequence's frames; the vertical lines are the transition's ends and the playhead"
+    )
     bad = cv.flagged[k]
     if len(bad):
         imgui.text_colored(WARN, f"{len(bad)} frames beyond the cuts' own skate or jump")

@@ -54,6 +54,25 @@ class Block:
     label: str
     missing: bool = False
     mode: str = ""
+    short: tuple[str, ...] = ()  # shorter forms of the label, for a narrow block, longest first
+
+
+# the labels drawn on the track the last frame: (text, its full form, x, y, width, room in px)
+drawn_labels: list[tuple[str, str, float, float, float, float]] = []
+
+
+def fit(forms: tuple[str, ...], room: float) -> str:
+    """The longest of `forms` (longest first) whose width fits `room` pixels, else the last
+    one cut short with '..', or '' where not even that fits: a label is never clipped."""
+    for f in forms:
+        if imgui.calc_text_size(f).x <= room:
+            return f
+    last = forms[-1] if forms else ""
+    for k in range(len(last) - 1, 0, -1):
+        f = last[:k].rstrip() + ".."
+        if imgui.calc_text_size(f).x <= room:
+            return f
+    return ""
 
 
 def sequence_fps(state: AppState) -> float | None:
@@ -89,14 +108,17 @@ def blocks(state: AppState) -> list[Block]:
             s = int(round(s * fps / src.fps))
             e = int(round(e * fps / src.fps))
         n = max(e - s + 1, 1)
-        out.append(Block("cut", i, frame / fps, (frame + n) / fps, n, f"{name} {c.start}-{c.end}"))
+        stem = name.rsplit(".", 1)[0] if "." in name else name
+        span = f"{c.start}-{c.end}"
+        out.append(Block("cut", i, frame / fps, (frame + n) / fps, n, f"{name} {span}", short=(f"{stem} {span}", stem)))
         frame += n
         if valid.index(i) < len(valid) - 1:
             ti = min(i, len(seq.transitions) - 1)
             t = seq.transitions[ti]
             L = t.length if t.length is not None else last.get(ti, int(round(0.5 * fps)))
             label = f"{t.mode} {L}" + (" auto" if t.length is None else "")
-            out.append(Block("transition", ti, frame / fps, (frame + L) / fps, L, label, mode=t.mode))
+            short = (f"{t.mode} {L}", t.mode, str(L))
+            out.append(Block("transition", ti, frame / fps, (frame + L) / fps, L, label, mode=t.mode, short=short))
             frame += L
     return out
 
@@ -168,10 +190,19 @@ def _transport(state: AppState) -> None:
         pb.playing = False
     imgui.same_line()
     t = pb.time
-    parts = [f"{int(t // 60)}:{t % 60:06.3f}"]
-    for a in state.active_actors():
-        parts.append(f"{a.label}: {a.frame_at(t)} / {a.motion.n_frames - 1} @ {a.motion.display_fps:g} fps")
-    imgui.text("   ".join(parts))
+    clock = f"{int(t // 60)}:{t % 60:06.3f}"
+    actors = state.active_actors()
+    full = [f"{a.label}: {a.frame_at(t)} / {a.motion.n_frames - 1} @ {a.motion.display_fps:g} fps" for a in actors]
+    bare = [f"{a.label}: {a.frame_at(t)} / {a.motion.n_frames - 1}" for a in actors]
+    rates = {f"{a.motion.display_fps:g}" for a in actors}
+    forms = ["   ".join([clock] + full)]
+    if len(rates) == 1:  # one rate for both: said once
+        forms.append("   ".join([clock] + bare) + f" @ {rates.pop()} fps")
+    forms += ["   ".join([clock] + bare), "  ".join(bare), clock]
+    text = fit(tuple(forms), imgui.get_content_region_avail().x)
+    imgui.text(text)
+    if text != forms[0]:
+        tip(forms[0])
 
 
 def _ruler(dl, axis: _Axis, y: float, fps: float, end: float) -> None:
@@ -227,8 +258,11 @@ def _range_bar(state: AppState, x0: float, y: float, width: float, total: float)
     )
     dl.add_rect_filled(imgui.ImVec2(a, y + 1), imgui.ImVec2(max(b, a + 4), y + RANGE_H - 1), col, 3.0)
     per_px = total / max(width, 1)
-    for name, x in (("range_in", a), ("range_out", b)):
-        imgui.set_cursor_screen_pos(imgui.ImVec2(x - HANDLE_W / 2, y))
+    # the end handles over the bar's ends, inside the bar (never wider than the panel), and
+    # the middle between them
+    lefts = [float(np.clip(x - HANDLE_W / 2, x0, x0 + width - HANDLE_W)) for x in (a, b)]
+    for name, left in zip(("range_in", "range_out"), lefts):
+        imgui.set_cursor_screen_pos(imgui.ImVec2(left, y))
         imgui.invisible_button(name, imgui.ImVec2(HANDLE_W, RANGE_H))
         if imgui.is_item_hovered():
             imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
@@ -241,14 +275,15 @@ def _range_bar(state: AppState, x0: float, y: float, width: float, total: float)
             else:
                 hi = float(np.clip(hi + d, lo + 10.0 / 120.0, total))
             tv.start, tv.span = lo, (None if hi - lo >= total - 1e-9 else hi - lo)
-    imgui.set_cursor_screen_pos(imgui.ImVec2(a + HANDLE_W / 2, y))
-    imgui.invisible_button("range_middle", imgui.ImVec2(max(b - a - HANDLE_W, 1), RANGE_H))
+    imgui.set_cursor_screen_pos(imgui.ImVec2(lefts[0] + HANDLE_W, y))
+    imgui.invisible_button("range_middle", imgui.ImVec2(max(lefts[1] - lefts[0] - HANDLE_W, 1), RANGE_H))
     tip("Drag to scroll the timeline (Shift+wheel scrolls too)")
     if imgui.is_item_active():
         tv.start = float(np.clip(tv.start + imgui.get_io().mouse_delta.x * per_px, 0.0, max(0.0, total - span)))
 
 
 def show(state: AppState) -> None:
+    drawn_labels.clear()
     pb = state.playback
     _transport(state)
     ref = state.reference_actor()
@@ -368,10 +403,13 @@ def _track(state: AppState, axis: _Axis, y: float, width: float, total: float) -
         dl.add_rect_filled(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), _u32(col), 3.0)
         if sel:
             dl.add_rect(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), _u32(COLORS["selected"]), 3.0, 2.0)
-        if e - a > 30:
-            dl.push_clip_rect(imgui.ImVec2(a, y0), imgui.ImVec2(e, y1), True)
-            dl.add_text(imgui.ImVec2(a + HANDLE_W + 2, y0 + 2), imgui.get_color_u32(imgui.Col_.text), b.label)
-            dl.pop_clip_rect()
+        # the label between the block's handles, in the part of the block in view
+        left, right = max(a, x0) + HANDLE_W + 2, min(e, x0 + width) - HANDLE_W - 2
+        text = fit((b.label,) + b.short, right - left)
+        if text:
+            at = imgui.ImVec2(left, y0 + 2 if b.kind == "cut" else (y0 + y1 - imgui.get_text_line_height()) / 2)
+            dl.add_text(at, imgui.get_color_u32(imgui.Col_.text), text)
+            drawn_labels.append((text, b.label, at.x, at.y, imgui.calc_text_size(text).x, right - left))
     dl.pop_clip_rect()
     for b in bl:  # blocks to click, then handles over them
         a, e = _px(b, axis, width)
