@@ -3,6 +3,7 @@ the viewport panel shows as an imgui image. GL objects live here and nowhere els
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass
 from importlib import resources
@@ -80,6 +81,7 @@ class Renderer:
         self.texture: moderngl.Texture | None = None
         self.size = (0, 0)
         self._pictures: dict[str, Picture] = {}
+        self._drawn: bytes | None = None  # what the framebuffer holds (render()'s inputs, hashed)
 
     def picture(self, name: str) -> Picture:
         """The picture called `name` (a panel's image), made on first use."""
@@ -101,6 +103,7 @@ class Renderer:
         self._depth = self.ctx.depth_renderbuffer((width, height))
         self.fbo = self.ctx.framebuffer([self.texture], self._depth)
         self.size = (width, height)
+        self._drawn = None
 
     def _target(self) -> tuple[moderngl.Framebuffer, moderngl.Texture]:
         """The framebuffer and its colour texture (the viewport calls ensure_size() first)."""
@@ -215,6 +218,23 @@ class Renderer:
         w, h = self.size
         vp = camera.view_projection(w / h).T.astype("f4").tobytes()  # column-major for GL
         fbo, texture = self._target()
+        # a frame like the last one (paused, nothing moved) is the picture already drawn: in
+        # software GL the draw is most of an idle editor's frame
+        key = hashlib.blake2b(
+            b"".join(
+                (
+                    vp,
+                    joints.tobytes(),
+                    bones.tobytes(),
+                    b"" if overlay is None else np.ascontiguousarray(overlay).tobytes(),
+                    np.array([w, h, floor, floor_size, *camera.target], float).tobytes(),
+                )
+            ),
+            digest_size=16,
+        ).digest()
+        if key == self._drawn:
+            return texture.glo
+        self._drawn = key
         fbo.use()
         self.ctx.viewport = (0, 0, w, h)
         fbo.clear(*BACKGROUND, depth=1.0)

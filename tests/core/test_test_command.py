@@ -6,6 +6,8 @@ from __future__ import annotations
 import os
 import subprocess
 
+import pytest
+
 from tests.conftest import ROOT
 
 
@@ -26,3 +28,25 @@ def test_a_test_path_runs_just_that():
     r = dot_test("-q", "-p", "no:cacheprovider", "tests/core/test_match_cli.py::test_help_lists_match")
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     assert "1 passed" in r.stdout
+
+
+def test_the_long_sweeps_are_left_out_unless_asked_for():
+    env = {k: v for k, v in os.environ.items() if k != "SEAM_SLOW"}
+    # a test of the codec over one LAFAN1 take is a sweep (marked slow), or it is not there
+    # without the corpus; the CLI's help test is not
+    args = ("--collect-only", "-q", "-p", "no:cacheprovider", "-o", "addopts=", "-k", "help_lists_match or slow_mark")
+
+    def run(*more, **extra):
+        r = subprocess.run(["./test", *args, *more], cwd=ROOT, capture_output=True, text=True, env=dict(env, **extra))
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+        return r.stdout
+
+    plain, every, asked = run(), run(SEAM_SLOW="1"), run("-m", "slow")
+    assert "left out" in plain and "test_help_lists_match" in plain and "test_a_slow_mark" not in plain
+    assert "left out" not in every and "test_help_lists_match" in every and "test_a_slow_mark" in every
+    assert "test_a_slow_mark" in asked and "test_help_lists_match" not in asked
+
+
+@pytest.mark.slow
+def test_a_slow_mark():
+    """What ./test leaves out by default (the test above counts on it)."""

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import minimize
+from scipy.optimize import minimize_scalar
 
 from core import demo, fk
 from core.transition import distance as D
@@ -13,24 +13,30 @@ from core.transition import mirror
 
 
 def _brute(a, b, w):
-    """min over theta, x0, z0 of the weighted mean square, by Nelder-Mead from many starts."""
+    """min over theta, x0, z0 of the weighted mean square, by search: for each yaw the best
+    slide is the weighted mean of what is left in x and z (least squares), the yaw sampled
+    every 0.1 degree, then refined by a bounded scalar search around the best sample."""
     k = a.shape[0]
+    ww = np.broadcast_to(w, a.shape[:2])
 
-    def f(p):
-        al = D.Alignment(np.array(p[0]), np.array(p[1]), np.array(p[2]))
-        return float((w * ((a - al.apply(b)) ** 2).sum(-1)).sum() / (w.sum() * k))
+    def at(theta):
+        t = np.asarray(theta, float)[..., None, None]
+        c, s = np.cos(t), np.sin(t)
+        dx = a[..., 0] - (c * b[..., 0] + s * b[..., 2])  # b yawed by theta about +y
+        dz = a[..., 2] - (-s * b[..., 0] + c * b[..., 2])
+        dy = a[..., 1] - b[..., 1]
+        mean = lambda d: (ww * d).sum(axis=(-2, -1), keepdims=True) / ww.sum()  # noqa: E731
+        r = (dx - mean(dx)) ** 2 + (dz - mean(dz)) ** 2 + dy**2
+        return (ww * r).sum(axis=(-2, -1)) / (w.sum() * k)
 
-    best = None
-    for t0 in np.linspace(-np.pi, np.pi, 9, endpoint=False):
-        r = minimize(
-            f,
-            [t0, 0.0, 0.0],
-            method="Nelder-Mead",
-            options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 20000, "maxfev": 20000},
-        )
-        if best is None or r.fun < best.fun:
-            best = r
-    return best
+    grid = np.linspace(-np.pi, np.pi, 3600, endpoint=False)
+    costs = at(grid)
+    t0 = grid[int(np.argmin(costs))]
+    step = grid[1] - grid[0]
+    r = minimize_scalar(
+        lambda t: float(at(t)), bounds=(t0 - step, t0 + step), method="bounded", options={"xatol": 1e-12}
+    )
+    return min(float(r.fun), float(costs.min()))
 
 
 clouds = st.tuples(st.integers(1, 4), st.integers(2, 6), st.integers(0, 2**32 - 1))
@@ -46,7 +52,7 @@ def test_closed_form_equals_brute_force_minimum(shape):
     w = rng.uniform(0.1, 3.0, J)
     cost, al = D.distance(a, b, w)
     best = _brute(a, b, w)
-    assert cost == pytest.approx(best.fun, rel=1e-6, abs=1e-6)
+    assert cost == pytest.approx(best, rel=1e-6, abs=1e-6)
     # the alignment returned attains the cost
     attained = (w * ((a - al.apply(b)) ** 2).sum(-1)).sum() / (w.sum() * k)
     assert attained == pytest.approx(cost, rel=1e-9, abs=1e-9)
