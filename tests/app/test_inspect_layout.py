@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from imgui_bundle import imgui
 from imgui_bundle.immapp import testing
 from scipy.spatial.transform import Rotation
@@ -148,6 +149,7 @@ def busiest(ctx, ed) -> None:
     assert st.picked is not None
 
 
+@pytest.mark.slow  # a sweep: every control of every panel hovered (65 s); CI runs it
 def test_every_panel_fits_at_1280x720_and_every_control_explains_itself(shots, tmp_path):
     broken = tmp_path / "a_capture_file_with_a_really_rather_long_name_take_0042.bvh"
     broken.write_text("HIERARCHY\nROOT Hips\n")
