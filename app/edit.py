@@ -71,8 +71,20 @@ class RenderWorker:
         self._result: Result | None = None
         self._busy = False
         self._last = 0.0  # when the last render began
+        self._closed = False
         self.compare = True
-        threading.Thread(target=self._loop, name="seam-render", daemon=True).start()
+        self._thread = threading.Thread(target=self._loop, name="seam-render", daemon=True)
+        self._thread.start()
+
+    def close(self, timeout: float = 5.0) -> None:
+        """End the thread (after the render it is in, if any): an editor that closes leaves
+        no thread of its own in the process, holding its clips and its GL objects' owners."""
+        with self._lock:
+            self._closed = True
+            self._wanted = None
+            self._lock.notify()
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout)
 
     def submit(self, sequence: Sequence, clips: list, database, draft: bool = False) -> None:
         """Render `sequence` next; `draft`: while dragging (fewer pieces averaged, no extras)."""
@@ -96,7 +108,7 @@ class RenderWorker:
             time.sleep(0.002)
 
     def _newer(self, *_):
-        if self._wanted is not None:
+        if self._wanted is not None or self._closed:
             raise Cancelled("a newer sequence")
 
     def _publish(self, res: Result) -> None:
@@ -107,12 +119,19 @@ class RenderWorker:
         lower_priority()
         while True:
             with self._lock:
-                while self._wanted is None:
+                while self._wanted is None and not self._closed:
                     self._lock.wait()
+                if self._closed:
+                    return
                 due = self._last + DRAFT_INTERVAL_S
-                while self._wanted[4] and time.perf_counter() < due:  # a draft: newer lengths come meanwhile
-                    self._busy = True
+                while self._wanted is not None and self._wanted[4] and time.perf_counter() < due:
+                    self._busy = True  # a draft: newer lengths come meanwhile
                     self._lock.wait(due - time.perf_counter())
+                if self._closed or self._wanted is None:
+                    self._busy = False
+                    if self._closed:
+                        return
+                    continue
                 seq, clips, db, compare, draft = self._wanted
                 self._wanted = None
                 self._busy = True

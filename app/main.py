@@ -218,6 +218,14 @@ class Editor(ProjectActions):
                 traceback.print_exc()
             self.state.status = f"Internal error in the {message} (the editor carries on; please report it)"
 
+    def _before_exit(self) -> None:
+        """The window is closing: the render thread ends and the GL objects are freed while
+        their context is still current, so that nothing of this editor runs on in a process
+        that goes on (a test run, a script that opened the editor and then runs core.batch)."""
+        self.state.edit.worker.close()
+        if self.renderer is not None:
+            self.renderer.release()
+
     def _post_init(self) -> None:
         self.renderer = Renderer()
         io = imgui.get_io()
@@ -477,6 +485,7 @@ class Editor(ProjectActions):
             p.ini_filename = os.path.abspath(ini_path)
         cb = p.callbacks
         cb.post_init = self._post_init
+        cb.before_exit = self._before_exit
         cb.pre_new_frame = self._timed(self._pre_new_frame)
         cb.show_gui = self._timed(self._global_keys)
         cb.show_menus = self._timed(self._menus)

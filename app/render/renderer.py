@@ -83,6 +83,19 @@ class Renderer:
         self._pictures: dict[str, Picture] = {}
         self._drawn: bytes | None = None  # what the framebuffer holds (render()'s inputs, hashed)
 
+    def release(self) -> None:
+        """Free the GL objects made here, while their context is current (the editor's last
+        frame): none is left for a later garbage collection to free without one."""
+        owned = [self.bone_prog, self.line_prog, self.sprite_prog, self._sprites, self._sprite_vao]
+        owned += [self._corners, self._bones, self._bone_vao, self._overlay, self._overlay_vao]
+        owned += list(self._grid or ()) + [self.fbo, self.texture, getattr(self, "_depth", None)]
+        owned += [p.texture for p in self._pictures.values()]
+        for obj in owned:
+            if obj is not None:
+                obj.release()
+        self._grid, self.fbo, self.texture, self._drawn = None, None, None, None
+        self._pictures.clear()
+
     def picture(self, name: str) -> Picture:
         """The picture called `name` (a panel's image), made on first use."""
         if name not in self._pictures:

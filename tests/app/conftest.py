@@ -32,6 +32,17 @@ def _strict(monkeypatch):
 
 
 @pytest.fixture(autouse=True)
+def _no_editor_thread_left():
+    """An editor that closed leaves no thread of its own running (its render worker ends
+    with its window): a process that goes on after it, as a test run does, runs clean."""
+    yield
+    import threading
+
+    left = [t.name for t in threading.enumerate() if t.name == "seam-render"]
+    assert not left, f"threads left running after the editor closed: {left}"
+
+
+@pytest.fixture(autouse=True)
 def _need_display():
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         pytest.skip("no display: run the tests with ./test (pytest-xvfb starts Xvfb)")
