@@ -5,8 +5,7 @@ from __future__ import annotations
 
 from ..clip import Clip
 from . import container, seam, seed
-
-CODECS = {seed.NAME: seed, seam.NAME: seam}
+from .codecs import CODECS
 
 
 def compress(

@@ -34,6 +34,7 @@ from ..io import read_bytes
 from ..io.atomic import write_bytes
 from ..io.errors import FormatError
 from ..skeleton import Skeleton, channel_layout_problem
+from .codecs import CODECS
 from .deflate import RAW, ZLIB, deflate, inflate
 
 MAGIC = b"SEAMZ\r\n\x1a"
@@ -235,8 +236,6 @@ class Compressed:
     @property
     def decoder(self):
         if self._decoder is None:
-            from . import CODECS
-
             dec = self._guard(lambda: CODECS[self.codec].Decoder(self.payload, self.params, self.skeleton))
             if getattr(dec, "n", self.n_frames) != self.n_frames:
                 raise FormatError(
@@ -437,8 +436,6 @@ def loads(data: bytes, path="<bytes>") -> Compressed:
         raise FormatError(path, None, "checksum mismatch: the file is damaged")
     try:
         header = json.loads(_inflate(data[_HEAD.size : end_h], _HEADER_MOST, version, HEADER_DICTIONARY))
-        from . import CODECS
-
         if header["codec"] not in CODECS:
             raise FormatError(path, None, f"unknown codec {header['codec']!r}")
         frame_time, frames = float(header["frame_time"]), int(header["frames"])
