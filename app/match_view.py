@@ -22,6 +22,7 @@ from core.motion_root import body_joints
 from core.transition import match
 
 from .jobs import Cancelled, Job, Jobs
+from .placement import placement
 
 RANGES = (("±2 s", 2.0), ("±5 s", 5.0), ("whole clips", None))  # the grid around the cut
 SNAP_S = 1.0  # Snap finds the best match this close to the cut, in both clips
@@ -220,8 +221,6 @@ def preview_pose(clip: Clip, frame: int, at_xz: np.ndarray, meters: float) -> np
     local = fk.frame(clip, frame)
     floor = _floors.get(clip)
     if floor is None:
-        from .state import placement
-
         floor = _floors[clip] = float(placement(clip)[1])
     hips = local[body_joints(clip.skeleton)[0]]
     p = (local - np.array([hips[0], floor, hips[2]])) * meters

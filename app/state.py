@@ -26,6 +26,7 @@ from .follow import Follow
 from .footslide_view import FootSlideView
 from .jobs import Jobs
 from .match_view import MatchView, preview_pose
+from .placement import placement
 from .render.camera import Camera
 
 if TYPE_CHECKING:
@@ -191,23 +192,6 @@ def body_of(motion) -> slice | list[int]:
     if motion is None or isinstance(motion, Markers):
         return slice(None)
     return body_joints(motion.skeleton)
-
-
-def placement(motion) -> np.ndarray:
-    """File-unit origin of a motion: its start on the ground (x, z of the first frame's
-    root or centroid) and its floor height (the lowest point over the clip, sampled)."""
-    n = motion.n_frames
-    idx = np.unique(np.linspace(0, n - 1, min(n, 120)).astype(int))
-    if isinstance(motion, Markers):
-        pos = motion.positions[idx]
-    else:
-        pos = fk.forward(motion.skeleton, motion.rotations[idx], motion.translations[idx])[1]
-        pos = pos[:, body_joints(motion.skeleton)]
-    with np.errstate(all="ignore"):
-        start = np.nanmean(pos[0], axis=0)
-        floor = np.nanpercentile(np.nanmin(pos[..., 1], axis=1), 2)
-    origin = np.array([start[0], floor, start[2]])
-    return np.nan_to_num(origin)
 
 
 @dataclass
