@@ -20,7 +20,7 @@ from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -33,9 +33,7 @@ from ..skeleton import Skeleton, channel_layout_problem
 from . import features, mirror
 from .distance import joint_weights
 
-if TYPE_CHECKING:
-    from .graph import Graph
-    from .search import Searcher
+T = TypeVar("T")
 
 FILE_VERSION = 3  # 3: features and weights on the body joint, windows in seconds
 EXTENSIONS = (".bvh", ".ase")
@@ -413,8 +411,15 @@ class Group:
         self.features = {"out": self.scaling(out)}
         self._tables: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._frames = None
-        self.searcher: Searcher | None = None  # made on the first query
-        self.graph: Graph | None = None  # made when a path is first asked for
+        self._derived: dict[Callable[[Group], Any], Any] = {}
+
+    def derived(self, make: Callable[[Group], T]) -> T:
+        """make(self), made the first time it is asked for and kept with the group: the
+        search.Searcher (on the first query), the graph.Graph (when a path is first asked
+        for). The group does not know what is made of it."""
+        if make not in self._derived:
+            self._derived[make] = make(self)
+        return self._derived[make]
 
     def _at_rate(self, r: Record) -> Record:
         if abs(r.fps - self.fps) <= 1e-3 * self.fps:

@@ -24,11 +24,11 @@ from scipy.sparse.csgraph import connected_components
 
 from .. import contact, quat
 from ..clip import Clip
-from . import blend
+from . import blend, join
 from .blend import Join, Seams, from_rotvec, rotvec
 from .database import Database, Group
-from .distance import Alignment, distance
-from .search import Span
+from .distance import Alignment, cm, distance
+from .search import CANDIDATES, DISPLACEMENT_WEIGHT, EXPAND, LENGTH_WEIGHT, TURN_RADIUS_CM, Span, _wrap
 
 MIN_SEGMENT_S = 0.1  # a shorter support state is part of the segment before it
 EDGE_CM = 8.0  # a transition edge joins windows at most this far apart
@@ -235,9 +235,7 @@ class Graph:
 
 def of(group: Group) -> Graph:
     """The group's graph, built once."""
-    if group.graph is None:
-        group.graph = Graph(group)
-    return group.graph
+    return group.derived(Graph)
 
 
 # --- paths --------------------------------------------------------------------------------------------
@@ -307,8 +305,6 @@ class Path(Span):
         return np.concatenate([self.group.contacts[a : b + 1] for a, b in self.parts])
 
     def describe(self) -> dict:
-        from .distance import cm
-
         g = self.group
         parts = []
         for a, b in self.parts:
@@ -341,11 +337,8 @@ class Path(Span):
 def find_paths(g: Group, q, top_k: int) -> list[Path]:
     """The top_k paths for a search.Query, best first. The search's own pieces are paths
     without jumps, so they are among the candidates too."""
-    from .join import searcher
-    from .search import CANDIDATES, EXPAND
-
     gr = of(g)
-    sr = searcher(g)
+    sr = join.searcher(g)
     ka, kb = len(q.a_window), len(q.b_window)
     w = sr._w(q)
     starts = sr._starts_by_features(q, CANDIDATES)
@@ -445,8 +438,6 @@ def _path(
     align_b: Alignment,
 ) -> Path:
     """A completed walk, scored as the search scores a piece."""
-    from .search import DISPLACEMENT_WEIGHT, LENGTH_WEIGHT, TURN_RADIUS_CM, _wrap
-
     parts = []
     cur = start[0]
     for ed in jumps:
@@ -481,9 +472,7 @@ def find(
 ) -> tuple[list[Path], Group | None, list[str], int]:
     """The graph's paths for a transition, the group searched, notes, and the transition's
     length: join.find, looking through the graph."""
-    from . import join as J
-
-    return J.find(a, a_out, b, b_in, db, length, b_fixed, J.TOP_K if top_k is None else top_k, look=find_paths)
+    return join.find(a, a_out, b, b_in, db, length, b_fixed, join.TOP_K if top_k is None else top_k, look=find_paths)
 
 
 def joined(
@@ -499,11 +488,9 @@ def joined(
     average_k: int | None = None,
 ) -> Join:
     """Join A and B through paths of the motion graph (falls back to direct)."""
-    from . import join as J
-
-    J._check(a, a_out, b, b_in)
-    average_k = J.AVERAGE if average_k is None else average_k
+    join._check(a, a_out, b, b_in)
+    average_k = join.AVERAGE if average_k is None else average_k
     paths, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
-    if g is None or not J.usable(paths, notes):
-        return J.direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
-    return J.from_pieces(a, a_out, b, b_in, paths, L, g, seams, b_fixed, average_k, "graph", notes)
+    if g is None or not join.usable(paths, notes):
+        return join.direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
+    return join.from_pieces(a, a_out, b, b_in, paths, L, g, seams, b_fixed, average_k, "graph", notes)

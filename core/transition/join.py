@@ -228,9 +228,7 @@ def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b
 
 def searcher(g: Group) -> Searcher:
     """The group's searcher, made once."""
-    if g.searcher is None:
-        g.searcher = Searcher(g)
-    return g.searcher
+    return g.derived(Searcher)
 
 
 def group_of(a: Clip, db: Database | Group, notes: list[str]) -> Group | None:
