@@ -11,21 +11,8 @@ import sys
 import numpy as np
 
 from app.allocator import reuse_freed_memory
-
-COMMANDS = {
-    "info": "describe capture files (format, joints, frames, fps, unit, height, rotation orders)",
-    "convert": "convert a clip: BVH/ASE -> .bvh, or world joint / marker positions (also TRC, C3D) -> .npy / .csv",
-    "compress": "compress clips to .seamz (the Seam codec with an error bound, or the seed's codec)",
-    "decompress": "decompress a .seamz file to BVH",
-    "codec-stats": "size, error and speed of a codec on clips (the benchmark table)",
-    "footslide": "foot slide of clips: contacts, cm per contact-frame, skating, the worst contacts",
-    "index": "build (or refresh) the motion database of a folder, cached for transitions",
-    "match": "where clip A's out-points meet clip B's in-points: the best cut points, as a table, JSON or heat map",
-    "transition": "join clip A's end to clip B's start with a transition, into one BVH",
-    "inbetween": "fill the transition frames of in-betweening windows (a folder with windows.json)",
-    "sequence": "join pieces of clips (FILE@IN:OUT ...) with transitions into one BVH, and save it as a project",
-    "render-sequence": "render a saved project (.seamproj) into one BVH",
-}
+from app.cli_common import COMMANDS, _at, _bar, _fail, _length, _load_clip, _open_db, _warning_line
+from app.cli_common import frame_range as frame_range  # app.cli.frame_range, as before
 
 USAGE = """usage: seam [FILES...] [--project P.seamproj] [--screenshot OUT.png [--frame N] [--size WxH]]
        seam COMMAND [ARGS...]
@@ -46,10 +33,6 @@ Run 'seam COMMAND --help' for the options of a command."""
 def _usage() -> str:
     width = max(len(c) for c in COMMANDS)
     return USAGE.format(commands="\n".join(f"  {c:<{width}}  {h}" for c, h in COMMANDS.items()))
-
-
-def _fail(message: str) -> None:
-    print(f"seam: {message}", file=sys.stderr)
 
 
 # --- info -------------------------------------------------------------------------------
@@ -209,27 +192,6 @@ def _codec_args(p: argparse.ArgumentParser) -> None:
         metavar="D",
         help="distance of the virtual vertices the error is measured on (default 3)",
     )
-
-
-def _bar(total: float, unit: str, force: bool):
-    """A progress bar on stderr (tqdm), shown on a terminal or when forced."""
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        unit=unit,
-        file=sys.stderr,
-        disable=not (force or sys.stderr.isatty()),
-        dynamic_ncols=True,
-        bar_format="{percentage:3.0f}%|{bar}| {desc} [{elapsed}<{remaining}]",
-    )
-
-
-def _at(bar, done: float, label: str = "") -> None:
-    """Move the bar to `done` (fractions allowed: part of a file), showing `label`."""
-    bar.n = min(done, bar.total)
-    bar.set_description_str(label[:40], refresh=False)
-    bar.refresh()
 
 
 def _batch_args(p: argparse.ArgumentParser) -> None:
@@ -526,67 +488,6 @@ def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
 
 
-def frame_range(text: str, what: str, form: str = "S:E") -> tuple[int | None, int | None]:
-    """Frames S:E, S: or :E (both kept) of `what` (a --a-range, a FILE@IN:OUT); a ValueError
-    saying what is wrong, a reversed range included."""
-    start, colon, end = text.partition(":")
-    if not colon:
-        raise ValueError(f"{what}: a range of frames goes as {form}, both kept (e.g. 120:480)")
-    try:
-        s = int(start) if start.strip() else None
-        e = int(end) if end.strip() else None
-    except ValueError:
-        raise ValueError(f"{what}: the ends of {form} are frame numbers") from None
-    if s is not None and e is not None and e < s:
-        raise ValueError(f"{what}: the range is reversed (it ends at {e}, before its start {s})")
-    return s, e
-
-
-def _length(text: str) -> tuple[int | None, str | None]:
-    """--length: frames (at least 1) or auto (None); or why not."""
-    if text == "auto":
-        return None, None
-    try:
-        length = int(text)
-    except ValueError:
-        return None, f"--length must be a number of frames or 'auto', got {text!r}"
-    if length < 1:
-        return None, f"--length must be at least 1 frame, got {length}"
-    return length, None
-
-
-def _open_db(args):
-    """The database of --db, or None and a message when it cannot be used."""
-    from core.transition import database
-
-    if not os.path.isdir(args.db):
-        return None, f"{args.db}: no such folder (the --db database)"
-    bar = _bar(1, "file", args.progress)
-
-    def progress(done, total, name):
-        bar.total = max(total, 1)
-        _at(bar, done, name)
-
-    from core import batch
-
-    try:
-        db = database.build(
-            [args.db],
-            database.Settings(mirror=not args.no_mirror),
-            args.cache,
-            progress,
-            workers=getattr(args, "workers_n", 1),
-            dask=getattr(args, "dask", None),
-        )
-    except batch.NoCluster as e:
-        bar.close()
-        return None, str(e)
-    bar.close()
-    if not db.groups:
-        return None, f"{args.db}: no capture file there can be read (the database is empty)"
-    return db, None
-
-
 def cmd_index(argv) -> int:
     import time
 
@@ -646,24 +547,6 @@ def cmd_index(argv) -> int:
         for n in db.notes:
             print(f"  note: {n}")
     return 0
-
-
-def _load_clip(path, role):
-    from core import io
-    from core.clip import Markers
-
-    clip = io.load(path)
-    if isinstance(clip, Markers):
-        raise io.FormatError(
-            path, None, f"a {clip.format.upper()} file has markers, not a skeleton: it cannot be clip {role}"
-        )
-    return clip
-
-
-def _warning_line(w) -> str:
-    lo, hi = w.frames
-    at = f"frame {lo}" if lo == hi else f"frames {lo}-{hi}"
-    return f"warning ({w.kind}): {w.detail} ({at})"
 
 
 def _report(join, args, a, b, warnings=()) -> dict:
