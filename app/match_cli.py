@@ -8,7 +8,7 @@ import json
 import os
 import time
 
-from app.cli_common import COMMANDS, _fail, _load_clip, frame_range
+from app.cli.common import COMMANDS, _fail, _load_clip, frame_range
 
 
 def parse_range(text: str | None, flag: str) -> tuple[int | None, int | None] | None:

@@ -7,7 +7,7 @@ import argparse
 import json
 import os
 
-from app.cli_common import COMMANDS, _at, _bar, _fail, _length, _open_db, _warning_line, frame_range
+from app.cli.common import COMMANDS, _at, _bar, _fail, _length, _open_db, _warning_line, frame_range
 
 
 def parse_piece(text: str) -> tuple[str, int | None, int | None]:

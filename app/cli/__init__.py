@@ -11,8 +11,8 @@ import sys
 import numpy as np
 
 from app.allocator import reuse_freed_memory
-from app.cli_common import COMMANDS, _at, _bar, _fail, _length, _load_clip, _open_db, _warning_line
-from app.cli_common import frame_range as frame_range  # app.cli.frame_range, as before
+from app.cli.common import COMMANDS, _at, _bar, _fail, _length, _load_clip, _open_db, _warning_line
+from app.cli.common import frame_range as frame_range  # app.cli.frame_range, as before
 
 USAGE = """usage: seam [FILES...] [--project P.seamproj] [--screenshot OUT.png [--frame N] [--size WxH]]
        seam COMMAND [ARGS...]
@@ -835,7 +835,3 @@ def main(argv=None) -> int:
         _fail(f"unknown command {argv[0]!r}\n\n{_usage()}")
         return 2
     return cmd_editor(argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
