@@ -808,15 +808,15 @@ HANDLERS = {
 
 
 def _match_command(argv) -> int:
-    from app import match_cli
+    from app.cli import match
 
-    return match_cli.cmd_match(argv)
+    return match.cmd_match(argv)
 
 
 def _sequence_command(name: str, argv) -> int:
-    from app import sequence_cli
+    from app.cli import sequence
 
-    return getattr(sequence_cli, name)(argv)
+    return getattr(sequence, name)(argv)
 
 
 def main(argv=None) -> int:
