@@ -1,8 +1,10 @@
 """What the modules of the `seam` command share: the table of commands and the helpers
-for messages, progress bars, frame ranges, clips and the motion database."""
+for messages, progress bars, frame ranges, clips, the motion database and the options of
+batch work (--workers, --dask)."""
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 
@@ -124,3 +126,32 @@ def _warning_line(w) -> str:
     lo, hi = w.frames
     at = f"frame {lo}" if lo == hi else f"frames {lo}-{hi}"
     return f"warning ({w.kind}): {w.detail} ({at})"
+
+
+def _batch_args(p: argparse.ArgumentParser) -> None:
+    from core.batch import default_workers
+
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help=f"files worked on at once, each in a worker process (default: the machine's cores, {default_workers()})",
+    )
+    g.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="work on the Dask cluster whose scheduler is at ADDRESS (e.g. tcp://host:8786; the 'dask' extra)",
+    )
+
+
+def _workers(args) -> int | None:
+    """--workers, or the machine's cores; None (and a message) when it is not a count."""
+    from core.batch import default_workers
+
+    if args.workers is None:
+        return default_workers()
+    if args.workers < 1:
+        _fail(f"--workers must be 1 or more, got {args.workers}")
+        return None
+    return args.workers
