@@ -7,7 +7,7 @@ import hashlib
 import time
 from dataclasses import dataclass
 from importlib import resources
-from typing import cast
+from typing import Any, cast
 
 import moderngl
 import numpy as np
@@ -86,7 +86,7 @@ class Renderer:
     def release(self) -> None:
         """Free the GL objects made here, while their context is current (the editor's last
         frame): none is left for a later garbage collection to free without one."""
-        owned = [self.bone_prog, self.line_prog, self.sprite_prog, self._sprites, self._sprite_vao]
+        owned: list[Any] = [self.bone_prog, self.line_prog, self.sprite_prog, self._sprites, self._sprite_vao]
         owned += [self._corners, self._bones, self._bone_vao, self._overlay, self._overlay_vao]
         owned += list(self._grid or ()) + [self.fbo, self.texture, getattr(self, "_depth", None)]
         owned += [p.texture for p in self._pictures.values()]
