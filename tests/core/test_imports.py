@@ -78,14 +78,20 @@ def _known(name: str, modules) -> str | None:
     return None
 
 
-def import_graph(root: Path = ROOT, packages=PACKAGES) -> Edges:
+def every_import(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
+    """Every import of the module, those inside functions and for the type checker too."""
+    return [n for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)]
+
+
+def import_graph(root: Path = ROOT, packages=PACKAGES, deferred: bool = False) -> Edges:
+    """Module -> the modules it imports (module level; with `deferred`, every import)."""
     modules = module_names(root, packages)
     graph: Edges = {m: {} for m in modules}
     for name, path in modules.items():
         is_package = path.name == "__init__.py"
         tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
         where = f"{path.relative_to(root)}:"
-        for node in module_level_imports(tree):
+        for node in every_import(tree) if deferred else module_level_imports(tree):
             targets = []
             if isinstance(node, ast.Import):
                 targets = [_known(a.name, modules) for a in node.names]
@@ -194,6 +200,16 @@ def test_core_and_app_have_no_import_cycle():
     assert not components, "import cycles:\n" + describe(graph, components)
 
 
+def test_no_knot_is_tied_by_an_import_inside_a_function_either():
+    """The knots this test was written for (app.cli and its commands, the database and its
+    search and graph, the graph and the join) were cycles closed by imports inside
+    functions or under TYPE_CHECKING: a module that needs another's names that late still
+    leans on it. Lazy imports stay (the CLI's commands, the editor), without a cycle."""
+    graph = import_graph(deferred=True)
+    components = strongly_connected(graph)
+    assert not components, "import cycles through imports inside functions:\n" + describe(graph, components)
+
+
 # --- the checker, on a package written for it ------------------------------------------
 
 
@@ -250,3 +266,11 @@ def test_the_checker_finds_a_cycle_and_says_where(tmp_path):
     assert "  pkg.sub.c -> pkg.b -> pkg -> pkg.a -> pkg.sub.c\n" in text
     assert "  pkg.sub.d -> pkg.sub.e -> pkg.sub.d\n" in text
     assert "pkg.b -> pkg: pkg/b.py:2" in text
+
+
+def test_the_strict_checker_counts_imports_inside_functions(tmp_path):
+    # ACYCLIC's b imports a inside a function and for the type checker: a knot only then
+    write_package(tmp_path, ACYCLIC)
+    graph = import_graph(tmp_path, ("pkg",), deferred=True)
+    assert graph["pkg.b"] == {"pkg.a": ["pkg/b.py:5", "pkg/b.py:7"]}
+    assert strongly_connected(graph) == [["pkg.a", "pkg.b", "pkg.sub.c"]]  # a -> b -> a, a -> c -> b
