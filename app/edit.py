@@ -73,8 +73,7 @@ class RenderWorker:
         self._last = 0.0  # when the last render began
         self._closed = False
         self.compare = True
-        self._thread = threading.Thread(target=self._loop, name="seam-render", daemon=True)
-        self._thread.start()
+        self._thread: threading.Thread | None = None  # started by the first submit()
 
     def close(self, timeout: float = 5.0) -> None:
         """End the thread (after the render it is in, if any): an editor that closes leaves
@@ -83,13 +82,17 @@ class RenderWorker:
             self._closed = True
             self._wanted = None
             self._lock.notify()
-        if self._thread is not threading.current_thread():
+        if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout)
 
     def submit(self, sequence: Sequence, clips: list, database, draft: bool = False) -> None:
         """Render `sequence` next; `draft`: while dragging (fewer pieces averaged, no extras)."""
         with self._lock:
             self._wanted = (sequence, list(clips), database, self.compare, draft)
+            self._closed = False
+            if self._thread is None or not self._thread.is_alive():
+                self._thread = threading.Thread(target=self._loop, name="seam-render", daemon=True)
+                self._thread.start()
             self._lock.notify()
 
     @property

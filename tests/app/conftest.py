@@ -32,14 +32,23 @@ def _strict(monkeypatch):
 
 
 @pytest.fixture(autouse=True)
-def _no_editor_thread_left():
-    """An editor that closed leaves no thread of its own running (its render worker ends
-    with its window): a process that goes on after it, as a test run does, runs clean."""
-    yield
-    import threading
+def _render_threads_closed(monkeypatch):
+    """Every render worker a test made is closed after it: an editor closes its own when its
+    window closes (test_editor_exit.py checks that); a state used without a window is closed
+    here, so that no thread of one test runs on into the next."""
+    from app.edit import RenderWorker
 
-    left = [t.name for t in threading.enumerate() if t.name == "seam-render"]
-    assert not left, f"threads left running after the editor closed: {left}"
+    made = []
+    init = RenderWorker.__init__
+
+    def record(self, *args, **kw):
+        init(self, *args, **kw)
+        made.append(self)
+
+    monkeypatch.setattr(RenderWorker, "__init__", record)
+    yield
+    for w in made:
+        w.close()
 
 
 @pytest.fixture(autouse=True)
