@@ -413,24 +413,19 @@ def piece_motions(pieces: list, a: Clip, n: int, joints=None) -> tuple[np.ndarra
     """piece_motion of every piece at once: (P, n, J, 4) and (P, n, J, 3); of `joints` alone
     (their indices, the roots among them) where given."""
     g = pieces[0].group
-    motions = [p.motion() for p in pieces]
+    roots = a.skeleton.roots
+    cols = np.arange(a.n_joints) if joints is None else np.asarray(joints, np.int64)
+    sizes, rot_g, tr_g = _source_frames(pieces, cols, roots)
     # every piece's frames one after the other, sampled at once at each one's own times
-    sizes = np.array([len(r) for r, _ in motions])
     first = np.r_[0, np.cumsum(sizes)[:-1]]
-    t = np.stack([np.linspace(0.0, k - 1, n) for k in sizes])
+    t = np.linspace(0.0, 1.0, n)[None, :] * (sizes[:, None] - 1.0)
     i0 = np.minimum(np.floor(t).astype(np.int64), sizes[:, None] - 1)
     i1 = np.minimum(i0 + 1, sizes[:, None] - 1)
     u = (t - i0).reshape(-1, 1)
-    rot_g = np.concatenate([r for r, _ in motions])
-    tr_g = np.concatenate([x for _, x in motions])
-    if reference_chain(g.skeleton):  # on A's lifted skeleton (core.motion_root), as A is
-        rot_g, tr_g = lift_motion(g.skeleton, rot_g, tr_g)
-    roots = a.skeleton.roots
-    cols = np.arange(a.n_joints) if joints is None else np.asarray(joints, np.int64)
     at = {int(j): k for k, j in enumerate(cols)}
     i0, i1 = (first[:, None] + i0).ravel(), (first[:, None] + i1).ravel()
-    rot = quat.slerp(rot_g[i0][:, cols], rot_g[i1][:, cols], u)
-    root_cm = (tr_g[i0][:, roots] + (tr_g[i1][:, roots] - tr_g[i0][:, roots]) * u[..., None]) * g.cm_per_unit
+    rot = quat.slerp(rot_g[i0], rot_g[i1], u)
+    root_cm = (tr_g[i0] + (tr_g[i1] - tr_g[i0]) * u[..., None]) * g.cm_per_unit
     P = len(pieces)
     rot = rot.reshape((P, n) + rot.shape[1:])
     root_cm = root_cm.reshape((P, n) + root_cm.shape[1:])
@@ -440,6 +435,28 @@ def piece_motions(pieces: list, a: Clip, n: int, joints=None) -> tuple[np.ndarra
     tr[:, :, rk] = align.apply(root_cm) / a.cm_per_unit
     rot[:, :, rk] = quat.mul(align.rotation[:, None, None], rot[:, :, rk])
     return rot, tr
+
+
+_SOURCE: list = []  # [(key, pieces, result)]: the last pieces' frames, for the next re-blend
+
+
+def _source_frames(pieces: list, cols: np.ndarray, roots: list[int]):
+    """The pieces' own frames one after the other: their sizes (P,), rotations of `cols`
+    (F, C, 4) and translations of the roots (F, R, 3), on A's lifted skeleton where the
+    group's has a reference chain. Kept for the same pieces (a drag re-blends them)."""
+    key = (tuple(id(p) for p in pieces), cols.tobytes(), tuple(roots))
+    hit = _SOURCE[0] if _SOURCE else None  # read once: the editor's worker renders too
+    if hit is not None and hit[0] == key and all(x is y for x, y in zip(hit[1], pieces)):
+        return hit[2]
+    g = pieces[0].group
+    motions = [p.motion() for p in pieces]
+    rot_g = np.concatenate([r for r, _ in motions])
+    tr_g = np.concatenate([x for _, x in motions])
+    if reference_chain(g.skeleton):  # on A's lifted skeleton (core.motion_root), as A is
+        rot_g, tr_g = lift_motion(g.skeleton, rot_g, tr_g)
+    out = (np.array([len(r) for r, _ in motions]), rot_g[:, cols].copy(), tr_g[:, roots].copy())
+    _SOURCE[:] = [(key, list(pieces), out)]  # one entry: a list assignment is atomic
+    return out
 
 
 def bent_joints(skeleton, fingers_elsewhere: bool) -> np.ndarray:
