@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 from app.allocator import reuse_freed_memory
-from app.cli.common import COMMANDS, _at, _bar, _batch_args, _fail, _workers
+from app.cli.common import COMMANDS, _at, _bar, _batch_args, _fail, _workers, skeleton_clips
 
 
 def _codec_args(p: argparse.ArgumentParser) -> None:
@@ -207,7 +207,6 @@ def cmd_decompress(argv) -> int:
 
 def cmd_codec_stats(argv) -> int:
     from core import io
-    from core.clip import Markers
     from core.codec.stats import STAT_COLUMNS, format_table, measure
 
     p = argparse.ArgumentParser(prog="seam codec-stats", description=COMMANDS["codec-stats"])
@@ -216,25 +215,19 @@ def cmd_codec_stats(argv) -> int:
     p.add_argument("--runs", type=int, default=3, help="runs for the speed figures (medians)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
-    rows, status = [], 0
-    for path in args.files:
-        try:
-            clip = io.load(path)
-        except io.FormatError as e:
-            _fail(str(e))
-            status = 1
-            continue
-        if isinstance(clip, Markers):  # as seam compress refuses them
-            _fail(f"{path}: a {clip.format.upper()} file has markers, no skeleton to compress")
-            status = 1
-            continue
+    rows: list = []
+    failed: list = []
+    # marker files refused as seam compress refuses them
+    for path, clip in skeleton_clips(
+        args.files, "{path}: a {format} file has markers, no skeleton to compress", failed
+    ):
         try:
             rows.append(measure(clip, args.codec, args.max_error_cm, args.shell_cm, runs=args.runs))
         except io.FormatError as e:
             _fail(str(e))
-            status = 1
+            failed.append(path)
     if args.json:
         print(json.dumps(rows, indent=2))
     elif rows:
         print(format_table(rows, STAT_COLUMNS))
-    return status
+    return 1 if failed else 0

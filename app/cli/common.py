@@ -110,6 +110,27 @@ def _open_db(args):
     return db, None
 
 
+def skeleton_clips(paths, markers: str, failed: list):
+    """Each file's clip, in order: a file that cannot be read, or that holds markers where a
+    skeleton is needed (`markers` says why, with {path} and {format}), is said in one line
+    and left out, its path added to `failed`."""
+    from core import io
+    from core.clip import Markers
+
+    for path in paths:
+        try:
+            clip = io.load(path)
+        except io.FormatError as e:
+            _fail(str(e))
+            failed.append(path)
+            continue
+        if isinstance(clip, Markers):
+            _fail(markers.format(path=path, format=clip.format.upper()))
+            failed.append(path)
+            continue
+        yield path, clip
+
+
 def _load_clip(path, role):
     from core import io
     from core.clip import Markers

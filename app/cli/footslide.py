@@ -5,12 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 
-from app.cli.common import COMMANDS, _fail
+from app.cli.common import COMMANDS, skeleton_clips
 
 
 def cmd_footslide(argv) -> int:
-    from core import contact, io
-    from core.clip import Markers
+    from core import contact
     from core.footslide import foot_slide
 
     p = argparse.ArgumentParser(prog="seam footslide", description=COMMANDS["footslide"])
@@ -18,18 +17,9 @@ def cmd_footslide(argv) -> int:
     p.add_argument("--json", action="store_true")
     p.add_argument("--worst", type=int, default=3, help="how many of the worst contacts to list")
     args = p.parse_args(argv)
-    rows, status = [], 0
-    for path in args.files:
-        try:
-            clip = io.load(path)
-        except io.FormatError as e:
-            _fail(str(e))
-            status = 1
-            continue
-        if isinstance(clip, Markers):
-            _fail(f"{path}: markers have no feet to find (a {clip.format.upper()} file)")
-            status = 1
-            continue
+    rows: list = []
+    failed: list = []
+    for path, clip in skeleton_clips(args.files, "{path}: markers have no feet to find (a {format} file)", failed):
         c = contact.detect(clip)
         rep = foot_slide(clip, c)
         row = {
@@ -50,4 +40,4 @@ def cmd_footslide(argv) -> int:
                 print(f"  {w['joint']:<24} frames {w['start']}-{w['stop'] - 1}: {w['cm']:.2f} cm")
     if args.json:
         print(json.dumps(rows, indent=2))
-    return status
+    return 1 if failed else 0
