@@ -475,6 +475,11 @@ class Editor(ProjectActions):
         p.imgui_window_params.remember_status_bar_settings = False
         p.imgui_window_params.remember_theme = False
         p.fps_idling.fps_idle = 10.0
+        # No multisampled window: ImGui anti-aliases its own edges and text, and the
+        # viewport draws into a framebuffer of its own. hello_imgui asks for 8 samples; on a
+        # software rasteriser (Mesa's llvmpipe: no GPU) 4 of them double every frame's cost
+        # for 0.06% of pixels that differ by a few levels on a rounded corner.
+        p.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
         if ini_path is None:
             p.ini_disable = True
         elif ini_path == "user":
