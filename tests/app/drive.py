@@ -15,6 +15,17 @@ def run(editor: Editor, test) -> None:
     testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
+def settle(ctx, ed: Editor, frames: int = 900) -> None:
+    """Yield frames until the editor's jobs (files opening, searches) and the sequence's
+    render are done and handed back: a test waits on the work, not on a count of frames."""
+    st = ed.state
+    for _ in range(frames):
+        ctx.yield_(1)
+        if not st.jobs.running and not st.edit.worker.busy:
+            break
+    ctx.yield_(3)
+
+
 def viewport_center(ctx, fy: float = 0.6) -> imgui.ImVec2:
     w = ctx.window_info("//Viewport").window
     return imgui.ImVec2(w.pos.x + w.size.x * 0.5, w.pos.y + w.size.y * fy)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import threading
 
 from app.main import Editor
-from tests.app.test_sequence_editor import run, settle
+from tests.app.drive import run, settle
 
 
 def render_threads() -> list[threading.Thread]:

@@ -8,7 +8,7 @@ from imgui_bundle.immapp import testing
 
 from app.main import Editor
 from app.panels import tips
-from tests.app.drive import hover_viewport, run
+from tests.app.drive import hover_viewport, run, settle
 from tests.conftest import demo_file, fixture_file
 
 FILE_A = demo_file("demo_step_touch")
@@ -164,7 +164,7 @@ def test_errors_stay_in_the_status_bar_until_read_and_a_failed_file_can_be_retri
     def test(ctx):
         ctx.yield_(2)
         ed.on_drop([str(broken).encode(), str(fixture_file("bvh", "sine.bvh")).encode()])
-        ctx.yield_(3)
+        settle(ctx, ed)
         seen["after_good_file"] = (st.status, [m.text for m in st.unread_errors()])
         testing.capture(ctx, str(shots / "32_error_kept_in_status.png"))
         ctx.set_ref("StatusBar")

@@ -13,7 +13,7 @@ from imgui_bundle.immapp import testing
 from app.main import Editor
 from app.panels import sequence as sequence_panel
 from app.panels import timeline
-from tests.app.test_sequence_editor import run, settle
+from tests.app.drive import run, settle
 
 PANELS = ("Clip Bin", "Viewport", "Timeline", "Inspector", "Match", "Compression", "Foot slide", "Sequence")
 SIZES = ((1280, 720), (1920, 1080))

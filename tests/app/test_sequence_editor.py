@@ -18,24 +18,13 @@ from app.panels import timeline
 from core import project as proj
 from core.io import load
 from tests.app.conftest import read_png
-from tests.app.drive import answer_path
+from tests.app.drive import answer_path, settle
 from tests.conftest import ROOT, fixture_file, seam
 from tests.core.transition_fixtures import write_demo_folder
 
 
 def run(editor: Editor, test) -> None:
     testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
-
-
-def settle(ctx, ed: Editor, frames: int = 900) -> None:
-    """Yield frames until the editor's jobs and the sequence's render are done and handed
-    back."""
-    st = ed.state
-    for _ in range(frames):
-        ctx.yield_(1)
-        if not st.jobs.running and not st.edit.worker.busy:
-            break
-    ctx.yield_(3)
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from app.main import Editor
-from tests.app.test_sequence_editor import run, settle
+from tests.app.drive import run, settle
 
 
 def centre(ctx, ref: str) -> imgui.ImVec2:

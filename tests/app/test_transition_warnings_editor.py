@@ -14,7 +14,7 @@ from core.io import bvh, load
 from core.sequence import Cut, Sequence, Transition
 from tests.app.conftest import color_pixels, read_png
 from tests.app.drive import run
-from tests.app.test_sequence_editor import settle
+from tests.app.drive import settle
 from tests.core.transition_fixtures import write_demo_folder
 
 

@@ -17,7 +17,7 @@ from imgui_bundle.immapp import testing
 from app.main import Editor
 from core import project as proj
 from core.sequence import Cut, Sequence, Transition
-from tests.app.test_sequence_editor import run, settle
+from tests.app.drive import run, settle
 from tests.conftest import ROOT
 from tests.core.transition_fixtures import write_demo_folder
 
