@@ -263,7 +263,8 @@ def _declared_frames(data: bytes, motion) -> int | None:
     import re
 
     if motion.format == "bvh":  # no MOTION, or Frames: 0: the rest pose, one frame
-        m = re.search(rb"Frames:\s*(\d+)", data)
+        # as the reader takes it: the key in any case ('frames:' is forgiven), at a line's start
+        m = re.search(rb"(?im)^[ \t]*frames[ \t]*:[ \t]*(\d+)", data)
         return max(int(m.group(1)), 1) if m else 1
     if motion.format == "ase":
         from core.io import ase
