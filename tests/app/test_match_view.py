@@ -23,8 +23,7 @@ from core import fk
 from core.motion_root import body_joints
 from core.transition import match
 from tests.app.conftest import color_pixels, read_png
-from tests.app.drive import run
-from tests.app.drive import settle
+from tests.app.drive import run, settle
 from tests.conftest import fixture_file
 
 A_OUT, B_IN = 400, 100  # the cut the tests start from: mid-clip in both demo phrases

@@ -13,8 +13,7 @@ from core import project as proj
 from core.io import bvh, load
 from core.sequence import Cut, Sequence, Transition
 from tests.app.conftest import color_pixels, read_png
-from tests.app.drive import run
-from tests.app.drive import settle
+from tests.app.drive import run, settle
 from tests.core.transition_fixtures import write_demo_folder
 
 
