@@ -24,10 +24,13 @@ from scipy.sparse.csgraph import connected_components
 
 from .. import contact, quat
 from ..clip import Clip
-from . import blend, join
-from .blend import Join, Seams, from_rotvec, rotvec
+from . import join
+from .assembly import Join
 from .database import Database, Group
 from .distance import Alignment, cm, distance
+from .ends import from_rotvec, rotvec, window_frames
+from .piece import usable
+from .seams import Seams
 from .search import CANDIDATES, DISPLACEMENT_WEIGHT, EXPAND, LENGTH_WEIGHT, TURN_RADIUS_CM, Span, _wrap
 
 MIN_SEGMENT_S = 0.1  # a shorter support state is part of the segment before it
@@ -65,7 +68,7 @@ class Graph:
     def __init__(self, group: Group):
         self.g = group
         # in the group's frames, from seconds
-        self.window = blend.window_frames(group.fps)
+        self.window = window_frames(group.fps)
         self.min_segment = max(2, int(round(MIN_SEGMENT_S * group.fps)))
         self.refine = max(1, int(round(REFINE_S * group.fps)))
         self.nodes = self._segments()
@@ -491,6 +494,6 @@ def joined(
     join._check(a, a_out, b, b_in)
     average_k = join.AVERAGE if average_k is None else average_k
     paths, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
-    if g is None or not join.usable(paths, notes):
+    if g is None or not usable(paths, notes):
         return join.direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
     return join.from_pieces(a, a_out, b, b_in, paths, L, g, seams, b_fixed, average_k, "graph", notes)

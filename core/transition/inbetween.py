@@ -136,7 +136,7 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None):
     """The placeholder frames filled from the window's context, target and the database:
     local rotations (n, J, 4), translations (n, J, 3), and the Join made."""
     from . import graph, join
-    from .blend import Seams
+    from .seams import Seams
 
     seams = seams or Seams()
     a = clip.slice(0, w.first)

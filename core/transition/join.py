@@ -1,7 +1,13 @@
 """The modes of a transition from clip A's out-point to clip B's in-point: direct, search
-and graph. Each returns a blend.Join: the joined clip, where the transition is, how B was
-moved, the mode actually used (search and graph fall back to direct, and say why) and
-the pieces chosen with their alternatives."""
+and graph. Each returns a Join (assembly.py): the joined clip, where the transition is, how
+B was moved, the mode actually used (search and graph fall back to direct, and say why)
+and the pieces chosen with their alternatives.
+
+A mode runs the stages of blend.py's overview in order: the ends of A and B (ends.py),
+where B goes (placement.py), the leg schedule (feet.py), the transition's frames
+(piece.py, spread by the curves of seams.py), A + frames + B (assembly.py), and the lock
+on the planted feet (feet.py); find() and usable() choose the pieces, unless_it_pops()
+whether they are better than none."""
 
 from __future__ import annotations
 
@@ -9,11 +15,16 @@ import numpy as np
 
 from .. import fk, quat
 from ..clip import Clip
-from ..motion_root import body_joint, body_joints, lift, lower_motion, reference_chain
-from . import blend, features, metrics, warnings
-from .blend import Ends, Join, Legs, Seams
+from ..motion_root import body_joints, lift, lower_motion, reference_chain
+from . import features, metrics, warnings
+from .assembly import Join, assemble
 from .database import Database, Group
-from .distance import Alignment, cm
+from .distance import Alignment
+from .ends import Ends, Legs, ends_of, finger_joints, velocity, window, window_frames
+from .feet import leg_schedule, lock_feet
+from .piece import average, bent_joints, correct_many, direct_frames, piece_motions, usable
+from .placement import direct_move, pieces_move, place
+from .seams import Seams, ease_frames, seam_lengths, smoothstep
 from .search import Query, Searcher
 
 TOP_K = 24  # pieces looked at
@@ -37,33 +48,12 @@ def _check(a: Clip, a_out: int, b: Clip, b_in: int) -> None:
         raise ValueError(f"B's in-point {b_in} is outside {b.name or 'B'} (frames 0-{b.n_frames - 1})")
 
 
-def _grounds(a: Clip, b: Clip, legs: Legs, group: Group | None, short: bool):
-    """Ground levels of the feet for A and B: their own where they are long enough to tell,
-    else the database's."""
-
-    def own(c: Clip):
-        if c.n_frames >= max(30, int(c.fps)) and not short:
-            return blend.ground_levels(c, legs)
-        if group is not None and len(group.contact_joints):
-            return {int(j): float(g) / c.cm_per_unit for j, g in zip(group.contact_joints, group.ground_cm)}
-        return blend.ground_levels(c, legs)
-
-    return own(a), own(b)
-
-
-def ends_of(a: Clip, a_out: int, b: Clip, b_in: int, group: Group | None, short: bool) -> Ends:
-    """What the join needs of A's end and B's start (blend.Ends); made once per cut point."""
-    legs = Legs.of(a.skeleton)
-    ga, gb = _grounds(a, b, legs, group, short)
-    return Ends.of(a, a_out, b, b_in, ga, gb, legs)
-
-
 def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, seams: Seams, ground: dict | None = None):
     """The joined clip with its planted feet held, and the frames each foot joint is held
     (the masks asked for, where the lock is off)."""
     if not seams.foot_lock or length < 1 or not masks:
         return join_clip, masks
-    return blend.lock_feet(join_clip, first, first + length, masks, legs, ground)
+    return lock_feet(join_clip, first, first + length, masks, legs, ground)
 
 
 def direct(*args, **kw) -> Join:
@@ -87,16 +77,16 @@ def _on_body(fn, a: Clip, a_out: int, b: Clip, b_in: int, *args, **kw) -> Join:
     if not ref:
         return fn(a, a_out, b, b_in, *args, **kw)
     j = fn(lift(a), a_out, lift(b), b_in, *args, **kw)
-    bp = blend.place(b, j.b_move)
+    bp = place(b, j.b_move)
     span = j.transition
     L = j.length
-    u = blend._smoothstep(np.arange(1, L + 1) / (L + 1))
+    u = smoothstep(np.arange(1, L + 1) / (L + 1))
     q0, q1 = a.rotations[a_out, ref], bp.rotations[b_in, ref]
     ref_rot = quat.slerp(np.broadcast_to(q0, (L,) + q0.shape), np.broadcast_to(q1, (L,) + q1.shape), u[:, None])
     t0, t1 = a.translations[a_out, ref], bp.translations[b_in, ref] * (b.cm_per_unit / a.cm_per_unit)
     ref_tr = t0 + (t1 - t0) * u[:, None, None]
     rot, tr = lower_motion(sk, j.clip.rotations[span], j.clip.translations[span], ref_rot, ref_tr)
-    out = blend.assemble(a, a_out, bp, b_in, rot, tr)
+    out = assemble(a, a_out, bp, b_in, rot, tr)
     return Join(out, j.first, L, j.b_move, j.mode, j.pieces, j.notes, j.planted)
 
 
@@ -186,11 +176,11 @@ def unless_it_pops(j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join
 
 def _direct_at(a: Clip, a_out: int, b: Clip, b_in: int, L: int, seams: Seams, b_fixed: bool, notes, ends: Ends) -> Join:
     legs, ga = ends.legs, ends.ground_a
-    move = Alignment.identity() if b_fixed else blend.direct_move(a, a_out, b, b_in, L)
-    bp = blend.place(b, move) if not b_fixed else b
-    sched = blend._leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if legs.foot else {}
-    rot, tr = blend.direct_frames(a, a_out, bp, b_in, L, sched, legs)
-    out = blend.assemble(a, a_out, bp, b_in, rot, tr)
+    move = Alignment.identity() if b_fixed else direct_move(a, a_out, b, b_in, L)
+    bp = place(b, move) if not b_fixed else b
+    sched = leg_schedule(a, a_out, bp, b_in, ends, seams.foot_alternating, L / a.fps) if legs.foot else {}
+    rot, tr = direct_frames(a, a_out, bp, b_in, L, sched, legs)
+    out = assemble(a, a_out, bp, b_in, rot, tr)
     first = a_out + 1
     masks = {}
     u = np.arange(1, L + 1) / (L + 1)
@@ -210,9 +200,9 @@ def _direct_at(a: Clip, a_out: int, b: Clip, b_in: int, L: int, seams: Seams, b_
 
 
 def _query(a: Clip, a_out: int, b: Clip, b_in: int, g: Group, lengths, target, b_fixed: bool, weights=None) -> Query:
-    k = blend.window_frames(g.fps)
-    wa = blend.window(a, a_out, k, True, g.fps)
-    wb = blend.window(b, b_in, 1 if b_fixed else k, False, g.fps)
+    k = window_frames(g.fps)
+    wa = window(a, a_out, k, True, g.fps)
+    wb = window(b, b_in, 1 if b_fixed else k, False, g.fps)
     return Query(
         wa,
         wb,
@@ -284,31 +274,6 @@ def find(
     return pieces, g, notes, length or 0
 
 
-def usable(pieces: list, notes: list[str]) -> bool:
-    if not pieces:
-        notes.append("no piece of the database fits: joined directly")
-        return False
-    best = pieces[0]
-    worst_seam = max(cm(best.cost_a), cm(best.cost_b))
-    if worst_seam > blend.FALLBACK_CM:
-        notes.append(
-            f"the best piece is {worst_seam:.1f} cm from A or B (more than {blend.FALLBACK_CM:g}): joined directly"
-        )
-        return False
-    return True
-
-
-def _b_move(use: list, b: Clip, b_in: int) -> Alignment:
-    """B goes where the pieces end: each piece's end aligned onto B, inverted, after the
-    piece's own alignment onto A; the mean of those."""
-    ms = [p.align_b.inverse().then(p.align_a) for p in use]
-    th = np.angle(np.mean([np.exp(1j * float(m.theta)) for m in ms]))
-    root_b = b.translations[b_in, body_joint(b.skeleton)] * b.cm_per_unit  # a root: B is lifted
-    land = np.mean([m.apply(root_b) for m in ms], axis=0)
-    at = Alignment(np.asarray(th), np.zeros(()), np.zeros(())).apply(root_b)
-    return Alignment(np.asarray(th), np.asarray(land[0] - at[0]), np.asarray(land[2] - at[2]))
-
-
 def _from_pieces(
     a: Clip,
     a_out: int,
@@ -332,13 +297,13 @@ def _from_pieces(
     n = L + 2
     use = pieces[: max(1, average_k)]
     roots = a.skeleton.roots
-    move = Alignment.identity() if b_fixed else _b_move(use, b, b_in)
-    bp = blend.place(b, move) if not b_fixed else b
+    move = Alignment.identity() if b_fixed else pieces_move(use, b, b_in)
+    bp = place(b, move) if not b_fixed else b
     ends = ends or ends_of(a, a_out, b, b_in, g, short=b_fixed)
     legs, ga = ends.legs, ends.ground_a
     order = None
     if seams.foot_alternating and len(legs.foot) == 2:
-        sched = blend._leg_schedule(a, a_out, bp, b_in, ends, True, L / a.fps)
+        sched = leg_schedule(a, a_out, bp, b_in, ends, True, L / a.fps)
         if any(w != (0.0, 1.0) for w, _, _ in sched.values()):
             order = {s: w for s, (w, _, _) in sched.items()}
     poses = (
@@ -347,23 +312,16 @@ def _from_pieces(
         bp.rotations[b_in],
         bp.translations[b_in, roots] * (bp.cm_per_unit / a.cm_per_unit),
     )
-    seam_frames = []
-    for i, side_cost in enumerate(("cost_a", "cost_b")):
-        fixed = seams.frames[i]
-        d = float(cm(getattr(use[0], side_cost)))
-        seam_frames.append(
-            int(fixed) if fixed is not None else int(round((blend.SEAM_MIN_S + blend.SEAM_S_PER_CM * d) * a.fps))
-        )
-    lengths = (max(1, min(seam_frames[0], n - 1)), max(1, min(seam_frames[1], n - 1)))
-    vel = (blend._velocity(a, a_out, forward=False), blend._velocity(bp, b_in, forward=True))
-    direct = blend.direct_frames(a, a_out, bp, b_in, L) if DIRECT_SHARE > 0 else None
+    lengths = seam_lengths(seams, use[0], a.fps, n)
+    vel = (velocity(a, a_out, forward=False), velocity(bp, b_in, forward=True))
+    direct = direct_frames(a, a_out, bp, b_in, L) if DIRECT_SHARE > 0 else None
     rot, tr = _bent_average(a, use, n, poses, seams.shape, lengths, legs, order, vel, direct)
     if direct is not None:
         # fingers: small, fast, and not what the pieces were chosen for; an average of
         # many pieces' fingers (or a piece with other hands) pops, A's and B's own do not
-        fingers = blend.finger_joints(a.skeleton)
+        fingers = finger_joints(a.skeleton)
         rot[1:-1, fingers] = direct[0][:, fingers]
-    out = blend.assemble(a, a_out, bp, b_in, rot[1:-1], tr[1:-1])
+    out = assemble(a, a_out, bp, b_in, rot[1:-1], tr[1:-1])
     first = a_out + 1
     masks = _piece_contacts(use, g, first, L, ends, out.n_frames)
     out, masks = _lock(out, first, L, masks, legs, seams, ga)
@@ -373,19 +331,19 @@ def _from_pieces(
 def _bent_average(a: Clip, use: list, n: int, poses, shape: str, lengths, legs: Legs, order, vel, direct):
     """The pieces' motions bent onto A's and B's poses and averaged (n frames, both ends
     included), the direct interpolation `direct` counted as one more."""
-    ease = min(int(round(blend.EASE_S * a.fps)), (n - 1) // 8)
+    ease = ease_frames(a.fps, n)
     start_rot, start_root, end_rot, end_root = poses
     # joints without channels hold their rest pose in every piece, and fingers come from
     # the direct path: only the others are bent and averaged (a fifth of LAFAN1's joints
     # are End Sites, two thirds of a rig with fingers are fingers)
     J = a.n_joints
-    keep = blend.bent_joints(a.skeleton, direct is not None)
+    keep = bent_joints(a.skeleton, direct is not None)
     at = np.full(J, -1)
     at[keep] = np.arange(len(keep))
     legs_k = Legs({s: at[js][at[js] >= 0] for s, js in legs.joints.items()}, legs.foot, legs.toe)
     vel_k = tuple(None if v is None else (v[0][keep], v[1]) for v in vel) if vel is not None else None
-    rot, tr = blend.piece_motions(use, a, n, keep)
-    rots, trs = blend.correct_many(
+    rot, tr = piece_motions(use, a, n, keep)
+    rots, trs = correct_many(
         rot,
         tr,
         start_rot[keep],
@@ -408,7 +366,7 @@ def _bent_average(a: Clip, use: list, n: int, poses, shape: str, lengths, legs: 
         rots = np.concatenate([rots, np.concatenate([start_rot[None, keep], dr[:, keep], end_rot[None, keep]])[None]])
         trs = np.concatenate([trs, np.concatenate([trs[0, :1], dt[:, keep], trs[0, -1:]])[None]])
         w = np.r_[w, DIRECT_SHARE * w.sum()]
-    mean_r, mean_t = blend.average(rots, trs, w)
+    mean_r, mean_t = average(rots, trs, w)
     out_r = np.broadcast_to(start_rot, (n, J, 4)).copy()
     out_t = np.broadcast_to(a.translations[-1], (n, J, 3)).copy()
     out_r[:, keep], out_t[:, keep] = mean_r, mean_t

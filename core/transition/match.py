@@ -4,7 +4,7 @@ local minima are the good places to cut.
 
 The distance at (i, j) is the transition distance of distance.py (point clouds over a
 window, aligned by a yaw and a ground move, in cm) between the window of WINDOW_S
-(blend.window_frames) centred on A's frame i and the one centred on B's frame j: the two
+(ends.window_frames) centred on A's frame i and the one centred on B's frame j: the two
 moments look alike when the bodies around them move alike. A frame whose centred window
 does not fit in its clip has no distance. B at another frame rate is resampled to A's, as
 a transition does; its frames are reported in its own numbering.
@@ -28,8 +28,9 @@ import numpy as np
 from ..clip import Clip
 from ..resample import resample
 from ..runs import true_runs
-from . import blend, warnings
+from . import warnings
 from .distance import Frames, joint_weights
+from .ends import window_frames
 
 TOP = 10  # matches reported
 MIN_GAP_S = 0.5  # matches at least this far apart in both clips
@@ -100,7 +101,7 @@ class Side:
         c = resample(clip, fps) if abs(clip.fps - fps) > 1e-6 * fps else clip
         self.fps = c.fps
         self.n_frames = c.n_frames
-        self.k = blend.window_frames(fps)
+        self.k = window_frames(fps)
         self.h = (self.k - 1) // 2  # the window's frames before its centre
         self.positions = warnings.source_positions_cm(c, 0, c.n_frames).astype(np.float64)
         self.weights = joint_weights(c.skeleton)

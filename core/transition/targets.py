@@ -24,7 +24,8 @@ import numpy as np
 from .. import fk
 from ..clip import Clip
 from ..motion_root import body_joint
-from . import blend, metrics, warnings
+from . import metrics, warnings
+from .ends import Legs, ground_levels, planted
 
 POP = metrics.POP
 TELEPORT = 1.5  # a hips step above this many times the sources' peak is a teleport
@@ -72,7 +73,7 @@ def _steps(pos_cm: np.ndarray) -> np.ndarray:
 
 
 def measure(join, a: Clip, a_out: int, b: Clip, b_in: int) -> Figures:
-    """The figures of `join` (a blend.Join of A's frame a_out to B's frame b_in)."""
+    """The figures of `join` (a Join of A's frame a_out to B's frame b_in)."""
     c = join.clip
     first, L = join.first, join.length
     pj = fk.positions(c) * c.cm_per_unit
@@ -115,10 +116,10 @@ def planted_frame(clip: Clip, share: float, within_s: float = 0.5) -> int:
     planted (core.contact), looked for within `within_s` seconds of it; that frame itself
     when there is none (or the rig has no two feet)."""
     at = int(round(share * (clip.n_frames - 1)))
-    legs = blend.Legs.of(clip.skeleton)
+    legs = Legs.of(clip.skeleton)
     if len(legs.foot) < 2:
         return at
-    down = blend.planted(clip, legs, blend.ground_levels(clip, legs))
+    down = planted(clip, legs, ground_levels(clip, legs))
     both = np.ones(clip.n_frames, bool)
     for s in legs.foot:
         both &= down[legs.foot[s]]

@@ -32,7 +32,7 @@ from ..motion_root import body_joint, body_joints
 from ..resample import resample
 from ..runs import longest_true_run
 from . import metrics
-from .blend import Legs
+from .ends import Legs
 
 FLOOR_CM = contact.HEIGHT_ON  # B's feet this far off A's floor: contact would not call them down on it
 OFF_CM = contact.HEIGHT_ON  # a foot whose joints are all this far above its ground is off it

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from core import fk, quat
-from core.transition import blend, database, graph, join
+from core.transition import blend, database, ends, graph, join
 from core.transition.blend import Legs, Seams
 from tests.core.transition_fixtures import demo_clips, write_demo_folder
 
@@ -112,7 +112,7 @@ def _both_feet_apart(a, b):
     assert a.name == "demo_box_turn" and b.name == "demo_step_touch"
     for c, f in ((a, a_out), (b, b_in)):
         g = blend.ground_levels(c, legs)
-        assert all(blend._planted_at(c, f, legs, g, s) for s in "LR")
+        assert all(ends.planted_at(c, f, legs, g, s) for s in "LR")
     return a_out, b_in, legs
 
 
