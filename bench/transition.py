@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 from core import io  # noqa: E402
 from core.clip import Clip  # noqa: E402
 from core.transition import database, join, metrics, protocol  # noqa: E402
-from core.transition.blend import Seams  # noqa: E402
+from core.transition.seams import Seams  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "lafan1"
 METHODS = ("zerovel", "interp", "direct", "search", "graph")
@@ -48,7 +48,7 @@ def main(argv=None) -> int:
         nargs="*",
         default=[],
         metavar="MODULE.NAME=VALUE",
-        help="override a tuning constant of core.transition, e.g. blend.DECAY_S=0.2",
+        help="override a tuning constant of core.transition, e.g. piece.DECAY_S=0.2 (where it is used, not blend)",
     )
     args = ap.parse_args(argv)
     import importlib

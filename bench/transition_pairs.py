@@ -21,7 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from core import fk, io, quat  # noqa: E402
-from core.transition import blend, database, graph, join, metrics  # noqa: E402
+from core.transition import database, graph, join, metrics  # noqa: E402
+from core.transition.ends import Legs, ground_levels  # noqa: E402
+from core.transition.placement import place  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"
 # (A, B, A's out-point as a share of A, B's in-point as a share of B, database folders)
@@ -52,7 +54,7 @@ def check(j, a, a_out, b, b_in) -> dict:
     others = [k for k in range(a.n_joints) if k not in roots]
     keep_b = float(np.abs(c.rotations[bs][:, others] - b.rotations[b_in:][:, others]).max())
     # B's roots: one yaw and one ground translation for every frame
-    moved = blend.place(b, j.b_move)
+    moved = place(b, j.b_move)
     root_b = float(quat.angle_between(c.rotations[bs][:, roots], moved.rotations[b_in:][:, roots]).max())
     tr_b = float(
         np.abs(c.translations[bs][:, roots] * c.cm_per_unit - moved.translations[b_in:][:, roots] * b.cm_per_unit).max()
@@ -64,9 +66,9 @@ def check(j, a, a_out, b, b_in) -> dict:
     lo, hi = j.first - 1, j.first + j.length  # the seam frames and everything between
     trans = acc[lo - 1 : hi].max(axis=0)
     pop = float((trans / np.maximum(np.maximum(pa, pb), 1e-9)).max())
-    legs = blend.Legs.of(a.skeleton)
+    legs = Legs.of(a.skeleton)
     feet = [f for s in legs.foot for f in legs.effectors(s)]
-    g = blend.ground_levels(a, legs)
+    g = ground_levels(a, legs)
     ground = np.array([g[f] * a.cm_per_unit for f in feet])
     sk = skate_of(pos[lo : hi + 1], feet, ground)
     own = 0.5 * (

@@ -27,7 +27,7 @@ from pathlib import Path
 from .io.atomic import atomic_open
 from .io.errors import FormatError
 from .sequence import MODES, Cut, Sequence, Transition
-from .transition.blend import SHAPES
+from .transition.seams import SHAPES
 
 FORMAT = "seam-project"
 VERSION = 1

@@ -20,11 +20,13 @@ import numpy as np
 from . import fk
 from .clip import Clip
 from .resample import resample
-from .transition import blend, graph, join, match
-from .transition.blend import SHAPES, Seams
+from .transition import graph, join, match
 from .transition.database import Database
 from .transition.distance import Alignment, cm, distance, joint_weights
+from .transition.ends import Legs, ground_levels, window_frames
 from .transition.metrics import acceleration, skate_per_frame
+from .transition.placement import place_motion
+from .transition.seams import SHAPES, Seams
 from .transition.warnings import Warning, check
 
 MODES = ("direct", "search", "graph")
@@ -339,7 +341,7 @@ class Renderer:
         hit = self._context.get(key)
         if hit is not None and hit[0] is a and hit[1] is b:
             return hit[2]
-        n = max(int(round(CONTEXT_S * a.fps)), blend.window_frames(a.fps))
+        n = max(int(round(CONTEXT_S * a.fps)), window_frames(a.fps))
         A = a.slice(max(0, a_out - n), a_out + 1)
         B = b.slice(b_in, min(b.n_frames, b_in + n + 1))
         group = self.database.group_for(A.skeleton) if self.database is not None else None
@@ -453,7 +455,7 @@ class Renderer:
         for k, (i, c, s, e) in enumerate(parts):
             r, t = c.rotations[s : e + 1], c.translations[s : e + 1]
             if k:
-                r, t = blend.place_motion(r, t, ref.skeleton, move, ref.cm_per_unit)
+                r, t = place_motion(r, t, ref.skeleton, move, ref.cm_per_unit)
             rots.append(r)
             trs.append(t)
             cuts.append(CutSpan(i, frame, e - s + 1))
@@ -464,7 +466,7 @@ class Renderer:
             ti = i if i < len(sequence.transitions) else len(sequence.transitions) - 1
             tr_ = sequence.transitions[ti]
             b = self._blend(tr_, c, e, c2, s2)
-            r, t = blend.place_motion(b.rotations, b.translations, ref.skeleton, move, ref.cm_per_unit)
+            r, t = place_motion(b.rotations, b.translations, ref.skeleton, move, ref.cm_per_unit)
             rots.append(r)
             trs.append(t)
             spans.append(
@@ -513,11 +515,11 @@ def curves(rendered: Rendered) -> Curves | None:
     if clip is None:
         return None
     pos = fk.positions(clip) * clip.cm_per_unit
-    legs = blend.Legs.of(clip.skeleton)
+    legs = Legs.of(clip.skeleton)
     feet = [f for s in legs.foot for f in legs.effectors(s)]
     F = clip.n_frames
     if feet:
-        g = blend.ground_levels(clip, legs)
+        g = ground_levels(clip, legs)
         skate = skate_per_frame(pos, feet, np.array([g[f] * clip.cm_per_unit for f in feet]))
     else:
         skate = np.zeros(F)

@@ -54,7 +54,7 @@ def cmd_transition(argv) -> int:
     from core import io
     from core.resample import resample
     from core.transition import graph, join
-    from core.transition.blend import SHAPES, Seams
+    from core.transition.seams import SHAPES, Seams
 
     p = argparse.ArgumentParser(
         prog="seam transition",

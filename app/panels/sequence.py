@@ -12,7 +12,7 @@ from imgui_bundle import imgui, implot
 from imgui_bundle.implot import internal as implot_internal
 
 from core.sequence import MODES
-from core.transition.blend import SHAPES
+from core.transition.seams import SHAPES
 
 from ..edit import DRAFT_AVERAGE
 from ..state import AppState

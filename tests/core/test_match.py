@@ -11,7 +11,7 @@ from core import demo, fk
 from core.resample import resample
 from core.transition import distance as D
 from core.transition import match as M
-from core.transition.blend import window_frames
+from core.transition.ends import window_frames
 from core.transition.metrics import POP
 
 

@@ -6,8 +6,12 @@ import numpy as np
 import pytest
 
 from core import fk, quat
-from core.transition import blend, database, ends, graph, join
-from core.transition.blend import Legs, Seams
+from core.transition import database, ends, graph, join
+from core.transition.ends import Legs
+from core.transition.feet import STEP_CM
+from core.transition.piece import average
+from core.transition.placement import place
+from core.transition.seams import SHAPES, Seams
 from tests.core.transition_fixtures import demo_clips, write_demo_folder
 
 
@@ -33,9 +37,7 @@ def accel(clip):
     return np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1)
 
 
-@pytest.mark.parametrize(
-    "mode, shape", [("direct", "linear"), ("graph", "linear")] + [("search", s) for s in blend.SHAPES]
-)
+@pytest.mark.parametrize("mode, shape", [("direct", "linear"), ("graph", "linear")] + [("search", s) for s in SHAPES])
 def test_every_mode_keeps_a_and_b_and_does_not_pop(data, mode, shape):
     db, a, b = data
     a_out, b_in = 230, 120
@@ -51,7 +53,7 @@ def test_every_mode_keeps_a_and_b_and_does_not_pop(data, mode, shape):
     roots = a.skeleton.roots
     others = [k for k in range(a.n_joints) if k not in roots]
     np.testing.assert_array_equal(c.rotations[bs][:, others], b.rotations[b_in:][:, others])
-    moved = blend.place(b, j.b_move)
+    moved = place(b, j.b_move)
     np.testing.assert_allclose(c.rotations[bs][:, roots], moved.rotations[b_in:][:, roots], atol=1e-12)
     np.testing.assert_allclose(c.translations[bs][:, roots], moved.translations[b_in:][:, roots], atol=1e-9)
     assert float(j.b_move.theta) == pytest.approx(float(j.b_move.theta))  # one move for all of B
@@ -111,7 +113,7 @@ def _both_feet_apart(a, b):
     a_out, b_in = 47, 10
     assert a.name == "demo_box_turn" and b.name == "demo_step_touch"
     for c, f in ((a, a_out), (b, b_in)):
-        g = blend.ground_levels(c, legs)
+        g = ends.ground_levels(c, legs)
         assert all(ends.planted_at(c, f, legs, g, s) for s in "LR")
     return a_out, b_in, legs
 
@@ -124,7 +126,7 @@ def test_foot_alternation_moves_one_planted_foot_at_a_time(data):
     pos = fk.positions(j.clip) * j.clip.cm_per_unit
     feet = [legs.foot["L"], legs.foot["R"]]
     travel = [np.hypot(*(pos[j.first + L, f] - pos[j.first - 1, f])[[0, 2]]) for f in feet]
-    assert min(travel) > blend.STEP_CM  # both feet must get somewhere else
+    assert min(travel) > STEP_CM  # both feet must get somewhere else
     lo, hi = j.first, j.first + L + 1
     step = np.stack([np.hypot(*np.diff(pos[lo - 1 : hi, f][:, [0, 2]], axis=0).T) for f in feet], 1)
     planted = np.stack([j.planted[f][lo - 1 : hi] for f in feet], 1)
@@ -183,5 +185,5 @@ def test_in_betweening_meets_a_fixed_target(data):
 def test_quaternion_average_of_opposite_hemispheres():
     q = quat.from_axis_angle(np.array([0.0, 1.0, 0.0]), np.linspace(0, 3.5, 8))[:, None]  # turns past pi
     rots = np.stack([q, -q, q])  # the same motion with signs flipped
-    mean, _ = blend.average(rots, np.zeros((3, 8, 1, 3)), np.ones(3))
+    mean, _ = average(rots, np.zeros((3, 8, 1, 3)), np.ones(3))
     assert quat.angle_between(mean, q).max() < 1e-9

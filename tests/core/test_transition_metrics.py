@@ -6,7 +6,8 @@ import pytest
 
 from core import fk, quat
 from core.io import load
-from core.transition import blend, database, graph, join, metrics, protocol
+from core.transition import database, graph, join, metrics, protocol
+from core.transition.placement import place
 from tests.conftest import DATA, data_file
 from tests.core.transition_fixtures import demo_clips, write_demo_folder
 
@@ -78,7 +79,7 @@ def test_salsa_pair_of_the_corpus(tmp_path, mode):
     np.testing.assert_array_equal(c.rotations[: a_out + 1], a.rotations[: a_out + 1])
     others = [k for k in range(a.n_joints) if k not in a.skeleton.roots]
     np.testing.assert_array_equal(c.rotations[j.first + j.length :, others], b.rotations[b_in:, others])
-    moved = blend.place(b, j.b_move)
+    moved = place(b, j.b_move)
     np.testing.assert_allclose(c.translations[j.first + j.length :, 0], moved.translations[b_in:, 0], atol=1e-9)
 
     def acc(clip):
