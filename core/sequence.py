@@ -20,14 +20,14 @@ import numpy as np
 from . import fk
 from .clip import Clip
 from .resample import resample
-from .transition import graph, join, match
+from .transition import join, make, match
 from .transition.database import Database
 from .transition.distance import Alignment, cm, distance, joint_weights
-from .transition.ends import Legs, ground_levels, window_frames
+from .transition.ends import Legs, ends_of, ground_levels, window_frames
 from .transition.metrics import acceleration, skate_per_frame
 from .transition.placement import place_motion
 from .transition.seams import SHAPES, Seams
-from .transition.warnings import Warning, check
+from .transition.warnings import Warning
 
 MODES = ("direct", "search", "graph")
 CONTEXT_S = 1.0  # seconds of each clip around a cut point a transition is made from
@@ -336,7 +336,7 @@ class Renderer:
 
     def _ends(self, a: Clip, a_out: int, b: Clip, b_in: int):
         """The context around a cut point, made once: A up to its out-point, B from its
-        in-point, and what the join needs of them whatever the transition (join.ends_of)."""
+        in-point, and what the join needs of them whatever the transition (ends.ends_of)."""
         key = (id(a), a_out, id(b), b_in, id(self.database))
         hit = self._context.get(key)
         if hit is not None and hit[0] is a and hit[1] is b:
@@ -345,19 +345,19 @@ class Renderer:
         A = a.slice(max(0, a_out - n), a_out + 1)
         B = b.slice(b_in, min(b.n_frames, b_in + n + 1))
         group = self.database.group_for(A.skeleton) if self.database is not None else None
-        out = (A, B, join.ends_of(A, A.n_frames - 1, B, 0, group, short=False))
+        out = (A, B, ends_of(A, A.n_frames - 1, B, 0, group, short=False))
         self._context[key] = (a, b, out)
         return out
 
-    def _find(self, t: Transition, A: Clip, B: Clip, ends_key) -> tuple:
+    def _find(self, t: Transition, A: Clip, B: Clip, ends_key) -> make.Found:
+        """The pieces of a transition, searched once per cut point, mode and length searched
+        for (tuning the length re-blends the same pieces)."""
         key = (ends_key, t.mode, t.searched, id(self.database))
         hit = self._pieces.get(key)
         if hit is not None:
             return hit
         assert self.database is not None
-        a_out = A.n_frames - 1
-        finder = join.find if t.mode == "search" else graph.find
-        found = finder(A, a_out, B, 0, self.database, t.searched, top_k=self.top_k)
+        found = make.find_pieces(A, A.n_frames - 1, B, 0, t.mode, self.database, t.searched, self.top_k)
         self.searches_made += 1
         self._pieces[key] = found
         return found
@@ -369,40 +369,23 @@ class Renderer:
         if hit is not None and hit[0] is a and hit[1] is b:
             return hit[2]
         A, B, ends = self._ends(a, a_out, b, b_in)
-        a_end = A.n_frames - 1
-        seams = t.seams
-        notes: list[str] = []
-        result = None
-        found = None
-        if t.mode != "direct" and self.database is None:
-            notes.append("no motion database: joined directly")
-        elif t.mode != "direct":
-            pieces, g, found_notes, found_length = self._find(t, A, B, ends_key)
-            notes += found_notes
-            if g is not None and join.usable(pieces, notes):
-                use = list(pieces)
-                average = self.average
-                if t.pick is not None and t.pick < len(use):
-                    use = [use[t.pick]] + use[: t.pick] + use[t.pick + 1 :]
-                    average = 1
-                L = t.length if t.length is not None else found_length
-                result = join.from_pieces(A, a_end, B, 0, use, L, g, seams, False, average, t.mode, notes, ends)
-                # held to the clips either side of the cut (metrics.sources), as the warnings are
-                result, found = join.unless_it_pops(
-                    result,
-                    a,
-                    a_out,
-                    b,
-                    b_in,
-                    lambda: join.direct(A, a_end, B, 0, t.length, seams, group=g, notes=list(notes), ends=ends),
-                )
-        if result is None:
-            group = self.database.group_for(A.skeleton) if self.database is not None else None
-            result = join.direct(A, a_end, B, 0, t.length, seams, group=group, notes=notes, ends=ends)
+        result, found = make.transition(
+            A,
+            A.n_frames - 1,
+            B,
+            0,
+            t.mode,
+            t.length,
+            t.seams,
+            self.database,
+            find=lambda: self._find(t, A, B, ends_key),
+            pick=t.pick,
+            average_k=self.average,
+            ends=ends,
+            held_to=(a, a_out, b, b_in),  # as the warnings are: the clips either side of the cut
+        )
         span = result.transition
         chosen = result.pieces[0] if result.pieces else None
-        if found is None:  # held to the clips either side of the cut, not only the context
-            found = check(result.clip, result.first, result.length, a, a_out, b, b_in)
         out = _Blend(
             result.clip.rotations[span].copy(),
             result.clip.translations[span].copy(),

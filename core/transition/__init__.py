@@ -15,6 +15,7 @@ feet       stage 5: the leg schedule of foot alternation, and the lock holding p
 assembly   stage 6: A + transition + B as one clip, and the Join record
 join       the modes, direct, search and graph, running the stages in order
 graph      the motion graph over support-point segments (thesis 5.2)
+make       one transition of a sequence: pieces found or not, joined, or joined directly
 inbetween  filling the placeholder frames of in-betweening windows (the batch interface)
 metrics    L2Q, L2P, NPSS and foot skate of generated frames (the in-betweening benchmark)
 """
