@@ -31,7 +31,7 @@ from .distance import Alignment, cm, distance
 from .ends import from_rotvec, rotvec, window_frames
 from .piece import usable
 from .seams import Seams
-from .search import CANDIDATES, DISPLACEMENT_WEIGHT, EXPAND, LENGTH_WEIGHT, TURN_RADIUS_CM, Span, _wrap
+from .search import CANDIDATES, DISPLACEMENT_WEIGHT, EXPAND, LENGTH_WEIGHT, TURN_RADIUS_CM, Span, wrap
 
 MIN_SEGMENT_S = 0.1  # a shorter support state is part of the segment before it
 EDGE_CM = 8.0  # a transition edge joins windows at most this far apart
@@ -458,7 +458,7 @@ def _path(
         b_root = q.b_window[0, q.root]
         p.miss_cm = float(np.hypot(landed[0] - b_root[0], landed[2] - b_root[2]))
         turning = sum(sr.turning[b] - sr.turning[a] for a, b in parts) + sum(float(ed.align.theta) for ed in jumps)
-        p.turn = float(abs(turning - _wrap(q.b_heading - q.a_heading)))
+        p.turn = float(abs(turning - wrap(q.b_heading - q.a_heading)))
         p.cost += DISPLACEMENT_WEIGHT * (p.miss_cm**2 + (TURN_RADIUS_CM * p.turn) ** 2)
     return p
 
@@ -491,7 +491,7 @@ def joined(
     average_k: int | None = None,
 ) -> Join:
     """Join A and B through paths of the motion graph (falls back to direct)."""
-    join._check(a, a_out, b, b_in)
+    join.check_cut(a, a_out, b, b_in)
     average_k = join.AVERAGE if average_k is None else average_k
     paths, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
     if g is None or not usable(paths, notes):

@@ -36,7 +36,8 @@ VOTE = 0.5  # share of the averaged pieces a foot must be planted in
 DIRECT_SHARE = 1.0  # the direct interpolation's weight in the average, per unit of the pieces'
 
 
-def _check(a: Clip, a_out: int, b: Clip, b_in: int) -> None:
+def check_cut(a: Clip, a_out: int, b: Clip, b_in: int) -> None:
+    """Refuse (ValueError) clips of two skeletons and cut points outside their clips."""
     if a.skeleton.n_joints != b.skeleton.n_joints or not np.array_equal(a.skeleton.parents, b.skeleton.parents):
         raise ValueError(
             f"{a.name or 'A'} and {b.name or 'B'} have different skeletons "
@@ -108,7 +109,7 @@ def _direct(
     warnings hold it to), else the one that pops least: two poses far apart need longer
     than two alike to get from one to the other without a jerk. `ends`: ends_of() the same
     cut points, if known."""
-    _check(a, a_out, b, b_in)
+    check_cut(a, a_out, b, b_in)
     ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
     if length is not None:
         return _direct_at(a, a_out, b, b_in, int(length), seams, b_fixed, notes, ends)
@@ -410,7 +411,7 @@ def searched(
     average_k: int = AVERAGE,
 ) -> Join:
     """Join A and B through the best pieces of the database (falls back to direct)."""
-    _check(a, a_out, b, b_in)
+    check_cut(a, a_out, b, b_in)
     pieces, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
     if g is None or not usable(pieces, notes):
         return direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)

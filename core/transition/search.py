@@ -121,7 +121,8 @@ class Piece(Span):
         }
 
 
-def _wrap(a):
+def wrap(a):
+    """Angles (radians) wrapped into [-pi, pi)."""
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
@@ -130,7 +131,7 @@ class Searcher:
 
     def __init__(self, group: Group):
         self.g = group
-        d = _wrap(np.diff(group.heading))
+        d = wrap(np.diff(group.heading))
         d[group.frame_of[1:] == 0] = 0.0  # no turning across clip boundaries
         self.turning = np.concatenate([[0.0], np.cumsum(d)])
 
@@ -179,7 +180,7 @@ class Searcher:
             landed = aa.apply(root_e)
             b_root = q.b_window[0, q.root]
             miss = np.hypot(landed[:, 0] - b_root[0], landed[:, 2] - b_root[2])
-            need = _wrap(q.b_heading - q.a_heading)
+            need = wrap(q.b_heading - q.a_heading)
             turn = np.abs(self.turning[e] - self.turning[s] - need)
             cost = cost + DISPLACEMENT_WEIGHT * (miss**2 + (TURN_RADIUS_CM * turn) ** 2)
         return cost, miss, turn
