@@ -24,11 +24,14 @@ from scipy.sparse.csgraph import connected_components
 
 from .. import contact, quat
 from ..clip import Clip
-from . import blend, join
-from .blend import Join, Seams, from_rotvec, rotvec
+from . import join
+from .assembly import Join
 from .database import Database, Group
 from .distance import Alignment, cm, distance
-from .search import CANDIDATES, DISPLACEMENT_WEIGHT, EXPAND, LENGTH_WEIGHT, TURN_RADIUS_CM, Span, _wrap
+from .ends import from_rotvec, rotvec, window_frames
+from .piece import usable
+from .seams import Seams
+from .search import CANDIDATES, DISPLACEMENT_WEIGHT, EXPAND, LENGTH_WEIGHT, TURN_RADIUS_CM, Span, wrap
 
 MIN_SEGMENT_S = 0.1  # a shorter support state is part of the segment before it
 EDGE_CM = 8.0  # a transition edge joins windows at most this far apart
@@ -65,7 +68,7 @@ class Graph:
     def __init__(self, group: Group):
         self.g = group
         # in the group's frames, from seconds
-        self.window = blend.window_frames(group.fps)
+        self.window = window_frames(group.fps)
         self.min_segment = max(2, int(round(MIN_SEGMENT_S * group.fps)))
         self.refine = max(1, int(round(REFINE_S * group.fps)))
         self.nodes = self._segments()
@@ -455,7 +458,7 @@ def _path(
         b_root = q.b_window[0, q.root]
         p.miss_cm = float(np.hypot(landed[0] - b_root[0], landed[2] - b_root[2]))
         turning = sum(sr.turning[b] - sr.turning[a] for a, b in parts) + sum(float(ed.align.theta) for ed in jumps)
-        p.turn = float(abs(turning - _wrap(q.b_heading - q.a_heading)))
+        p.turn = float(abs(turning - wrap(q.b_heading - q.a_heading)))
         p.cost += DISPLACEMENT_WEIGHT * (p.miss_cm**2 + (TURN_RADIUS_CM * p.turn) ** 2)
     return p
 
@@ -488,9 +491,9 @@ def joined(
     average_k: int | None = None,
 ) -> Join:
     """Join A and B through paths of the motion graph (falls back to direct)."""
-    join._check(a, a_out, b, b_in)
+    join.check_cut(a, a_out, b, b_in)
     average_k = join.AVERAGE if average_k is None else average_k
     paths, g, notes, L = find(a, a_out, b, b_in, db, length, b_fixed, top_k)
-    if g is None or not join.usable(paths, notes):
+    if g is None or not usable(paths, notes):
         return join.direct(a, a_out, b, b_in, length, seams, b_fixed, g, notes)
     return join.from_pieces(a, a_out, b, b_in, paths, L, g, seams, b_fixed, average_k, "graph", notes)
