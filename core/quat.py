@@ -9,7 +9,9 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+# scipy's Rotation is imported where it is used: loading scipy.spatial takes 0.4 s, half of a
+# `seam info`'s run, and only matrices and Euler angles out need it
 
 _EPS = 1e-12
 
@@ -230,6 +232,8 @@ def from_matrix(m: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) to quaternions (scipy orthonormalises first)."""
     m = np.asarray(m, dtype=float)
     flat = m.reshape(-1, 3, 3)
+    from scipy.spatial.transform import Rotation
+
     q = Rotation.from_matrix(flat).as_quat(scalar_first=True)
     return q.reshape(m.shape[:-2] + (4,))
 
@@ -353,6 +357,8 @@ def to_euler(q: np.ndarray, order: str, degrees: bool = False) -> np.ndarray:
     flat = q.reshape(-1, 4)
     if flat.shape[0] == 0:
         return np.zeros(q.shape[:-1] + (3,))
+    from scipy.spatial.transform import Rotation
+
     with warnings.catch_warnings():  # gimbal lock is a fact of some poses, not news
         warnings.simplefilter("ignore", UserWarning)
         e = Rotation.from_quat(flat, scalar_first=True).as_euler(order, degrees=degrees)

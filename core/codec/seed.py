@@ -12,7 +12,6 @@ from __future__ import annotations
 import io
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .. import quat
 from ..clip import Clip
@@ -131,6 +130,10 @@ class Decoder:
         self.spline = None
         self.tr_k = tr_k
         if len(self.tj) and len(self.keep) >= 2:
+            # imported here: scipy.interpolate takes 0.5 s to load, and every codec command
+            # loads this module (the codecs' registry), most of them never to decode with it
+            from scipy.interpolate import CubicSpline
+
             self.spline = CubicSpline(self.keep, tr_k.reshape(len(self.keep), -1), axis=0)
 
     def _rotations(self, lo: int, hi: int) -> np.ndarray:

@@ -19,8 +19,6 @@ import heapq
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
 from .. import contact, quat
 from ..clip import Clip
@@ -222,6 +220,10 @@ class Graph:
                 cols.append(e.dst)
         if not rows:
             return np.zeros(n, bool)
+        # imported here: scipy.sparse is 0.2 s of every `seam transition` and `seam sequence`
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import connected_components
+
         m = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
         k, labels = connected_components(m, directed=True, connection="strong")
         sizes = np.bincount(labels, minlength=k)
