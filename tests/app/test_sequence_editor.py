@@ -45,21 +45,27 @@ def drag_handle(ctx, ed, name: str, dx: float, steps: int = 8) -> dict:
     ctx.mouse_down(0)
     seen = {"frames": set(), "renders": 0}
     r0 = ed.state.edit.worker.renderer.blends_made
+
+    def look():
+        m = ed.state.actors["A"].motion
+        if m is not None:
+            seen["frames"].add(m.n_frames)
+        r = ed.state.edit.result
+        if r is not None and r.rendered is not None and r.sequence == ed.state.edit.sequence:
+            seen.setdefault("drafts", set()).add(r.draft)
+
     for k in range(1, steps + 1):
         ctx.mouse_move_to_pos(imgui.ImVec2(x + dx * k / steps, y))
         for _ in range(4):
             ctx.yield_(1)
-            m = ed.state.actors["A"].motion
-            if m is not None:
-                seen["frames"].add(m.n_frames)
-            r = ed.state.edit.result
-            if r is not None and r.rendered is not None and r.sequence == ed.state.edit.sequence:
-                seen.setdefault("drafts", set()).add(r.draft)
+            look()
     for _ in range(200):  # the last length's re-blend, still holding the button
         ctx.yield_(1)
+        look()
         if not ed.state.edit.worker.busy:
             break
     ctx.yield_(2)
+    look()
     seen["frames"].add(ed.state.actors["A"].motion.n_frames)
     seen["renders"] = ed.state.edit.worker.renderer.blends_made - r0
     seen["dragging"] = ed.state.edit.dragging
