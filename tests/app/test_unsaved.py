@@ -14,6 +14,7 @@ import time
 from imgui_bundle import glfw_utils, imgui
 from imgui_bundle.immapp import testing
 
+from app.edit import SETTLE_S
 from app.main import Editor
 from core import project as proj
 from core.sequence import Cut, Sequence, Transition
@@ -147,14 +148,20 @@ def test_an_editor_killed_after_an_edit_leaves_an_autosave_that_restores_it(tmp_
                 break
             time.sleep(0.05)
         assert marker.exists(), child.stderr.read().decode() if child.poll() is not None else "no edit"
-        time.sleep(3.0)  # the edit settles (2 s) and is autosaved
+        sidecar = proj.autosave_path(path)
+        edited = float(marker.read_text())
+        for _ in range(200):  # the edit settles (SETTLE_S, 2 s) and is autosaved; 10 s at most
+            if os.path.exists(sidecar) or child.poll() is not None:
+                break
+            time.sleep(0.05)
+        saved_after = time.time() - edited
         os.kill(child.pid, signal.SIGKILL)
         child.wait(30)
     finally:
         if child.poll() is None:
             child.kill()
-    sidecar = proj.autosave_path(path)
-    assert os.path.exists(sidecar), "no autosave 3 s after the edit"
+    assert os.path.exists(sidecar), "no autosave 10 s after the edit"
+    assert saved_after >= SETTLE_S  # not before the edit settled
     assert proj.load(path).sequence.cuts[0].end == 200  # the project itself untouched
     ed = Editor(project=str(path), ini_path=None, config_dir=str(tmp_path / "config"))
     seen: dict = {}
