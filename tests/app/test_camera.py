@@ -15,7 +15,7 @@ from app.state import ACTOR_COLORS
 from core import demo
 from core.io import bvh
 from tests.app.conftest import color_pixels
-from tests.app.drive import capture_window, drag, hold, hover_viewport, projected_box, run, viewport_pixels
+from tests.app.drive import capture_window, drag, hold, hover_viewport, projected_box, run, settle, viewport_pixels
 from tests.conftest import demo_file
 
 BACKGROUND = np.array([0.115, 0.125, 0.145]) * 255
@@ -40,7 +40,7 @@ def test_follow_camera_keeps_a_travelling_take_framed(shots, tmp_path):
     seen = {"low": 1.0, "outside": 0.0, "frames": 0}
 
     def test(ctx):
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         a = st.actors["A"]
         st.playback.speed = 4.0
         start = a.world_positions(0, 1.0)[0].copy()
@@ -101,7 +101,7 @@ def test_orbit_pan_views_and_floor(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         c = hover_viewport(ctx)
         yaw, pitch = cam.yaw, cam.pitch
         drag(ctx, c, 200, 0, button=1)  # right-drag

@@ -16,6 +16,7 @@ from app.panels import viewport
 from app.state import ACTOR_COLORS
 from core import fk
 from tests.app.conftest import color_pixels, read_png
+from tests.app.drive import settle
 from tests.conftest import ROOT, demo_file, fixture_file
 
 FILE_A = demo_file("demo_step_touch")
@@ -228,7 +229,7 @@ def test_dropped_broken_file_is_reported_and_editor_keeps_running(shots, tmp_pat
     def test(ctx):
         wait_for_jobs(ctx, ed)
         ed.on_drop([str(broken).encode()])  # what the window's drop callback calls
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         wait_for_jobs(ctx, ed)
         seen["last"] = st.bin[-1]
         seen["status"] = st.status
@@ -261,7 +262,7 @@ def test_layout_is_remembered(tmp_path):
     ed = Editor(ini_path=str(ini))
 
     def test(ctx):
-        ctx.yield_(5)
+        settle(ctx, ed)  # the files open in the background
 
     run(ed, test)
     text = ini.read_text()

@@ -13,7 +13,7 @@ from app.main import Editor
 from app.panels import tips, viewport
 from app.panels import viewport_marks as marks
 from core import fk
-from tests.app.drive import hover_viewport, run
+from tests.app.drive import hover_viewport, run, settle
 from tests.app.test_previews import compress, wait
 from tests.conftest import demo_file, fixture_file
 
@@ -52,7 +52,7 @@ def test_click_a_joint_to_inspect_it(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         st.set_frame(200)
         hover_viewport(ctx)
         ctx.key_press(imgui.Key.f)  # framed now: the camera stands still while the mouse aims
@@ -83,7 +83,7 @@ def test_click_a_joint_to_inspect_it(shots):
 
         # TRC markers: their names drawn, and on hover
         ed.on_drop([str(fixture_file("trc", "walk_mm.trc")).encode()])
-        ctx.yield_(3)
+        settle(ctx, ed)
         st.assign(st.bin[-1], "A")
         ctx.yield_(20)
         m = st.actors["A"].motion

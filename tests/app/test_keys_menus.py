@@ -24,7 +24,7 @@ def test_transport_keys_act_whatever_has_focus_but_not_while_typing(shots, monke
         return st.actors["A"].frame_at(st.playback.time)
 
     def test(ctx):
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         st.set_frame(100)
         for window in ("Timeline", "Inspector", "Clip Bin", "Viewport"):
             ctx.set_ref(window)
@@ -83,7 +83,7 @@ def test_playback_view_and_help_menus(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         ctx.set_ref("##MainMenuBar")
         ctx.menu_click("Playback/Step forward")
         ctx.menu_click("Playback/Step forward")

@@ -8,6 +8,7 @@ from imgui_bundle.immapp import testing
 from app.main import Editor
 from app.panels import bin as bin_panel
 from tests.app.conftest import color_pixels, read_png
+from tests.app.drive import settle
 from tests.conftest import fixture_file
 
 
@@ -35,10 +36,10 @@ def test_a_sloppy_file_opens_with_its_note_in_the_bin(shots):
 
     def test(ctx):
         ed.open_files([str(fixture_file("wild", "clean.bvh"))])
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         seen["clean"] = note_pixels(ctx, "10_bin_clean.png")
         ed.open_files([str(fixture_file("wild", "end_site_names.bvh"))])
-        ctx.yield_(3)
+        settle(ctx, ed)
         seen["sloppy"] = note_pixels(ctx, "11_bin_note.png")
         seen["items"] = [(i.name, i.ok, list(i.motion.notes) if i.ok else i.error) for i in st.bin]
 
@@ -62,7 +63,7 @@ def test_a_c3d_file_plays_as_numbered_points(shots, monkeypatch):
 
     def test(ctx):
         open_through_menu(ctx, path)
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         a = st.actors["A"]
         seen["motion"] = a.motion
         figs = viewport.figures(st)

@@ -11,7 +11,7 @@ from imgui_bundle.immapp import testing
 
 from app.main import Editor
 from app.panels import plots
-from tests.app.drive import run
+from tests.app.drive import run, settle
 
 
 def wait(ctx, done, frames=3000) -> bool:
@@ -42,7 +42,7 @@ def test_two_results_compared_and_b_given_back(shots):
     seen = {}
 
     def test(ctx):
-        ctx.yield_(3)
+        settle(ctx, ed)  # the files open in the background
         seen["first"] = compress(ctx, st, "seam", 0.05)
         ctx.yield_(3)
         first = st.previews()[0]

@@ -42,7 +42,17 @@ def test_the_long_sweeps_are_left_out_unless_asked_for():
     env = {k: v for k, v in os.environ.items() if k != "SEAM_SLOW"}
     # a test of the codec over one LAFAN1 take is a sweep (marked slow), or it is not there
     # without the corpus; the CLI's help test is not
-    args = ("--collect-only", "-q", "-p", "no:cacheprovider", *LEAN, "-o", "addopts=", "-k", "help_lists_match or slow_mark")
+    args = (
+        "--collect-only",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        *LEAN,
+        "-o",
+        "addopts=",
+        "-k",
+        "help_lists_match or slow_mark",
+    )
 
     def run(*more, **extra):
         extra = dict(SEAM_TEST_PARTS=SMALL_PARTS, **extra)
