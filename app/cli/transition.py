@@ -53,7 +53,7 @@ def _report(join, args, a, b, warnings=()) -> dict:
 def cmd_transition(argv) -> int:
     from core import io
     from core.resample import resample
-    from core.transition import graph, join
+    from core.transition import join, make
     from core.transition.seams import SHAPES, Seams
 
     p = argparse.ArgumentParser(
@@ -159,23 +159,17 @@ def cmd_transition(argv) -> int:
         foot_lock=not args.no_lock,
         frames=tuple(args.seam_frames) if args.seam_frames else (None, None),
     )
-    if args.mode == "direct":
-        j = join.direct(a, a_out, b, b_in, length, seams, group=db.group_for(a.skeleton) if db is not None else None)
-    elif args.mode == "search":
-        assert db is not None  # --mode search and graph without --db returned above
-        j = join.searched(a, a_out, b, b_in, db, length, seams, top_k=args.top_k, average_k=args.average)
-    else:
-        assert db is not None
-        j = graph.joined(a, a_out, b, b_in, db, length, seams, top_k=args.top_k, average_k=args.average)
+    # the transition as a sequence makes it (core.transition.make): the same pieces, the same
+    # fall back to direct where they pop, the same warnings
+    j, found = make.transition(
+        a, a_out, b, b_in, args.mode, length, seams, db, average_k=args.average, top_k=args.top_k
+    )
     j.notes = notes + j.notes
     try:
         io.save(j.clip, args.output)
     except OSError as e:
         _fail(f"{args.output}: cannot write: {e.strerror or e}")
         return 1
-    from core.transition import warnings
-
-    found = warnings.check(j.clip, j.first, j.length, a, a_out, b, b_in)
     rep = _report(j, args, a, b, found)
     if args.json:
         print(json.dumps(rep, indent=2))

@@ -62,11 +62,12 @@ def transition(
     average_k: int = join.AVERAGE,
     ends: Ends | None = None,
     held_to: tuple[Clip, int, Clip, int] | None = None,
+    top_k: int = join.TOP_K,
 ) -> tuple[Join, list[Warning]]:
     """The transition from A's frame a_out to B's frame b_in in `mode` ("direct", "search" or
     "graph"), `length` frames long (None: chosen, by the best piece or by join.direct), and
     its warnings. `find()` gives the pieces (Found), called only where a search is made;
-    by default find_pieces() for `length`. `pick`: the rank of the one piece to join
+    by default find_pieces() for `length` (the best `top_k`). `pick`: the rank of the one piece to join
     through alone (None: the first `average_k` are averaged). `ends`: ends.ends_of() the
     same cut points, if known. `held_to`: the clips and cut points the join's pops and
     warnings are held to, where A and B are the context cut from them (default: A and B).
@@ -81,7 +82,7 @@ def transition(
         notes.append("no motion database: joined directly")
     elif mode != "direct":
         assert database is not None
-        found = find() if find is not None else find_pieces(a, a_out, b, b_in, mode, database, length)
+        found = find() if find is not None else find_pieces(a, a_out, b, b_in, mode, database, length, top_k)
         pieces, g, found_notes, found_length = found
         notes += found_notes
         if g is not None and usable(pieces, notes):
