@@ -121,6 +121,7 @@ def floor_run(frames: int, size, fb_size):
     p.callbacks.show_gui = gui
     p.fps_idling.enable_idling = False
     p.ini_disable = True
+    p.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0  # as the editor's window
     immapp.run(p)
     return np.diff(st["stamps"])[WARMUP:]
 
