@@ -42,9 +42,10 @@ seam_venv() {
     local stamp="$venv/.seam-installed"
     if [ ! -f "$stamp" ] || [ "$SEAM_ROOT/pyproject.toml" -nt "$stamp" ] || [ "$SEAM_ROOT/constraints.txt" -nt "$stamp" ]; then
         echo "seam: installing the project into $venv" >&2
-        # the test, lint and type tools at their pinned versions (constraints.txt)
+        # the test, lint and type tools and the training framework (the `train` extra:
+        # the learned in-betweening's tests train a few steps) at their pinned versions
         if ! { "$venv/bin/python" -m pip install -q --upgrade pip &&
-               "$venv/bin/python" -m pip install -q -e "$SEAM_ROOT[test]" -c "$SEAM_ROOT/constraints.txt"; } \
+               "$venv/bin/python" -m pip install -q -e "$SEAM_ROOT[test,train]" -c "$SEAM_ROOT/constraints.txt"; } \
                >"$venv/pip.log" 2>&1; then
             tail -n 30 "$venv/pip.log" >&2
             echo "seam: installing failed (full log: $venv/pip.log)" >&2
