@@ -31,7 +31,7 @@ class Windows:
         return len(self.rotations)
 
 
-def _ground_yaw(v: np.ndarray) -> np.ndarray:
+def ground_yaw(v: np.ndarray) -> np.ndarray:
     """The yaw quaternions taking +X onto the ground projections of v (..., 3)."""
     f = v * np.array([1.0, 0.0, 1.0])
     f /= np.maximum(np.linalg.norm(f, axis=-1, keepdims=True), 1e-12)
@@ -48,7 +48,7 @@ def windows(clip: Clip, window: int = WINDOW, offset: int = OFFSET, context: int
         r = rot[s : s + window].copy()
         t = clip.translations[s : s + window].copy()
         t[:, root, [0, 2]] -= t[:, root, [0, 2]].mean(axis=0)
-        yaw = _ground_yaw(quat.mul_vec(r[context - 1, root], np.array([0.0, 1.0, 0.0])))
+        yaw = ground_yaw(quat.mul_vec(r[context - 1, root], np.array([0.0, 1.0, 0.0])))
         inv = quat.inv(yaw)
         r[:, root] = quat.mul(inv, r[:, root])
         t[:, root] = quat.mul_vec(inv, t[:, root])
