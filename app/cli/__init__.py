@@ -1,5 +1,5 @@
 """The `seam` command: main() and the table of commands. Each group of commands is a module
-of this package (info, codec, footslide, database, match, transition, sequence; editor:
+of this package (info, codec, footslide, database, match, transition, sequence, learn; editor:
 without a command, the editor opens), imported only when one of its commands runs; the
 modules import core, and the editor its GUI stack, inside their commands, so that a
 command loads only what it needs (`seam info` never loads the editor's)."""
@@ -50,6 +50,7 @@ HANDLERS = {
     "inbetween": ("transition", "cmd_inbetween"),
     "sequence": ("sequence", "cmd_sequence"),
     "render-sequence": ("sequence", "cmd_render_sequence"),
+    "train-inbetween": ("learn", "cmd_train_inbetween"),
 }
 
 
