@@ -13,22 +13,17 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core import io  # noqa: E402
+import lafan  # noqa: E402  (bench/lafan.py: the set-up and scoring bench/learned.py shares)
+
 from core.clip import Clip  # noqa: E402
-from core.transition import database, join, metrics, protocol  # noqa: E402
+from core.transition import join, protocol  # noqa: E402
 from core.transition.seams import Seams  # noqa: E402
 
-DATA = ROOT.parent / "shared" / "data" / "lafan1"
 METHODS = ("zerovel", "interp", "direct", "search", "graph")
-
-
-def files(subjects):
-    return sorted(p for p in DATA.glob("*.bvh") if any(p.stem.endswith(f"subject{s}") for s in subjects))
+files = lafan.files
 
 
 def main(argv=None) -> int:
@@ -58,41 +53,20 @@ def main(argv=None) -> int:
         mod, attr = name.rsplit(".", 1)
         m = importlib.import_module(f"core.transition.{mod}")
         setattr(m, attr, type(getattr(m, attr))(float(value)) if not isinstance(getattr(m, attr), str) else value)
-    if not DATA.is_dir():
-        print(f"the LAFAN1 files are not at {DATA}")
+    if not lafan.DATA.is_dir():
+        print(f"the LAFAN1 files are not at {lafan.DATA}")
         return 1
 
-    t0 = time.perf_counter()
-    db = database.build(files(args.db), cache_dir=args.cache)
-    t_db = time.perf_counter() - t0
-    clips = [io.load(p) for p in files(args.test)]
-    sk = db.groups[database.skeleton_key(clips[0].skeleton)].skeleton
-    g = db.group_for(sk)
-    ws = protocol.join([protocol.windows(c) for c in clips])
-    if args.limit:
-        ws = protocol.Windows(ws.rotations[:: args.limit], ws.translations[:: args.limit], ws.origin[:: args.limit])
-    ends = set(int(e) for e in sk.end_sites)
-    joints = [j for j in range(sk.n_joints) if j not in ends]
-    feet = [joints.index(sk.index(n)) for n in ("LeftFoot", "LeftToe", "RightFoot", "RightToe")]
-    ground = np.array(
-        [
-            g.ground_cm[list(g.contact_joints).index(sk.index(n))]
-            for n in ("LeftFoot", "LeftToe", "RightFoot", "RightToe")
-        ]
-    )
-    # per-coordinate spread of global positions over the database's own windows
-    dbw = protocol.join([protocol.windows(g.clip(i)) for i, e in enumerate(g.entries) if not e.mirrored])
-    _, dbp = protocol.global_motion(sk, dbw.rotations, dbw.translations, joints)
-    std = dbp.reshape(-1, len(joints), 3).std(axis=0)
+    bench = lafan.setup(args.db, args.test, args.limit, args.cache)
+    db, g, ws, sk = bench.db, bench.group, bench.windows, bench.skeleton
     seams = Seams(shape=args.shape, foot_alternating=not args.no_alternate, foot_lock=not args.no_lock)
     print(
         f"database: {db.n_frames} frames ({g.n_clips} clips with mirrors) of {len(files(args.db))} files "
-        f"in {t_db:.1f} s; test: {len(ws)} windows of {len(clips)} files"
+        f"in {bench.seconds_db:.1f} s; test: {len(ws)} windows of {bench.n_test_files} files"
     )
 
     rows = {}
     for n in args.lengths:
-        gq, gp = protocol.global_motion(sk, ws.rotations, ws.translations, joints)
         sl = slice(protocol.CONTEXT, protocol.CONTEXT + n)
         for m in args.methods:
             t1 = time.perf_counter()
@@ -135,46 +109,12 @@ def main(argv=None) -> int:
                         notes[j.mode] = notes.get(j.mode, 0) + 1
                     rot[i, sl] = j.clip.rotations[j.transition]
                     tr[i, sl] = j.clip.translations[j.transition]
-            pq, pp = protocol.global_motion(sk, rot, tr, joints)
             dt = time.perf_counter() - t1
-            rows[(n, m)] = {
-                "L2Q": metrics.l2q(pq[:, sl], gq[:, sl]),
-                "L2P": metrics.l2p(pp[:, sl], gp[:, sl], std),
-                "NPSS": metrics.npss(pq[:, sl], gq[:, sl]),
-                "skate": metrics.skate(
-                    pp[:, sl][..., feet, :] * 1.0, list(range(4)), ground, pp[:, protocol.CONTEXT - 1][:, feet]
-                ),
-                "ms": 1000 * dt / len(ws),
-                "notes": notes,
-            }
-        rows[(n, "truth")] = {
-            "skate": metrics.skate(
-                gp[:, sl][..., feet, :], list(range(4)), ground, gp[:, protocol.CONTEXT - 1][:, feet]
-            )
-        }
+            rows[(n, m)] = dict(lafan.scores(bench, n, rot, tr), ms=1000 * dt / len(ws), notes=notes)
+        rows[(n, "truth")] = {"skate": lafan.truth_skate(bench, n)}
         print(f"n = {n} done", file=sys.stderr)
 
-    cols = ("L2Q", "L2P", "NPSS", "skate")
-    head = (
-        f"{'n':>3} {'method':<8} "
-        + " ".join(f"{c:>8}" for c in cols)
-        + "  "
-        + " ".join(f"{c + '/int':>9}" for c in cols)
-        + f" {'ms/win':>7}"
-    )
-    print(head)
-    print("-" * len(head))
-    for n in args.lengths:
-        base = rows.get((n, "interp"))
-        for m in args.methods:
-            r = rows[(n, m)]
-            ratio = " ".join(f"{r[c] / base[c]:>9.4f}" if base and base[c] else f"{'':>9}" for c in cols)
-            extra = "  " + ", ".join(f"{k}: {v}" for k, v in r["notes"].items()) if r["notes"] else ""
-            print(
-                f"{n:>3} {m:<8} " + " ".join(f"{r[c]:>8.4g}" for c in cols) + "  " + ratio + f" {r['ms']:>7.1f}" + extra
-            )
-        print(f"{n:>3} {'truth':<8} {'':>8} {'':>8} {'':>8} {rows[(n, 'truth')]['skate']:>8.4g}")
-    print("skate in cm/frame; L2P on positions / the database's per-coordinate std; ratios against interp")
+    lafan.print_table(rows, args.lengths, args.methods)
     return 0
 
 

@@ -1,0 +1,101 @@
+"""A trained in-betweening model (seam train-inbetween) on the LAFAN1 in-betweening
+benchmark, scored exactly as bench/transition.py scores the searched methods (bench/lafan.py:
+test windows from the subject-4 files, std from the subject-1-3 database's windows):
+L2Q, L2P, NPSS and foot skate of interpolation and of the model at n = 5, 15, 30, 45, the
+ratios against interpolation, the milliseconds per window (filled in batches, and one
+window alone), and the learning curve the model file records.
+
+    .venv/bin/python bench/learned.py MODEL [--lengths 5 15 30 45] [--limit N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import lafan  # noqa: E402
+
+from core import io  # noqa: E402
+from core.learn import check, evaluate, fill, load  # noqa: E402
+from core.transition import protocol  # noqa: E402
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("model")
+    ap.add_argument("--lengths", type=int, nargs="+", default=list(protocol.LENGTHS))
+    ap.add_argument("--limit", type=int, default=0, help="use every k-th window only (0: all)")
+    ap.add_argument("--test", default="4", help="test subjects (default 4)")
+    ap.add_argument("--db", default="123", help="database subjects, for the std (default 1, 2, 3)")
+    ap.add_argument("--cache", default=None)
+    args = ap.parse_args(argv)
+    if not lafan.DATA.is_dir():
+        print(f"the LAFAN1 files are not at {lafan.DATA}")
+        return 1
+    try:
+        model = load(args.model)
+        check(model, io.load(lafan.files(args.test)[0]))
+    except (io.FormatError, ValueError) as e:
+        print(e)
+        return 1
+    if model.sizes.context != protocol.CONTEXT:
+        print(f"the model reads {model.sizes.context} context frames, the protocol gives {protocol.CONTEXT}")
+        return 1
+    bench = lafan.setup(args.db, args.test, args.limit, args.cache)
+    ws = bench.windows
+    tr_info = model.info.get("training", {})
+    print(
+        f"model: {model.n_parameters} parameters, {tr_info.get('steps')} steps in "
+        f"{tr_info.get('minutes', 0):.1f} min on {model.info.get('data', {}).get('clips')} clips; "
+        f"test: {len(ws)} windows of {bench.n_test_files} files"
+    )
+    rows = {}
+    for n in args.lengths:
+        if n > model.sizes.max_missing:
+            print(f"n = {n}: the model fills at most {model.sizes.max_missing} frames", file=sys.stderr)
+            continue
+        sl = slice(protocol.CONTEXT, protocol.CONTEXT + n)
+        t1 = time.perf_counter()
+        rot, tr = ws.rotations.copy(), ws.translations.copy()
+        rot[:, sl], tr[:, sl] = protocol.interpolation(ws.rotations, ws.translations, n)
+        rows[(n, "interp")] = dict(lafan.scores(bench, n, rot, tr), ms=1000 * (time.perf_counter() - t1) / len(ws))
+        t1 = time.perf_counter()
+        rot, tr = evaluate.filled(model, ws, n)
+        rows[(n, "learned")] = dict(lafan.scores(bench, n, rot, tr), ms=1000 * (time.perf_counter() - t1) / len(ws))
+        C = protocol.CONTEXT
+        args1 = (ws.rotations[0, :C], ws.translations[0, :C], ws.rotations[0, C + n], ws.translations[0, C + n], n)
+        fill(model, *args1)
+        times = []
+        for _ in range(20):
+            t0 = time.perf_counter()
+            fill(model, *args1)
+            times.append(time.perf_counter() - t0)
+        for m in ("interp", "learned"):
+            rows[(n, m)]["notes"] = {}
+        rows[(n, "learned")]["notes"] = {
+            "one window alone (ms, median of 20)": round(1000 * float(np.median(times)), 2)
+        }
+        rows[(n, "truth")] = {"skate": lafan.truth_skate(bench, n)}
+        print(f"n = {n} done", file=sys.stderr)
+    lengths = [n for n in args.lengths if (n, "learned") in rows]
+    lafan.print_table(rows, lengths, ("interp", "learned"))
+    curve = tr_info.get("curve") or []
+    if curve:
+        gap = tr_info.get("curve_gap_frames")
+        print(f"learning curve (L2P of {gap}-frame gaps on the --val windows given to training):")
+        for c in curve:
+            print(
+                f"  {c['minutes']:6.1f} min  step {c['step']:>6}  L2P {c['l2p']:.4f}  ({c['ratio']:.3f}x interpolation)"
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
