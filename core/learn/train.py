@@ -294,14 +294,17 @@ class Trainer:
         self.opt.load_state_dict(sd)
 
 
-def seconds_per_step(trainer: Trainer, steps: int = 6) -> float:
-    """What a step takes on this machine: measured on a copy (the trainer is not moved)."""
+def seconds_per_step(trainer: Trainer, steps: int = 10) -> float:
+    """What a step takes on this machine: measured on a copy (the trainer is not moved),
+    after three steps that warm the allocator up (the first steps are the slowest: timed
+    from the first, a budget of 2.8 min trained 2.4)."""
     twin = copy.copy(trainer)
     twin.net = copy.deepcopy(trainer.net)
     twin.opt = torch.optim.Adam(twin.net.parameters(), lr=trainer.settings.lr)
     twin.losses = []
     twin.step = trainer.step
-    twin.train_step()  # the first step allocates
+    for _ in range(3):
+        twin.train_step()
     t0 = time.perf_counter()
     for _ in range(steps):
         twin.train_step()
