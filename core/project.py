@@ -7,11 +7,14 @@
                                    "pick": null, "shape": "linear", "foot_alternating": true,
                                    "foot_lock": true}, ...]},
      "database": "takes" or null,
+     "model": "takes.seamnn" or null,
      "settings": {...}}
 
 Paths are relative to the project file's folder (absolute where there is no relative way,
-another drive). "length" and "searched_for" are frames or "auto"; "pick" is null (the
-best pieces averaged) or the rank of the piece used alone. "settings" is whatever the
+another drive). "model" is the in-betweening model (seam train-inbetween) the
+transitions of mode "learned" use; a project without the key has none. "length" and
+"searched_for" are frames or "auto"; "pick" is null (the best pieces averaged) or the rank
+of the piece used alone. "settings" is whatever the
 editor keeps (view, dials), given back as read. Saving is atomic; reading a file that is
 not a project, or one with a wrong field, is one ProjectError naming the file (and the line,
 for bad JSON) and the field.
@@ -45,6 +48,7 @@ class Project:
     sequence: Sequence = field(default_factory=Sequence)
     database: str | None = None  # absolute folder
     settings: dict = field(default_factory=dict)
+    model: str | None = None  # absolute path of the in-betweening model file
 
 
 def _relative(path: str, folder: str) -> str:
@@ -85,6 +89,7 @@ def to_dict(project: Project, folder: str) -> dict:
             ],
         },
         "database": _relative(project.database, folder) if project.database else None,
+        "model": _relative(project.model, folder) if project.model else None,
         "settings": project.settings,
     }
 
@@ -198,10 +203,19 @@ def loads(text: str, path) -> Project:
     db = d.get("database")
     if db is not None and (not isinstance(db, str) or not db.strip()):
         r.fail(f'"database" must be a folder or null, not {json.dumps(db)}')
+    model = d.get("model")
+    if model is not None and (not isinstance(model, str) or not model.strip()):
+        r.fail(f'"model" must be a model file or null, not {json.dumps(model)}')
     settings = d.get("settings", {})
     if not isinstance(settings, dict):
         r.fail(f'"settings" must be an object, not {json.dumps(settings)}')
-    return Project(clips, Sequence(tuple(cuts), tuple(transitions)), _absolute(db, folder) if db else None, settings)
+    return Project(
+        clips,
+        Sequence(tuple(cuts), tuple(transitions)),
+        _absolute(db, folder) if db else None,
+        settings,
+        _absolute(model, folder) if model else None,
+    )
 
 
 def load(path) -> Project:

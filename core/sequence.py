@@ -29,7 +29,7 @@ from .transition.placement import place_motion
 from .transition.seams import SHAPES, Seams
 from .transition.warnings import Warning
 
-MODES = ("direct", "search", "graph")
+MODES = make.MODES  # direct, search, graph, learned
 CONTEXT_S = 1.0  # seconds of each clip around a cut point a transition is made from
 LEVEL_PERCENTILE = 99.0  # a transition frame beyond the cuts' own level at this percentile is flagged
 
@@ -278,10 +278,14 @@ def _same_skeleton(a: Clip, b: Clip) -> bool:
 class Renderer:
     """Renders sequences over a bin of clips, remembering transitions between renders.
     `clips[i]` is the bin's clip i (None: missing, its cuts are left out); `database` is
-    where search and graph take pieces from (None: they join directly, and say so)."""
+    where search and graph take pieces from, `model` the in-betweening model learned
+    transitions are made with (None: they join directly, and say so)."""
 
-    def __init__(self, database: Database | None = None, top_k: int = join.TOP_K, average: int = join.AVERAGE):
+    def __init__(
+        self, database: Database | None = None, top_k: int = join.TOP_K, average: int = join.AVERAGE, model=None
+    ):
         self.database = database
+        self.model = model
         self.top_k = top_k
         self.average = average
         self._blends: dict = {}
@@ -297,6 +301,12 @@ class Renderer:
             self._blends.clear()
             self._pieces.clear()
             self._context.clear()
+
+    def set_model(self, model) -> None:
+        """The in-betweening model (core.learn.model.Model) learned transitions use."""
+        if model is not self.model:
+            self.model = model
+            self._blends.clear()
 
     def forget(self) -> None:
         self._blends.clear()
@@ -364,7 +374,7 @@ class Renderer:
 
     def _blend(self, t: Transition, a: Clip, a_out: int, b: Clip, b_in: int) -> _Blend:
         ends_key = (id(a), a_out, id(b), b_in)
-        key = (ends_key, t, id(self.database), self.average)
+        key = (ends_key, t, id(self.database), id(self.model), self.average)
         hit = self._blends.get(key)
         if hit is not None and hit[0] is a and hit[1] is b:
             return hit[2]
@@ -383,6 +393,7 @@ class Renderer:
             average_k=self.average,
             ends=ends,
             held_to=(a, a_out, b, b_in),  # as the warnings are: the clips either side of the cut
+            model=self.model,
         )
         span = result.transition
         chosen = result.pieces[0] if result.pieces else None

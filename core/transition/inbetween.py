@@ -24,6 +24,7 @@ from ..clip import Clip, Markers
 from ..io.bvh import channel_values
 
 SPEC = "windows.json"
+MODES = ("direct", "search", "graph", "learned")
 
 
 class SpecError(Exception):
@@ -132,10 +133,11 @@ def load_windows(folder, spec: Spec) -> list[tuple[Window, bytes, Clip]]:
     return out
 
 
-def fill(clip: Clip, w: Window, db, mode: str, seams=None):
-    """The placeholder frames filled from the window's context, target and the database:
-    local rotations (n, J, 4), translations (n, J, 3), and the Join made."""
-    from . import graph, join
+def fill(clip: Clip, w: Window, db, mode: str, seams=None, model=None):
+    """The placeholder frames filled from the window's context, target and the database (or,
+    in mode "learned", the model): local rotations (n, J, 4), translations (n, J, 3), and
+    the Join made. A model not made for the clip joins directly and says why."""
+    from . import graph, join, learned
     from .seams import Seams
 
     seams = seams or Seams()
@@ -143,7 +145,15 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None):
     a.name = f"{w.name} context"
     b = clip.slice(w.target, w.target + 1)
     b.name = f"{w.name} target"
-    if mode == "direct":
+    group = db.group_for(clip.skeleton) if db is not None else None
+    notes: list[str] = []
+    if mode == "learned" and (model is None or not learned.usable(model, clip, w.n, notes)):
+        mode = "direct"
+        if model is None:
+            notes.append("no in-betweening model: joined directly")
+    if mode == "learned":
+        j = learned.joined(a, w.first - 1, b, 0, model, w.n, seams, b_fixed=True, group=group)
+    elif mode == "direct":
         j = join.direct(
             a,
             w.first - 1,
@@ -152,14 +162,15 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None):
             w.n,
             seams,
             b_fixed=True,
-            group=db.group_for(clip.skeleton) if db is not None else None,
+            group=group,
+            notes=notes,
         )
     elif mode == "search":
         j = join.searched(a, w.first - 1, b, 0, db, w.n, seams, b_fixed=True)
     elif mode == "graph":
         j = graph.joined(a, w.first - 1, b, 0, db, w.n, seams, b_fixed=True)
     else:
-        raise ValueError(f"mode is direct, search or graph, not {mode!r}")
+        raise ValueError(f"mode is one of {', '.join(MODES)}, not {mode!r}")
     return j.clip.rotations[j.transition], j.clip.translations[j.transition], j
 
 

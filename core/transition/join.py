@@ -152,7 +152,9 @@ def peak_pop(j: Join, a: Clip, sources: tuple[np.ndarray, np.ndarray]) -> tuple[
     return float(r[k]), k
 
 
-def unless_it_pops(j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join) -> tuple[Join, list]:
+def unless_it_pops(
+    j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join, what: str = "the pieces found"
+) -> tuple[Join, list]:
     """A searched join and its warnings (warnings.check against the clips a and b), or the
     direct join (`direct_join()`, made only if needed) and its, where the pieces pop a joint
     past metrics.POP and the direct join pops less: the pieces of a database that has
@@ -171,7 +173,7 @@ def unless_it_pops(j: Join, a: Clip, a_out: int, b: Clip, b_in: int, direct_join
     if got >= worst:
         return j, found
     name = a.skeleton.names[int(np.argmax(pop))]
-    d.notes.append(f"the pieces found popped {name} {worst:.1f}x its peak in A and B: joined directly ({got:.1f}x)")
+    d.notes.append(f"{what} popped {name} {worst:.1f}x its peak in A and B: joined directly ({got:.1f}x)")
     return d, found_d
 
 

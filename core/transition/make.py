@@ -8,8 +8,11 @@ search, graph  the pieces found (find_pieces: join.find or graph.find), the `pic
                where one is picked, else the best averaged; joined through them
                (join.from_pieces) unless they are not usable (piece.usable) or pop where
                the direct join pops less (join.unless_it_pops)
-direct         join.direct; also what search and graph fall back to, and what a transition
-               is without a motion database
+learned        the frames a model trained on the user's clips makes (learned.joined,
+               core.learn), unless the model is not for this clip or this length, or its
+               frames pop where the direct join pops less
+direct         join.direct; also what the others fall back to, and what a transition is
+               without a motion database (search, graph) or a model (learned)
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ..clip import Clip
-from . import graph, join
+from ..learn.model import Model
+from . import graph, join, learned
 from .assembly import Join
 from .database import Database, Group
 from .ends import Ends
@@ -25,7 +29,7 @@ from .piece import usable
 from .seams import Seams
 from .warnings import Warning, check
 
-MODES = ("direct", "search", "graph")
+MODES = ("direct", "search", "graph", "learned")
 
 # what a search finds: the pieces (best first), the group searched, notes, the length
 Found = tuple[list, Group | None, list[str], int]
@@ -63,6 +67,7 @@ def transition(
     ends: Ends | None = None,
     held_to: tuple[Clip, int, Clip, int] | None = None,
     top_k: int = join.TOP_K,
+    model: Model | None = None,
 ) -> tuple[Join, list[Warning]]:
     """The transition from A's frame a_out to B's frame b_in in `mode` ("direct", "search" or
     "graph"), `length` frames long (None: chosen, by the best piece or by join.direct), and
@@ -71,14 +76,28 @@ def transition(
     through alone (None: the first `average_k` are averaged). `ends`: ends.ends_of() the
     same cut points, if known. `held_to`: the clips and cut points the join's pops and
     warnings are held to, where A and B are the context cut from them (default: A and B).
-    B is never fixed here (an in-betweening target is join.searched's)."""
+    `model`: the in-betweening model of mode "learned" (core.learn). B is never fixed here
+    (an in-betweening target is join.searched's)."""
     if mode not in MODES:
         raise ValueError(f"a transition's mode is one of {', '.join(MODES)}, not {mode!r}")
     held = held_to if held_to is not None else (a, a_out, b, b_in)
     notes: list[str] = []
     result: Join | None = None
     warnings: list[Warning] | None = None
-    if mode != "direct" and database is None:
+    group = database.group_for(a.skeleton) if database is not None else None
+    if mode == "learned":
+        if model is None:
+            notes.append("no in-betweening model: joined directly")
+        elif learned.usable(model, a, length, notes):
+            L = learned.length_of(model, length)
+            result = learned.joined(a, a_out, b, b_in, model, L, seams, group=group, notes=notes, ends=ends)
+            result, warnings = join.unless_it_pops(
+                result,
+                *held,
+                lambda: join.direct(a, a_out, b, b_in, length, seams, group=group, notes=list(notes), ends=ends),
+                "the model's frames",
+            )
+    elif mode != "direct" and database is None:
         notes.append("no motion database: joined directly")
     elif mode != "direct":
         assert database is not None
@@ -99,7 +118,6 @@ def transition(
                 lambda: join.direct(a, a_out, b, b_in, length, seams, group=g, notes=list(notes), ends=ends),
             )
     if result is None:
-        group = database.group_for(a.skeleton) if database is not None else None
         result = join.direct(a, a_out, b, b_in, length, seams, group=group, notes=notes, ends=ends)
     if warnings is None:
         warnings = check(result.clip, result.first, result.length, *held)

@@ -1,0 +1,123 @@
+"""Learned transitions (issue 25) as the rest of Seam uses them: make.transition's mode
+"learned" (what a sequence and `seam transition` call), `seam inbetween --mode learned` and
+`seam sequence --model`, on the demo clips with a model made here. A model whose output
+layer is zero makes exactly the interpolation baseline (tests/core/test_learn.py), so what
+is checked here is the plumbing: B placed as direct places it, A's and B's frames kept, the
+feet locked, the warnings made, and every case a model cannot serve joined directly with a
+note saying why."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from core import demo
+from core import project as proj
+from core.io import bvh
+from core.learn import save
+from core.learn.model import Architecture, Model, initial_weights
+from core.learn.windows import Sizes, Source
+from core.sequence import Cut, Renderer, Sequence, Transition
+from core.transition import database, make
+from core.transition.seams import Seams
+from tests.conftest import one_line, seam
+
+TINY = Architecture(d_model=32, layers=1, heads=2, ff=64)
+
+
+@pytest.fixture(scope="module")
+def clips():
+    return [d.clip for d in demo.demos(fps=30.0)]
+
+
+@pytest.fixture(scope="module")
+def model(clips, tmp_path_factory) -> Model:
+    db = database.build(clips, cache_dir=tmp_path_factory.mktemp("cache"))
+    source = Source.of_group(next(iter(db.groups.values())))
+    w = initial_weights(TINY, len(source.rig.joints), np.random.default_rng(0))
+    return Model(source.rig, Sizes.at(source.fps), TINY, np.array([10.0, 2.0, 10.0]), w, {}, "tiny.seamnn")
+
+
+def test_a_learned_transition_keeps_a_and_b_and_is_checked(clips, model):
+    a, b = clips
+    j, warnings = make.transition(a, 200, b, 100, "learned", 20, Seams(), None, model=model)
+    assert j.mode in ("learned", "direct") and j.length == 20 and j.first == 201
+    if j.mode == "direct":  # the model's frames popped where direct's did not: said so
+        assert any("popped" in n for n in j.notes), j.notes
+    assert np.allclose(j.clip.rotations[:201], a.rotations[:201])
+    rest = j.clip.rotations[221:]
+    assert len(rest) == b.n_frames - 100
+    assert np.allclose(rest[:, 1:], b.rotations[100:, 1:]) or np.allclose(rest[:, 1:], -b.rotations[100:, 1:])
+    assert np.isfinite(j.clip.rotations).all() and np.allclose(np.linalg.norm(j.clip.rotations, axis=-1), 1.0)
+    assert isinstance(warnings, list)
+
+
+def test_what_a_model_cannot_serve_is_joined_directly_and_said(clips, model):
+    a, b = clips
+    j, _ = make.transition(a, 200, b, 100, "learned", 20, Seams(), None, model=None)
+    assert j.mode == "direct" and any("no in-betweening model" in n for n in j.notes)
+    too_long = model.sizes.max_missing + 1
+    j, _ = make.transition(a, 200, b, 100, "learned", too_long, Seams(), None, model=model)
+    assert j.mode == "direct" and any(f"{too_long} frames" in n for n in j.notes), j.notes
+    fast = [d.clip for d in demo.demos(fps=60.0)]
+    j, _ = make.transition(fast[0], 400, fast[1], 200, "learned", 40, Seams(), None, model=model)
+    assert j.mode == "direct" and any("60 fps" in n for n in j.notes), j.notes
+
+
+def test_a_sequence_of_learned_transitions(clips, model):
+    seq = Sequence((Cut(0, 0, 200), Cut(1, 50, 200)), (Transition("learned", 20),))
+    r = Renderer(model=model).render(seq, clips)
+    assert r.transitions[0].mode in ("learned", "direct") and r.transitions[0].frames == 20
+    plain = Renderer().render(seq, clips)
+    assert plain.transitions[0].mode == "direct"
+
+
+def test_the_commands_take_a_model(clips, model, tmp_path):
+    path = tmp_path / "tiny.seamnn"
+    save(path, model)
+    a, b = tmp_path / "a.bvh", tmp_path / "b.bvh"
+    bvh.write(clips[0], a)
+    bvh.write(clips[1], b)
+    out = tmp_path / "t.bvh"
+    r = seam("transition", a, b, "--a-out", 200, "--b-in", 100, "--length", 20, "--model", path, "-o", out, "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    assert rep["mode"] in ("learned", "direct")
+    line = one_line(seam("transition", a, b, "--mode", "learned", "-o", tmp_path / "x.bvh"), 2)
+    assert "--mode learned needs --model" in line
+    line = one_line(seam("transition", a, b, "--model", tmp_path / "none.seamnn", "-o", tmp_path / "x.bvh"), 1)
+    assert "none.seamnn" in line
+    # a sequence with a model keeps it in its project, and render-sequence uses it
+    project = tmp_path / "s.seamproj"
+    r = seam(
+        "sequence",
+        f"{a}@0:200",
+        f"{b}@50:200",
+        "--length",
+        20,
+        "--model",
+        path,
+        "-o",
+        tmp_path / "s.bvh",
+        "--project",
+        project,
+    )
+    assert r.returncode == 0, r.stderr
+    assert proj.load(project).model == str(path)
+    r = seam("render-sequence", project, "-o", tmp_path / "s2.bvh")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "s.bvh").read_bytes() == (tmp_path / "s2.bvh").read_bytes()
+
+
+def test_inbetween_fills_a_window_with_the_model(clips, model):
+    from core.transition import inbetween
+
+    c = clips[0].slice(0, 31)
+    w = inbetween.Window("w", 20, 31, 10, 29, 30)  # context 0-9, frames 10-29 to fill, target 30
+    rot, tr, j = inbetween.fill(c, w, None, "learned", Seams(foot_lock=False), model=model)
+    assert j.mode == "learned" and rot.shape == (20, c.n_joints, 4) and tr.shape == (20, c.n_joints, 3)
+    assert np.allclose(j.clip.rotations[:10], c.rotations[:10]) and np.isfinite(rot).all()
+    _, _, d = inbetween.fill(c, w, None, "learned", Seams(), model=None)
+    assert d.mode == "direct" and any("no in-betweening model" in n for n in d.notes)
