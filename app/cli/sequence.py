@@ -54,13 +54,24 @@ def _snap_line(s) -> str:
     )
 
 
-def _render_and_write(project, clips, db, output: str, as_json: bool, progress: bool, extra=None) -> int:
+def _model(path: str | None):
+    """The in-betweening model at `path` (None: none), or a message when it cannot be used."""
+    if path is None:
+        return None, None
+    from app.cli.transition import _open_model
+
+    return _open_model(path)
+
+
+def _render_and_write(project, clips, db, output: str, as_json: bool, progress: bool, extra=None, model=None) -> int:
     from core import io
     from core.sequence import Renderer, SequenceError
 
     bar = _bar(max(len(project.sequence.transitions), 1), "transition", progress)
     try:
-        rendered = Renderer(db).render(project.sequence, clips, lambda done, total: _at(bar, done, "blending"))
+        rendered = Renderer(db, model=model).render(
+            project.sequence, clips, lambda done, total: _at(bar, done, "blending")
+        )
     except SequenceError as e:
         bar.close()
         _fail(str(e))
@@ -115,7 +126,13 @@ def cmd_sequence(argv) -> int:
     p.add_argument("pieces", nargs="+", metavar="PIECE")
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
     p.add_argument("--db", metavar="DIR", help="folder of capture files the transition pieces come from")
-    p.add_argument("--mode", choices=MODES, default=None, help="direct, search or graph (default: search with --db)")
+    p.add_argument(
+        "--mode",
+        choices=MODES,
+        default=None,
+        help="direct, search, graph or learned (default: learned with --model, else search with --db, else direct)",
+    )
+    p.add_argument("--model", metavar="MODEL", help="the in-betweening model (seam train-inbetween) of --mode learned")
     p.add_argument("--length", default="auto", metavar="L|auto", help="transition frames, or auto (default)")
     p.add_argument(
         "--snap",
@@ -131,9 +148,12 @@ def cmd_sequence(argv) -> int:
     if args.snap is not None and not args.snap > 0:
         _fail(f"--snap {args.snap:g}: the seconds a cut may move are more than 0")
         return 2
-    mode = args.mode or ("search" if args.db else "direct")
-    if mode != "direct" and not args.db:
+    mode = args.mode or ("learned" if args.model else "search" if args.db else "direct")
+    if mode in ("search", "graph") and not args.db:
         _fail(f"--mode {mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
+        return 2
+    if mode == "learned" and not args.model:
+        _fail("--mode learned needs --model MODEL (seam train-inbetween makes one); --mode direct needs none")
         return 2
     length, problem = _length(args.length)
     if problem:
@@ -181,9 +201,18 @@ def cmd_sequence(argv) -> int:
     if problem:
         _fail(problem)
         return 1
-    project = proj.Project(paths, seq, os.path.abspath(args.db) if args.db else None)
+    model, problem = _model(args.model)
+    if problem:
+        _fail(problem)
+        return 1
+    project = proj.Project(
+        paths,
+        seq,
+        os.path.abspath(args.db) if args.db else None,
+        model=os.path.abspath(args.model) if args.model else None,
+    )
     extra = {"snapped": [s.as_dict() for s in snapped]} if args.snap is not None else None
-    status = _render_and_write(project, clips, db, args.output, args.json, args.progress, extra)
+    status = _render_and_write(project, clips, db, args.output, args.json, args.progress, extra, model)
     if status == 0 and args.project:
         try:
             proj.save(project, args.project)
@@ -219,4 +248,8 @@ def cmd_render_sequence(argv) -> int:
     if problem:
         _fail(f"{args.project}: {problem}")
         return 1
-    return _render_and_write(project, clips, db, args.output, args.json, args.progress)
+    model, problem = _model(project.model)
+    if problem:
+        _fail(f"{args.project}: {problem}")
+        return 1
+    return _render_and_write(project, clips, db, args.output, args.json, args.progress, model=model)

@@ -21,6 +21,39 @@ def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
 
 
+def _model_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--model",
+        metavar="MODEL",
+        help="an in-betweening model (seam train-inbetween) for --mode learned: the frames a model trained on "
+        "your own clips makes",
+    )
+
+
+def _open_model(path):
+    """The model of --model, or None and a message when it cannot be used."""
+    from core.io import FormatError
+    from core.learn import modelfile
+
+    try:
+        return modelfile.load(path), None
+    except FileNotFoundError:
+        return None, f"{path}: no such file (the --model in-betweening model)"
+    except FormatError as e:
+        return None, str(e)
+    except OSError as e:
+        return None, f"{path}: cannot read: {e.strerror or e}"
+
+
+def _mode_needs(args) -> str | None:
+    """What the mode asked for needs and was not given, in one line."""
+    if args.mode in ("search", "graph") and not args.db:
+        return f"--mode {args.mode} needs --db DIR (the clips transition pieces come from)"
+    if args.mode == "learned" and not args.model:
+        return "--mode learned needs --model MODEL (seam train-inbetween makes one)"
+    return None
+
+
 def _report(join, args, a, b, warnings=()) -> dict:
     from core.transition.distance import cm
 
@@ -75,7 +108,10 @@ def cmd_transition(argv) -> int:
         help="frames of the transition, or auto: from the best piece found (default)",
     )
     p.add_argument(
-        "--mode", choices=("direct", "search", "graph"), default=None, help="default: search with --db, direct without"
+        "--mode",
+        choices=make.MODES,
+        default=None,
+        help="default: learned with --model, else search with --db, else direct",
     )
     p.add_argument("--top-k", type=int, default=join.TOP_K, metavar="K", help="pieces looked at (default %(default)s)")
     p.add_argument(
@@ -104,6 +140,7 @@ def cmd_transition(argv) -> int:
     p.add_argument("--no-lock", action="store_true", help="no foot locking (IK) after blending")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     _db_args(p, required=False)
+    _model_args(p)
     args = p.parse_args(argv)
     if not args.output.lower().endswith(".bvh"):
         _fail(f"{args.output}: OUT must end in .bvh")
@@ -116,9 +153,10 @@ def cmd_transition(argv) -> int:
     if problem:
         _fail(problem)
         return 2
-    args.mode = args.mode or ("search" if args.db else "direct")  # the rule of seam sequence
-    if args.mode != "direct" and not args.db:
-        _fail(f"--mode {args.mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
+    args.mode = args.mode or ("learned" if args.model else "search" if args.db else "direct")  # as seam sequence
+    need = _mode_needs(args)
+    if need:
+        _fail(f"{need}; --mode direct needs none")
         return 2
     try:
         a = _load_clip(args.a, "A")
@@ -153,6 +191,12 @@ def cmd_transition(argv) -> int:
         if db is None:
             _fail(problem)
             return 1
+    model = None
+    if args.model:
+        model, problem = _open_model(args.model)
+        if model is None:
+            _fail(problem)
+            return 1
     seams = Seams(
         shape=args.seam,
         foot_alternating=not args.no_alternate,
@@ -162,7 +206,7 @@ def cmd_transition(argv) -> int:
     # the transition as a sequence makes it (core.transition.make): the same pieces, the same
     # fall back to direct where they pop, the same warnings
     j, found = make.transition(
-        a, a_out, b, b_in, args.mode, length, seams, db, average_k=args.average, top_k=args.top_k
+        a, a_out, b, b_in, args.mode, length, seams, db, average_k=args.average, top_k=args.top_k, model=model
     )
     j.notes = notes + j.notes
     try:
@@ -204,10 +248,16 @@ def cmd_inbetween(argv) -> int:
     )
     p.add_argument("input", metavar="IN_DIR")
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR")
-    p.add_argument("--mode", choices=("direct", "search", "graph"), default="search")
+    p.add_argument("--mode", choices=inbetween.MODES, default=None, help="default: learned with --model, else search")
     p.add_argument("--json", action="store_true", help="print the report as JSON: each window's mode and warnings")
-    _db_args(p, required=True)
+    _db_args(p, required=False)
+    _model_args(p)
     args = p.parse_args(argv)
+    args.mode = args.mode or ("learned" if args.model else "search")
+    need = _mode_needs(args)
+    if need:
+        _fail(need)
+        return 2
     if os.path.abspath(args.output) == os.path.abspath(args.input):
         _fail(f"{args.output}: refusing to write over the input folder")
         return 2
@@ -220,17 +270,24 @@ def cmd_inbetween(argv) -> int:
     except io.FormatError as e:
         _fail(str(e))
         return 1
-    db, problem = _open_db(args)
-    if db is None:
-        _fail(problem)
-        return 1
+    db = model = None
+    if args.db:
+        db, problem = _open_db(args)
+        if db is None:
+            _fail(problem)
+            return 1
+    if args.model:
+        model, problem = _open_model(args.model)
+        if model is None:
+            _fail(problem)
+            return 1
     bar = _bar(len(windows), "window", args.progress)
     outputs = []
     modes: dict = {}
     report = []
     for done, (w, data, clip) in enumerate(windows):
         _at(bar, done, w.name)
-        rot, tr, j = inbetween.fill(clip, w, db, args.mode)
+        rot, tr, j = inbetween.fill(clip, w, db, args.mode, model=model)
         modes[j.mode] = modes.get(j.mode, 0) + 1
         outputs.append((w.name, inbetween.rewrite(data, clip, w.first, w.last, rot, tr)))
         report.append((w, j, inbetween.warnings_of(clip, w, j)))
