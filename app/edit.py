@@ -85,10 +85,11 @@ class RenderWorker:
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout)
 
-    def submit(self, sequence: Sequence, clips: list, database, draft: bool = False) -> None:
-        """Render `sequence` next; `draft`: while dragging (fewer pieces averaged, no extras)."""
+    def submit(self, sequence: Sequence, clips: list, database, draft: bool = False, model=None) -> None:
+        """Render `sequence` next; `draft`: while dragging (fewer pieces averaged, no extras).
+        `model`: the in-betweening model of learned transitions."""
         with self._lock:
-            self._wanted = (sequence, list(clips), database, self.compare, draft)
+            self._wanted = (sequence, list(clips), database, self.compare, draft, model)
             self._closed = False
             if self._thread is None or not self._thread.is_alive():
                 self._thread = threading.Thread(target=self._loop, name="seam-render", daemon=True)
@@ -135,12 +136,12 @@ class RenderWorker:
                     if self._closed:
                         return
                     continue
-                seq, clips, db, compare, draft = self._wanted
+                seq, clips, db, compare, draft, model = self._wanted
                 self._wanted = None
                 self._busy = True
             t0 = self._last = time.perf_counter()
             try:
-                self._render(seq, clips, db, compare, t0, draft)
+                self._render(seq, clips, db, compare, t0, draft, model)
             except Cancelled:  # the extras, dropped for a newer sequence
                 pass
             except Exception as e:  # shown in the Sequence panel; the editor carries on
@@ -148,9 +149,10 @@ class RenderWorker:
             with self._lock:
                 self._busy = False
 
-    def _render(self, seq, clips, db, compare, t0, draft: bool = False) -> None:
+    def _render(self, seq, clips, db, compare, t0, draft: bool = False, model=None) -> None:
         self.renderer.set_database(db)
         self.direct_renderer.set_database(db)
+        self.renderer.set_model(model)
         self.renderer.average = DRAFT_AVERAGE if draft else join.AVERAGE
         try:
             rendered = self.renderer.render(seq, clips)
@@ -186,6 +188,8 @@ class Edit:
         self.path: str | None = None  # the project file, once saved or opened
         self.database_folder: str | None = None
         self.database = None
+        self.model_path: str | None = None  # the in-betweening model of learned transitions
+        self.model = None  # core.learn.model.Model, once read
         self.settings: dict = {}  # the editor's settings as the project file keeps them
         self.selection: tuple[str, int] | None = None  # ("cut", i) or ("transition", i)
         self.worker = RenderWorker(analyse)
@@ -282,7 +286,7 @@ class Edit:
     # --- rendering ---------------------------------------------------------------------------
 
     def request_render(self, clips: list) -> None:
-        self.worker.submit(self.sequence, clips, self.database, draft=self.dragging)
+        self.worker.submit(self.sequence, clips, self.database, draft=self.dragging, model=self.model)
 
     def poll(self) -> Result | None:
         r = self.worker.take()
@@ -297,7 +301,7 @@ class Edit:
     # --- the project file --------------------------------------------------------------------
 
     def snapshot(self, bin_paths: list) -> tuple:
-        return (self.sequence, tuple(bin_paths), self.database_folder)
+        return (self.sequence, tuple(bin_paths), self.database_folder, self.model_path)
 
     def dirty(self, bin_paths: list, snap: tuple | None = None) -> bool:
         """Unsaved changes: the project differs from what was saved or opened. Clips opened
@@ -326,7 +330,7 @@ class Edit:
                 return None, f"cut {k + 1} is of {name}, which has no file: export it (File > Export clip) and use that"
             cuts.append(replace(c, clip=index[c.clip]))
         seq = Sequence(tuple(cuts), self.sequence.transitions)
-        return proj.Project(paths, seq, self.database_folder, dict(self.settings)), None
+        return proj.Project(paths, seq, self.database_folder, dict(self.settings), self.model_path), None
 
     def autosave_path(self) -> str | None:
         if self.path is not None:

@@ -417,6 +417,8 @@ class Editor(ProjectActions):
                 self.screenshot_dialog()
             if imgui.menu_item("Motion database...", "", False)[0]:
                 self.choose_database()
+            if imgui.menu_item("In-betweening model...", "", False)[0]:
+                self.choose_model()
             imgui.separator()
             if imgui.menu_item("Quit", "Ctrl+Q", False)[0]:
                 self.quit()

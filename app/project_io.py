@@ -187,7 +187,9 @@ class ProjectActions:
         elif self.unsaved_ask is not None and not imgui.is_popup_open(title):
             self.unsaved_open = True
 
-    def _set_project(self, path, items: list[BinItem], sequence: Sequence, database: str | None, settings) -> None:
+    def _set_project(
+        self, path, items: list[BinItem], sequence: Sequence, database: str | None, settings, model: str | None = None
+    ) -> None:
         st = self.state
         for a in st.actors.values():
             a.item, a._cached = None, None
@@ -209,6 +211,10 @@ class ProjectActions:
             ed.database, ed.database_folder = None, None
             if database:
                 self.set_database(database)
+        if model != ed.model_path:
+            ed.model, ed.model_path = None, None
+            if model:
+                self.set_model(model)
         ed.mark_saved(st.bin_paths())
         st.render_sequence()
         shown = [i for i in items if i.ok]
@@ -254,7 +260,7 @@ class ProjectActions:
         self._opened_project(path, p, read_files(p.clips))
 
     def _opened_project(self, path: str, p: proj.Project, items: list[BinItem]) -> None:
-        self._set_project(path, items, p.sequence, p.database, p.settings)
+        self._set_project(path, items, p.sequence, p.database, p.settings, p.model)
         self.remember([path])
         missing = [i.name for i in items if not i.ok]
         st = self.state
@@ -377,7 +383,7 @@ class ProjectActions:
             return
         path = ed.path
         items = read_files(p.clips)
-        self._set_project(path, items, p.sequence, p.database, p.settings)
+        self._set_project(path, items, p.sequence, p.database, p.settings, p.model)
         ed._saved = None  # what was restored is not saved yet
         st.status = "Restored the autosave: save to keep it"
 
@@ -456,6 +462,41 @@ class ProjectActions:
 
         st.edit.database_folder = folder  # the project keeps it even before it is read
         st.jobs.start("database", work, on_done=done, on_error=lambda e: setattr(st, "status", f"Database: {e}"))
+
+    def choose_model(self) -> None:
+        self.ask_path(
+            "In-betweening model",
+            "a model file made by seam train-inbetween (learned transitions use it)",
+            self.set_model,
+            ("open", ["Seam in-betweening model", "*.seamnn"], False),
+        )
+
+    def set_model(self, path: str) -> None:
+        """Read the in-betweening model of learned transitions (off the UI thread)."""
+        from core.learn import modelfile
+
+        st = self.state
+        path = os.path.abspath(path)
+        for j in st.jobs.running:
+            if j.name == "model":
+                j.cancel()
+
+        def done(model):
+            st.edit.model, st.edit.model_path = model, path
+            s = model.sizes
+            st.status = (
+                f"In-betweening model: {os.path.basename(path)}, {model.n_joints} joints at {s.fps:g} fps, "
+                f"gaps up to {s.max_missing / s.fps:g} s"
+            )
+            st.render_sequence()
+
+        st.edit.model_path = path  # the project keeps it even before it is read
+        st.jobs.start(
+            "model",
+            lambda job: modelfile.load(path),
+            on_done=done,
+            on_error=lambda e: setattr(st, "status", f"In-betweening model: {e}"),
+        )
 
     # --- clips, results and screenshots -------------------------------------------------------
 

@@ -86,7 +86,7 @@ def _database(state: AppState, actions) -> None:
         _tip(ed.database_folder or "")
     elif state.jobs.busy("database"):
         imgui.text_disabled("database: reading...")
-    elif any(t.mode != "direct" for t in ed.sequence.transitions):
+    elif any(t.mode in ("search", "graph") for t in ed.sequence.transitions):
         imgui.text_colored(WARN, "no database: search joins directly")
     else:
         imgui.text_disabled("no database (direct needs none)")
@@ -94,6 +94,21 @@ def _database(state: AppState, actions) -> None:
     if imgui.small_button("Database..."):
         actions.choose_database()
     _tip("The folder of capture files transition pieces are searched in (File > Motion database...)")
+    learned = any(t.mode == "learned" for t in ed.sequence.transitions)
+    if ed.model is not None:
+        s = ed.model.sizes
+        imgui.text_disabled(f"model: {ed.model.n_joints} joints, {s.fps:g} fps")
+        _tip(ed.model_path or "")
+    elif state.jobs.busy("model"):
+        imgui.text_disabled("model: reading...")
+    elif learned:
+        imgui.text_colored(WARN, "no model: learned joins directly")
+    else:
+        imgui.text_disabled("no model (only learned needs one)")
+    imgui.same_line()
+    if imgui.small_button("Model..."):
+        actions.choose_model()
+    _tip("The in-betweening model learned transitions use (File > In-betweening model...)")
 
 
 def _cut(state: AppState, i: int) -> None:
@@ -139,13 +154,15 @@ def _transition(state: AppState, i: int) -> None:
     span = next((s for s in ed.rendered.transitions if s.index == i), None) if ed.rendered is not None else None
     up_to_date = ed.result is not None and ed.result.sequence == seq
     imgui.text(f"Transition {i + 1}")
-    for m in MODES:
-        imgui.same_line()
+    for k, m in enumerate(MODES):
+        if k:
+            imgui.same_line()
         if imgui.radio_button(m, t.mode == m) and t.mode != m:
             state.edit_sequence(seq.with_transition(i, mode=m), f"transition mode {m}")
     _tip(
         "direct: interpolate A's end into B's start; search: a piece of the database between them;\n"
-        "graph: a path through the motion graph"
+        "graph: a path through the motion graph; learned: frames the in-betweening model makes\n"
+        "(File > In-betweening model..., trained on your clips by seam train-inbetween)"
     )
     auto = t.length is None
     changed, auto_now = imgui.checkbox("auto length", auto)
