@@ -82,6 +82,14 @@ class _Interrupt:
 def cmd_train_inbetween(argv) -> int:
     args = _parser().parse_args(argv)
     try:
+        return _train(args)
+    except KeyboardInterrupt:  # before the training loop (reading the clips, timing a step)
+        _fail("interrupted before training began: nothing was written")
+        return 130
+
+
+def _train(args) -> int:
+    try:
         import torch
     except ImportError:
         _fail(INSTALL)
