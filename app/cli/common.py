@@ -177,3 +177,33 @@ def _workers(args) -> int | None:
         _fail(f"--workers must be 1 or more, got {args.workers}")
         return None
     return args.workers
+
+
+def _open_model(path):
+    """The model of --model, or None and a message when it cannot be used."""
+    from core.io import FormatError
+    from core.learn import modelfile
+
+    try:
+        return modelfile.load(path), None
+    except FileNotFoundError:
+        return None, f"{path}: no such file (the --model in-betweening model)"
+    except FormatError as e:
+        return None, str(e)
+    except OSError as e:
+        return None, f"{path}: cannot read: {e.strerror or e}"
+
+
+def default_mode(db, model) -> str:
+    """The transition commands' mode when none is given: learned with a model, else search
+    with a database, else direct."""
+    return "learned" if model else "search" if db else "direct"
+
+
+def _mode_needs(mode: str, db, model) -> str | None:
+    """What the mode asked for needs and was not given, in one line."""
+    if mode in ("search", "graph") and not db:
+        return f"--mode {mode} needs --db DIR (the clips transition pieces come from)"
+    if mode == "learned" and not model:
+        return "--mode learned needs --model MODEL (seam train-inbetween makes one)"
+    return None

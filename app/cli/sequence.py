@@ -7,7 +7,19 @@ import argparse
 import json
 import os
 
-from app.cli.common import COMMANDS, _at, _bar, _fail, _length, _open_db, _warning_line, frame_range
+from app.cli.common import (
+    COMMANDS,
+    _at,
+    _bar,
+    _fail,
+    _length,
+    _mode_needs,
+    _open_db,
+    _open_model,
+    _warning_line,
+    default_mode,
+    frame_range,
+)
 
 
 def parse_piece(text: str) -> tuple[str, int | None, int | None]:
@@ -58,8 +70,6 @@ def _model(path: str | None):
     """The in-betweening model at `path` (None: none), or a message when it cannot be used."""
     if path is None:
         return None, None
-    from app.cli.transition import _open_model
-
     return _open_model(path)
 
 
@@ -148,12 +158,10 @@ def cmd_sequence(argv) -> int:
     if args.snap is not None and not args.snap > 0:
         _fail(f"--snap {args.snap:g}: the seconds a cut may move are more than 0")
         return 2
-    mode = args.mode or ("learned" if args.model else "search" if args.db else "direct")
-    if mode in ("search", "graph") and not args.db:
-        _fail(f"--mode {mode} needs --db DIR (the clips transition pieces come from); --mode direct needs none")
-        return 2
-    if mode == "learned" and not args.model:
-        _fail("--mode learned needs --model MODEL (seam train-inbetween makes one); --mode direct needs none")
+    mode = args.mode or default_mode(args.db, args.model)
+    need = _mode_needs(mode, args.db, args.model)
+    if need:
+        _fail(f"{need}; --mode direct needs none")
         return 2
     length, problem = _length(args.length)
     if problem:

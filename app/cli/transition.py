@@ -9,7 +9,19 @@ import os
 
 import numpy as np
 
-from app.cli.common import COMMANDS, _at, _bar, _fail, _length, _load_clip, _open_db, _warning_line
+from app.cli.common import (
+    COMMANDS,
+    _at,
+    _bar,
+    _fail,
+    _length,
+    _load_clip,
+    _mode_needs,
+    _open_db,
+    _open_model,
+    _warning_line,
+    default_mode,
+)
 
 
 def _db_args(p: argparse.ArgumentParser, required: bool) -> None:
@@ -28,30 +40,6 @@ def _model_args(p: argparse.ArgumentParser) -> None:
         help="an in-betweening model (seam train-inbetween) for --mode learned: the frames a model trained on "
         "your own clips makes",
     )
-
-
-def _open_model(path):
-    """The model of --model, or None and a message when it cannot be used."""
-    from core.io import FormatError
-    from core.learn import modelfile
-
-    try:
-        return modelfile.load(path), None
-    except FileNotFoundError:
-        return None, f"{path}: no such file (the --model in-betweening model)"
-    except FormatError as e:
-        return None, str(e)
-    except OSError as e:
-        return None, f"{path}: cannot read: {e.strerror or e}"
-
-
-def _mode_needs(args) -> str | None:
-    """What the mode asked for needs and was not given, in one line."""
-    if args.mode in ("search", "graph") and not args.db:
-        return f"--mode {args.mode} needs --db DIR (the clips transition pieces come from)"
-    if args.mode == "learned" and not args.model:
-        return "--mode learned needs --model MODEL (seam train-inbetween makes one)"
-    return None
 
 
 def _report(join, args, a, b, warnings=()) -> dict:
@@ -153,8 +141,8 @@ def cmd_transition(argv) -> int:
     if problem:
         _fail(problem)
         return 2
-    args.mode = args.mode or ("learned" if args.model else "search" if args.db else "direct")  # as seam sequence
-    need = _mode_needs(args)
+    args.mode = args.mode or default_mode(args.db, args.model)  # as seam sequence
+    need = _mode_needs(args.mode, args.db, args.model)
     if need:
         _fail(f"{need}; --mode direct needs none")
         return 2
@@ -254,7 +242,7 @@ def cmd_inbetween(argv) -> int:
     _model_args(p)
     args = p.parse_args(argv)
     args.mode = args.mode or ("learned" if args.model else "search")
-    need = _mode_needs(args)
+    need = _mode_needs(args.mode, args.db, args.model)
     if need:
         _fail(need)
         return 2

@@ -4,35 +4,30 @@ model kept in the project saved."""
 
 from __future__ import annotations
 
-import numpy as np
 from imgui_bundle.immapp import testing
 
 from app.main import Editor
 from core import project as proj
 from core.learn import save
-from core.learn.model import Architecture, Model, initial_weights
-from core.learn.windows import Sizes, Source
+from core.learn.model import Model
+from core.learn.windows import Source
 from core.sequence import Cut, Sequence, Transition
 from core.transition import database
 from tests.app.drive import answer_path, run, settle
+from tests.core.learn_fixtures import tiny_model
 from tests.core.transition_fixtures import demo_clips, write_demo_folder
 
-TINY = Architecture(d_model=32, layers=1, heads=2, ff=64)
 
-
-def tiny_model(clips, cache) -> Model:
-    """A model of the demo skeleton at the demo's rate; its output layer is zero, so it makes
-    the interpolation baseline (the plumbing is under test here, not the learning)."""
-    group = next(iter(database.build(clips, cache_dir=cache).groups.values()))
-    source = Source.of_group(group)
-    w = initial_weights(TINY, len(source.rig.joints), np.random.default_rng(0))
-    return Model(source.rig, Sizes.at(source.fps), TINY, np.array([10.0, 2.0, 10.0]), w, {}, "tiny.seamnn")
+def model_of(clips, cache) -> Model:
+    """The tests' tiny model (its output layer zero: the interpolation baseline) of the demo
+    skeleton at the demo's rate."""
+    return tiny_model(Source.of_group(next(iter(database.build(clips, cache_dir=cache).groups.values()))))
 
 
 def test_a_learned_transition_in_the_editor(shots, tmp_path):
     files = write_demo_folder(tmp_path / "takes")
     model_path = tmp_path / "tiny.seamnn"
-    save(model_path, tiny_model(demo_clips(tmp_path / "takes"), tmp_path / "cache"))
+    save(model_path, model_of(demo_clips(tmp_path / "takes"), tmp_path / "cache"))
     p = proj.Project([str(f) for f in files], Sequence((Cut(0, 0, 300), Cut(1, 100, 400)), (Transition("direct", 30),)))
     proj.save(p, tmp_path / "learned.seamproj")
     ed = Editor(project=str(tmp_path / "learned.seamproj"), ini_path=None, config_dir=None)

@@ -19,9 +19,8 @@ from core.learn.model import Architecture, Model, initial_weights, tokens
 from core.learn.windows import Rig, Sizes, Source, canonical_frame, model_joints
 from core.transition import database, protocol
 from tests.conftest import ROOT, one_line, seam
+from tests.core.learn_fixtures import TINY, tiny_model
 from tests.core.transition_fixtures import write_demo_folder
-
-TINY = Architecture(d_model=32, layers=1, heads=2, ff=64)
 
 
 @pytest.fixture(scope="module")
@@ -37,14 +36,7 @@ def source(group):
 
 
 def _model(source, arch=TINY, out_scale=0.0, seed=0) -> Model:
-    rng = np.random.default_rng(seed)
-    J = len(source.rig.joints)
-    w = initial_weights(arch, J, rng)
-    if out_scale:
-        w["out.weight"] = (rng.standard_normal(w["out.weight"].shape) * out_scale).astype(np.float32)
-    return Model(
-        source.rig, Sizes.at(source.fps), arch, np.array([10.0, 2.0, 10.0]), w, {"note": "test"}, "test.seamnn"
-    )
+    return tiny_model(source, arch, out_scale, seed)
 
 
 def test_window_sizes_are_seconds():

@@ -17,14 +17,13 @@ from core import demo
 from core import project as proj
 from core.io import bvh
 from core.learn import save
-from core.learn.model import Architecture, Model, initial_weights
-from core.learn.windows import Sizes, Source
+from core.learn.model import Model
+from core.learn.windows import Source
 from core.sequence import Cut, Renderer, Sequence, Transition
 from core.transition import database, make
 from core.transition.seams import Seams
 from tests.conftest import one_line, seam
-
-TINY = Architecture(d_model=32, layers=1, heads=2, ff=64)
+from tests.core.learn_fixtures import tiny_model
 
 
 @pytest.fixture(scope="module")
@@ -35,9 +34,7 @@ def clips():
 @pytest.fixture(scope="module")
 def model(clips, tmp_path_factory) -> Model:
     db = database.build(clips, cache_dir=tmp_path_factory.mktemp("cache"))
-    source = Source.of_group(next(iter(db.groups.values())))
-    w = initial_weights(TINY, len(source.rig.joints), np.random.default_rng(0))
-    return Model(source.rig, Sizes.at(source.fps), TINY, np.array([10.0, 2.0, 10.0]), w, {}, "tiny.seamnn")
+    return tiny_model(Source.of_group(next(iter(db.groups.values()))))
 
 
 def test_a_learned_transition_keeps_a_and_b_and_is_checked(clips, model):
