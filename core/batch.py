@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -137,7 +138,7 @@ def _in_processes(task, args: Args, order: list[int], workers: int, initializer)
             while queue and len(running) < window:
                 i = queue.pop()
                 try:
-                    running[ex.submit(task, *args(i))] = i
+                    running[_submit(ex, task, args(i))] = i
                 except BrokenProcessPool:
                     suspects.append(i)
                     broken = True
@@ -164,6 +165,23 @@ def _in_processes(task, args: Args, order: list[int], workers: int, initializer)
             ex.shutdown(wait=False, cancel_futures=True)
 
 
+def _submit(ex: ProcessPoolExecutor, task, a: tuple) -> Future:
+    """`ex.submit`, with SIGPIPE blocked in this thread meanwhile. The pool's manager thread
+    and its queue's feeder thread start in the first submit and take this thread's signal
+    mask; they write to the workers' pipes, and a worker that dies breaks one. Python
+    ignores SIGPIPE, so the write fails with EPIPE and the pool reports the death; but a
+    process in which a library has set SIGPIPE's handler again (the ImGui Test Engine
+    installs a crash handler for it) was killed there. Blocked in those threads, the signal
+    is never delivered, whatever its handler."""
+    if not hasattr(signal, "pthread_sigmask"):
+        return ex.submit(task, *a)
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGPIPE})
+    try:
+        return ex.submit(task, *a)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _close_broken(ex: ProcessPoolExecutor) -> None:
     """Shut a pool one of whose workers died, its other workers killed first: a worker
     that dies can leave the job queue's lock taken, the others then wait on it for ever,
@@ -177,7 +195,7 @@ def _close_broken(ex: ProcessPoolExecutor) -> None:
 
 def _alone(ex: ProcessPoolExecutor, task, args: Args, i: int) -> Outcome:
     try:
-        fut = ex.submit(task, *args(i))
+        fut = _submit(ex, task, args(i))
         return Outcome(i, fut.result())
     except BrokenProcessPool:
         return Outcome(i, error=WorkerDied("the worker process running it ended without an answer (out of memory?)"))

@@ -3,6 +3,10 @@ editor tests share."""
 
 from __future__ import annotations
 
+import ctypes
+import signal
+from contextlib import contextmanager
+
 import numpy as np
 from imgui_bundle import imgui
 from imgui_bundle.immapp import testing
@@ -10,9 +14,56 @@ from imgui_bundle.immapp import testing
 from app.main import Editor
 from tests.app.conftest import read_png
 
+# The signals the ImGui Test Engine takes for its crash handler when it starts, and keeps
+# after it has gone: a broken pipe (which Python ignores, and a process pool's threads meet
+# when a worker dies) then aborted the test run, and the handler, reading the engine it
+# outlived, crashed in turn (signal 11), hiding faulthandler's trace with it.
+CRASH_SIGNALS = ("SIGILL", "SIGABRT", "SIGBUS", "SIGFPE", "SIGSEGV", "SIGPIPE")
+
+
+class _Action(ctypes.Structure):
+    """glibc's `struct sigaction` (Linux); its mask is 1024 bits, the kernel's first 64."""
+
+    _fields_ = [
+        ("handler", ctypes.c_void_p),
+        ("mask", ctypes.c_ulong * 16),
+        ("flags", ctypes.c_int),
+        ("restorer", ctypes.c_void_p),
+    ]
+
+
+def _sigaction(sig: int, new: _Action | None) -> _Action:
+    old = _Action()
+    ctypes.CDLL(None).sigaction(sig, None if new is None else ctypes.byref(new), ctypes.byref(old))
+    return old
+
+
+def native_actions() -> dict[int, tuple]:
+    """Each crash signal's action as the C library holds it (whatever Python's `signal`
+    module believes): what a C library that installs handlers changes."""
+    out = {}
+    for name in CRASH_SIGNALS:
+        a = _sigaction(getattr(signal, name), None)
+        out[getattr(signal, name)] = (a.handler, a.flags, a.mask[0])
+    return out
+
+
+@contextmanager
+def signals_kept():
+    """The crash signals' actions as they were before, whatever ran inside."""
+    saved = {getattr(signal, n): _sigaction(getattr(signal, n), None) for n in CRASH_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, action in saved.items():
+            _sigaction(sig, action)
+
 
 def run(editor: Editor, test) -> None:
-    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
+    """Run the editor under the Test Engine, driven by `test(ctx)`; the process's signal
+    handlers are as they were afterwards."""
+    with signals_kept():
+        testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
 def settle(ctx, ed: Editor, frames: int = 900) -> None:

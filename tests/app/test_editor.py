@@ -16,16 +16,12 @@ from app.panels import viewport
 from app.state import ACTOR_COLORS
 from core import fk
 from tests.app.conftest import color_pixels, read_png
-from tests.app.drive import settle
+from tests.app.drive import run, settle
 from tests.conftest import ROOT, demo_file, fixture_file
 
 FILE_A = demo_file("demo_step_touch")
 FILE_B = demo_file("demo_box_turn")
 BVH_A, BVH_B = FILE_A.name, FILE_B.name
-
-
-def run(editor: Editor, test) -> None:
-    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
 def open_through_menu(ctx, path, ed=None) -> None:

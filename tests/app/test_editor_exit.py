@@ -9,7 +9,7 @@ from __future__ import annotations
 import threading
 
 from app.main import Editor
-from tests.app.drive import run, settle
+from tests.app.drive import native_actions, run, settle
 
 
 def render_threads() -> list[threading.Thread]:
@@ -35,3 +35,23 @@ def test_a_closed_editor_leaves_no_thread_and_no_gl_object():
     assert render_threads() == before
     r = ed.renderer
     assert r is not None and r.fbo is None and r.texture is None  # released in the last frame
+
+
+def test_the_test_engines_crash_handlers_do_not_outlive_it():
+    """The Test Engine takes SIGSEGV, SIGPIPE and four more for a crash handler of its own,
+    and leaves it there when it ends. In a test run that goes on in the same process, a
+    process pool's thread writing to a worker that had died (a broken pipe, which Python
+    ignores) then ran that handler, which read the engine it outlived and crashed: signal 11
+    in tests/core/test_batch.py, with faulthandler's trace lost. `drive.run` puts the
+    actions back."""
+    before = native_actions()
+    ed = Editor(ini_path=None, config_dir=None)
+    seen = {}
+
+    def test(ctx):
+        settle(ctx, ed)
+        seen["during"] = native_actions()
+
+    run(ed, test)
+    assert seen["during"] != before  # the engine did take them: the check below can fail
+    assert native_actions() == before

@@ -8,12 +8,8 @@ from imgui_bundle.immapp import testing
 from app.main import Editor
 from app.panels import bin as bin_panel
 from tests.app.conftest import color_pixels, read_png
-from tests.app.drive import settle
+from tests.app.drive import run, settle
 from tests.conftest import fixture_file
-
-
-def run(editor: Editor, test) -> None:
-    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
 def window_crop(ctx, img, name: str):

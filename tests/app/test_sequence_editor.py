@@ -18,13 +18,9 @@ from app.panels import timeline
 from core import project as proj
 from core.io import load
 from tests.app.conftest import read_png
-from tests.app.drive import answer_path, settle
+from tests.app.drive import answer_path, run, settle
 from tests.conftest import ROOT, fixture_file, seam
 from tests.core.transition_fixtures import write_demo_folder
-
-
-def run(editor: Editor, test) -> None:
-    testing.run(test_function=test, runner_params=editor.params, add_ons_params=editor.addons)
 
 
 @pytest.fixture
