@@ -6,7 +6,9 @@ tests.
 All take batches: windows (B, T, J, .) of the generated frames only.
   L2Q   mean over windows and frames of the L2 norm of global-quaternion differences (all
         joints and components at once); quaternions sign-continuous along time.
-  L2P   the same on global positions divided by a per-coordinate standard deviation.
+  L2P   the same on global positions divided by a per-coordinate standard deviation; a
+        coordinate that never moves in the data (std 0: a static reference joint above
+        the hips) has no spread to measure an error in, and is left out.
   NPSS  normalised power spectrum similarity (Gopalakrishnan et al. 2019): per channel of
         the global quaternions, the power spectrum over time (of the real part of the
         Fourier transform, as the benchmark's code has it), normalised to sum 1; the earth
@@ -32,7 +34,10 @@ def l2q(pred: np.ndarray, gt: np.ndarray) -> float:
 
 def l2p(pred: np.ndarray, gt: np.ndarray, std: np.ndarray) -> float:
     """pred, gt (B, T, J, 3); std (J, 3)."""
-    return float(np.mean(np.sqrt(np.sum(((pred - gt) / std) ** 2, axis=(-2, -1)))))
+    std = np.asarray(std, float)
+    moves = std > 1e-9
+    scaled = np.where(moves, (pred - gt) / np.where(moves, std, 1.0), 0.0)
+    return float(np.mean(np.sqrt(np.sum(scaled**2, axis=(-2, -1)))))
 
 
 def npss(pred: np.ndarray, gt: np.ndarray) -> float:

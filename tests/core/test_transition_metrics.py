@@ -24,6 +24,19 @@ def test_metrics_of_a_perfect_prediction_are_zero_and_grow_with_error():
     assert metrics.l2q(q, -q) > 1.0  # sign-continuous quaternions are compared as they are
 
 
+def test_l2p_leaves_out_a_coordinate_that_never_moves():
+    """A static reference joint (Bandai Namco's joint_Root) has std 0 in the data: no spread
+    to scale an error by. It was a 0/0 and made the curve of a training on such a rig nan."""
+    rng = np.random.default_rng(1)
+    p = rng.normal(size=(3, 10, 4, 3)) * 20
+    std = np.full((4, 3), 10.0)
+    std[0] = 0.0  # joint 0 never moves
+    q = p + 10.0
+    q[..., 0, :] = p[..., 0, :]
+    assert metrics.l2p(q, p, std) == pytest.approx(np.sqrt(9.0))  # 1 std on the 9 that move
+    assert metrics.l2p(p, p, std) == 0
+
+
 def test_skate_counts_low_moving_feet_only():
     assert metrics.skate_weight(np.array([0.0, 2.5, 5.0, -1.0])).tolist() == [1.0, 0.0, 0.0, 1.0]
     pos = np.zeros((1, 5, 1, 3))
