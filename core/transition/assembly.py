@@ -37,9 +37,18 @@ def assemble(a: Clip, a_out: int, b: Clip, b_in: int, rot: np.ndarray, tr: np.nd
     """A[:a_out + 1] + the transition frames + B[b_in:], on A's skeleton and in A's units
     (B's root translations converted)."""
     brot = b.rotations[b_in:]
-    btr = np.broadcast_to(a.translations[a_out], (b.n_frames - b_in,) + a.translations.shape[1:]).copy()
-    tj = [j for j in range(a.n_joints) if b.skeleton.has_translation(j)]
-    btr[:, tj] = b.translations[b_in:, tj] * (b.cm_per_unit / a.cm_per_unit)
+    btr = b_translations_on_a(a, a_out, b, slice(b_in, None))
     R = np.concatenate([a.rotations[: a_out + 1], rot, brot])
     T = np.concatenate([a.translations[: a_out + 1], tr, btr])
     return a.with_motion(R, T, name=f"{a.name}+{b.name}")
+
+
+def b_translations_on_a(a: Clip, a_out: int, b: Clip, frames: slice) -> np.ndarray:
+    """B's translations of `frames` as the joined clip holds them: B's own (in A's units)
+    where B has translation channels, A's at its out-point elsewhere (offsets: two files of
+    one rig can differ there, Bandai Namco's End Sites 10 cm in one and 0 in another)."""
+    n = len(range(*frames.indices(b.n_frames)))
+    out = np.broadcast_to(a.translations[a_out], (n,) + a.translations.shape[1:]).copy()
+    tj = [j for j in range(a.n_joints) if b.skeleton.has_translation(j)]
+    out[:, tj] = b.translations[frames, tj] * (b.cm_per_unit / a.cm_per_unit)
+    return out

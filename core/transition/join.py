@@ -59,15 +59,15 @@ def _lock(join_clip: Clip, first: int, length: int, masks: dict, legs: Legs, sea
 
 def direct(*args, **kw) -> Join:
     """_direct() of the clips lifted onto their body joint (core.motion_root), put back."""
-    return _on_body(_direct, *args, **kw)
+    return on_body(_direct, *args, **kw)
 
 
 def from_pieces(*args, **kw) -> Join:
     """_from_pieces() of the clips lifted onto their body joint (core.motion_root), put back."""
-    return _on_body(_from_pieces, *args, **kw)
+    return on_body(_from_pieces, *args, **kw)
 
 
-def _on_body(fn, a: Clip, a_out: int, b: Clip, b_in: int, *args, **kw) -> Join:
+def on_body(fn, a: Clip, a_out: int, b: Clip, b_in: int, *args, **kw) -> Join:
     """fn's join where the body carries the motion: on a rig with a static reference chain
     above the body (Bandai's joint_Root), A and B are lifted (the body joint a root holding
     its world transform), joined, and put back: A's and B's frames are their own (B moved

@@ -1,5 +1,6 @@
 """Joining A to B through frames a learned model makes (core.learn): B placed as a direct
-transition places it (placement.direct_move), the model filling the gap from A's last
+transition places it (placement.direct_move; the clips lifted onto their body joint when
+a static reference chain is above it, join.on_body), the model filling the gap from A's last
 context frames to B's placed in-point, then the feet held as every mode holds them
 (feet.lock_feet on the contacts found in the frames made). A clip the model was not
 trained for (another skeleton or frame rate), or a gap longer than it fills, is joined
@@ -14,13 +15,13 @@ from ..clip import Clip
 from ..learn.infill import fill
 from ..learn.model import Model
 from ..learn.modelfile import Mismatch, check
-from ..motion_root import lift, reference_chain
-from .assembly import Join, assemble
+from .assembly import Join, assemble, b_translations_on_a
 from .database import Group
 from .distance import Alignment
-from .ends import Ends, ends_of, planted, velocity
+from .ends import Ends, ends_of, from_rotvec, planted, rotvec, velocity
 from .feet import lock_feet
-from .piece import match_velocities
+from .join import on_body
+from .piece import VELOCITY_MATCH_S, correct
 from .placement import direct_move, place
 from .seams import Seams
 
@@ -47,7 +48,15 @@ def length_of(model: Model, length: int | None) -> int:
     return int(round((s.min_missing + s.max_missing) / 2))
 
 
-def joined(
+def joined(*args, **kw) -> Join:
+    """_joined() where the body carries the motion (join.on_body): on a rig with a static
+    reference chain above the body the model fills the lifted clips' gap, and the chain
+    eases from A's to B's over it as in the other modes. Held at A's instead, the chain
+    jumped to B's placed one at B's first frame: a Bandai Namco join popped 694 cm."""
+    return on_body(_joined, *args, **kw)
+
+
+def _joined(
     a: Clip,
     a_out: int,
     b: Clip,
@@ -64,26 +73,20 @@ def joined(
     direct transition's move unless B is fixed)."""
     ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
     L = int(length)
-    # B's move is found where the body carries the motion (a static reference chain above
-    # the hips set aside, as join.direct does); the model lifts and lowers its own frames
-    lifted = bool(reference_chain(a.skeleton))
-    move = (
-        Alignment.identity()
-        if b_fixed
-        else direct_move(lift(a) if lifted else a, a_out, lift(b) if lifted else b, b_in, L)
-    )
+    move = Alignment.identity() if b_fixed else direct_move(a, a_out, b, b_in, L)
     bp = place(b, move) if not b_fixed else b
     C = model.sizes.context
     lo = max(0, a_out - C + 1)
-    rot, tr = fill(
-        model, a.rotations[lo : a_out + 1], a.translations[lo : a_out + 1], bp.rotations[b_in], bp.translations[b_in], L
-    )
-    # the seams as a piece's: A's and B's own velocities carried into the frames' ends
-    whole_r = np.concatenate([a.rotations[a_out : a_out + 1], rot, bp.rotations[b_in : b_in + 1]])
-    whole_t = np.concatenate([a.translations[a_out : a_out + 1], tr, bp.translations[b_in : b_in + 1]])
-    vel = (velocity(a, a_out, forward=False), velocity(bp, b_in, forward=True))
-    whole_r, whole_t = match_velocities(whole_r, whole_t, a.skeleton.roots, *vel, a.fps)
-    rot, tr = whole_r[1:-1], whole_t[1:-1]
+    ctx_r, ctx_t = a.rotations[lo : a_out + 1].copy(), a.translations[lo : a_out + 1].copy()
+    tgt_r, tgt_t = bp.rotations[b_in].copy(), b_translations_on_a(a, a_out, bp, slice(b_in, b_in + 1))[0]
+    # on lifted clips the reference chain is set aside (roots left without children, moved
+    # with B by the placement): at rest, so the model's own lift leaves the body as it is
+    idle = [r for r in a.skeleton.roots if not a.skeleton.children(r)]
+    for r_, t_ in ((ctx_r, ctx_t), (tgt_r, tgt_t)):
+        r_[..., idle, :] = [1.0, 0.0, 0.0, 0.0]
+        t_[..., idle, :] = 0.0
+    rot, tr = fill(model, ctx_r, ctx_t, tgt_r, tgt_t, L)
+    rot, tr = _onto_the_ends(a, a_out, bp, b_in, rot, tr)
     out = assemble(a, a_out, bp, b_in, rot, tr)
     first = a_out + 1
     legs = ends.legs
@@ -98,3 +101,38 @@ def joined(
     if seams.foot_lock and masks:
         out, masks = lock_feet(out, first, first + L, masks, legs, ends.ground_a)
     return Join(out, first, L, move, "learned", [], list(notes or []), masks)
+
+
+def _onto_the_ends(a: Clip, a_out: int, bp: Clip, b_in: int, rot: np.ndarray, tr: np.ndarray):
+    """The model's frames met to A's out-pose and B's placed in-pose as a piece's are (the
+    inertialize seam: piece.correct): the frames run on one step either way, the offsets to
+    A's and B's frames there, and the velocity differences, decay from each seam over
+    VELOCITY_MATCH_S. The model comes near its target but not onto it (a small database's
+    model missed B's first frame by 10 cm at the head on a Bandai Namco pair): matching
+    velocities alone left that as a one-frame jump."""
+    roots = list(a.skeleton.roots)
+    L = len(rot)
+    if L < 2:
+        return rot, tr
+    # one frame before the first and after the last, stepped on at the model's own pace
+    before_r = from_rotvec(rot[0], -rotvec(rot[0], rot[1]))
+    after_r = from_rotvec(rot[-1], rotvec(rot[-2], rot[-1]))
+    whole_r = np.concatenate([before_r[None], rot, after_r[None]])
+    whole_t = np.concatenate([(2 * tr[0] - tr[1])[None], tr, (2 * tr[-1] - tr[-2])[None]])
+    vel = (velocity(a, a_out, forward=False), velocity(bp, b_in, forward=True))
+    k = max(1, min(L, int(round(VELOCITY_MATCH_S * a.fps))))
+    whole_r, whole_t = correct(
+        whole_r,
+        whole_t,
+        a.rotations[a_out],
+        a.translations[a_out, roots],
+        bp.rotations[b_in],
+        b_translations_on_a(a, a_out, bp, slice(b_in, b_in + 1))[0, roots],
+        roots,
+        "inertialize",
+        (k, k),
+        start_vel=vel[0],
+        end_vel=vel[1],
+        fps=a.fps,
+    )
+    return whole_r[1:-1], whole_t[1:-1]

@@ -118,3 +118,42 @@ def test_inbetween_fills_a_window_with_the_model(clips, model):
     assert np.allclose(j.clip.rotations[:10], c.rotations[:10]) and np.isfinite(rot).all()
     _, _, d = inbetween.fill(c, w, None, "learned", Seams(), model=None)
     assert d.mode == "direct" and any("no in-betweening model" in n for n in d.notes)
+
+
+def _under_a_reference(clip):
+    """The clip with a joint above its hips that never moves (Bandai Namco's joint_Root)."""
+    from core.skeleton import Skeleton
+
+    sk = clip.skeleton
+    parents = np.r_[-1, sk.parents + 1]
+    parents[1] = 0
+    channels = [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"), *sk.channels]
+    ref = Skeleton(["Reference", *sk.names], parents, np.r_[[[0.0, 0.0, 0.0]], sk.offsets], channels)
+    F = clip.n_frames
+    rot = np.concatenate([np.tile([1.0, 0, 0, 0], (F, 1, 1)), clip.rotations], axis=1)
+    tr = np.concatenate([np.zeros((F, 1, 3)), clip.translations], axis=1)
+    return clip.with_motion(rot, tr, skeleton=ref)
+
+
+def test_a_learned_join_under_a_static_reference_joint_does_not_jump_into_b():
+    """On Bandai Namco's rig a learned join popped 694 cm at B's first frame: B's placement
+    moves the reference joint, which the model's frames held at A's; and an End Site whose
+    offset differs between the two files (10 cm in one, 0 in the other) jumped there too.
+    The body now runs on into B as it runs within B."""
+    from core import fk
+    from core.transition import learned
+
+    a, b = (_under_a_reference(d.clip) for d in demo.demos(fps=30.0))
+    ends = b.skeleton.end_sites
+    b = b.with_motion(b.rotations, b.translations.copy())
+    b.translations[:, ends] = 0.0  # as another file of the rig may hold them
+    db = database.build([a], cache_dir=None)
+    model = tiny_model(Source.of_group(next(iter(db.groups.values()))))
+    j = learned.joined(a, 200, b, 100, model, 20, Seams())
+    assert j.mode == "learned" and abs(j.b_move.theta) > 1.0  # B was turned about the reference
+    _, p = fk.forward(a.skeleton, j.clip.rotations, j.clip.translations)
+    acc = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1)[:, 1:]  # (F - 2, J - 1), frame t + 1
+    f, L = j.first, j.length
+    seams = np.r_[acc[f - 3 : f + 2], acc[f + L - 3 : f + L + 2]].max(axis=0)  # either seam
+    own = np.r_[acc[f - 30 : f - 3], acc[f + L + 2 : f + L + 30]].max(axis=0)  # A's and B's
+    assert (seams <= 3.0 * own + 0.5).all(), (seams - 3.0 * own).max()
