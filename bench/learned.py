@@ -1,11 +1,14 @@
 """A trained in-betweening model (seam train-inbetween) on the LAFAN1 in-betweening
 benchmark, scored exactly as bench/transition.py scores the searched methods (bench/lafan.py:
 test windows from the subject-4 files, std from the subject-1-3 database's windows):
-L2Q, L2P, NPSS and foot skate of interpolation and of the model at n = 5, 15, 30, 45, the
-ratios against interpolation, the milliseconds per window (filled in batches, and one
-window alone), and the learning curve the model file records.
+L2Q, L2P, NPSS and foot skate at n = 5, 15, 30, 45 of interpolation, the search (the
+subject-1-3 database, as bench/transition.py), the model alone (from the interpolation) and
+the model refining the searched piece (the piece as its baseline); the ratios against
+interpolation, the milliseconds per window (filled in batches, and one window alone), which
+of the three wins at each n, and the learning curve the model file records.
 
     .venv/bin/python bench/learned.py MODEL [--lengths 5 15 30 45] [--limit N]
+        [--methods interp search learned refine]
 """
 
 from __future__ import annotations
@@ -23,8 +26,25 @@ sys.path.insert(0, str(ROOT))
 import lafan  # noqa: E402
 
 from core import io  # noqa: E402
+from core.clip import Clip  # noqa: E402
 from core.learn import check, evaluate, fill, load  # noqa: E402
-from core.transition import protocol  # noqa: E402
+from core.transition import join, protocol  # noqa: E402
+from core.transition.seams import Seams  # noqa: E402
+
+METHODS = ("interp", "search", "learned", "refine")
+
+
+def searched(bench, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The windows with their gaps filled by the search, as bench/transition.py fills them."""
+    ws, sk, C = bench.windows, bench.skeleton, protocol.CONTEXT
+    rot, tr = ws.rotations.copy(), ws.translations.copy()
+    sl = slice(C, C + n)
+    for i in range(len(ws)):
+        a = Clip(sk, ws.rotations[i, :C], ws.translations[i, :C], 1.0 / 30, name="context")
+        b = Clip(sk, ws.rotations[i, C + n : C + n + 1], ws.translations[i, C + n : C + n + 1], 1.0 / 30, name="target")
+        j = join.searched(a, C - 1, b, 0, bench.group, n, Seams(), b_fixed=True)
+        rot[i, sl], tr[i, sl] = j.clip.rotations[j.transition], j.clip.translations[j.transition]
+    return rot, tr
 
 
 def main(argv=None) -> int:
@@ -35,7 +55,10 @@ def main(argv=None) -> int:
     ap.add_argument("--test", default="4", help="test subjects (default 4)")
     ap.add_argument("--db", default="123", help="database subjects, for the std (default 1, 2, 3)")
     ap.add_argument("--cache", default=None)
+    ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     args = ap.parse_args(argv)
+    asked = {"interp", *args.methods} | ({"search"} if "refine" in args.methods else set())
+    methods = [m for m in METHODS if m in asked]  # the search before its refinement
     if not lafan.DATA.is_dir():
         print(f"the LAFAN1 files are not at {lafan.DATA}")
         return 1
@@ -66,9 +89,17 @@ def main(argv=None) -> int:
         rot, tr = ws.rotations.copy(), ws.translations.copy()
         rot[:, sl], tr[:, sl] = protocol.interpolation(ws.rotations, ws.translations, n)
         rows[(n, "interp")] = dict(lafan.scores(bench, n, rot, tr), ms=1000 * (time.perf_counter() - t1) / len(ws))
-        t1 = time.perf_counter()
-        rot, tr = evaluate.filled(model, ws, n)
-        rows[(n, "learned")] = dict(lafan.scores(bench, n, rot, tr), ms=1000 * (time.perf_counter() - t1) / len(ws))
+        found = None
+        for m in methods[1:]:
+            t1 = time.perf_counter()
+            if m == "search":
+                rot, tr = found = searched(bench, n)
+            elif m == "learned":
+                rot, tr = evaluate.filled(model, ws, n)
+            else:  # the search's frames as the model's baseline (the search's time not counted)
+                assert found is not None
+                rot, tr = evaluate.filled(model, ws, n, baseline=(found[0][:, sl], found[1][:, sl]))
+            rows[(n, m)] = dict(lafan.scores(bench, n, rot, tr), ms=1000 * (time.perf_counter() - t1) / len(ws))
         C = protocol.CONTEXT
         args1 = (ws.rotations[0, :C], ws.translations[0, :C], ws.rotations[0, C + n], ws.translations[0, C + n], n)
         fill(model, *args1)
@@ -77,15 +108,20 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             fill(model, *args1)
             times.append(time.perf_counter() - t0)
-        for m in ("interp", "learned"):
+        for m in methods:
             rows[(n, m)]["notes"] = {}
-        rows[(n, "learned")]["notes"] = {
-            "one window alone (ms, median of 20)": round(1000 * float(np.median(times)), 2)
-        }
+        if "learned" in methods:
+            rows[(n, "learned")]["notes"] = {
+                "one window alone (ms, median of 20)": round(1000 * float(np.median(times)), 2)
+            }
         rows[(n, "truth")] = {"skate": lafan.truth_skate(bench, n)}
         print(f"n = {n} done", file=sys.stderr)
     lengths = [n for n in args.lengths if (n, "learned") in rows]
-    lafan.print_table(rows, lengths, ("interp", "learned"))
+    lafan.print_table(rows, lengths, methods)
+    rivals = [m for m in methods if m != "interp"]
+    if len(rivals) > 1:
+        best = {n: min(rivals, key=lambda m: rows[(n, m)]["L2P"]) for n in lengths}
+        print("lowest L2P at each n: " + ", ".join(f"{n}: {best[n]}" for n in lengths))
     curve = tr_info.get("curve") or []
     if curve:
         gap = tr_info.get("curve_gap_frames")

@@ -37,13 +37,17 @@ def position_std(group, context: int) -> np.ndarray:
     return p.reshape(-1, p.shape[-2], 3).std(axis=0)
 
 
-def filled(model: Model, ws: protocol.Windows, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The windows with frames C .. C + n - 1 filled by the model (C: its context)."""
+def filled(
+    model: Model, ws: protocol.Windows, n: int, baseline: tuple[np.ndarray, np.ndarray] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The windows with frames C .. C + n - 1 filled by the model (C: its context), from
+    the interpolation or from `baseline`'s frames (B, n, J, 4), (B, n, J, 3)."""
     C = model.sizes.context
     rot, tr = ws.rotations.copy(), ws.translations.copy()
     for a in range(0, len(ws), CHUNK):
         b = min(len(ws), a + CHUNK)
-        r, t = fill(model, rot[a:b, :C], tr[a:b, :C], rot[a:b, C + n], tr[a:b, C + n], n)
+        base = None if baseline is None else (baseline[0][a:b], baseline[1][a:b])
+        r, t = fill(model, rot[a:b, :C], tr[a:b, :C], rot[a:b, C + n], tr[a:b, C + n], n, baseline=base)
         rot[a:b, C : C + n], tr[a:b, C : C + n] = r, t
     return rot, tr
 

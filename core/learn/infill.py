@@ -17,6 +17,7 @@ def fill(
     target_rot: np.ndarray,
     target_tr: np.ndarray,
     n: int,
+    baseline: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The n frames between a context and a target, on the clip's skeleton (the model's):
     context local rotations (C', J, 4) and translations (C', J, 3), target (J, 4), (J, 3),
@@ -25,7 +26,11 @@ def fill(
     The model reads its last `sizes.context` context frames (fewer: the first is held
     before them). Joints it does not move keep what they have: End Sites their rest
     rotations, a reference chain above the hips and other joints' translations those of
-    the last context frame, lerped to the target's."""
+    the last context frame, lerped to the target's.
+
+    `baseline`: the gap's frames to start from instead of the interpolation, local
+    rotations (n, J, 4) and translations (n, J, 3) (or with B), e.g. a searched piece
+    placed between the two; the model moves them as it moves the interpolation."""
     sizes = model.sizes
     if not 1 <= n <= sizes.max_missing:
         raise ValueError(
@@ -34,8 +39,16 @@ def fill(
     single = np.ndim(target_rot) == 2
     cr, ct = np.asarray(context_rot, float), np.asarray(context_tr, float)
     tr_, tt = np.asarray(target_rot, float), np.asarray(target_tr, float)
+    br: np.ndarray | None = None
+    bt: np.ndarray | None = None
+    if baseline is not None:
+        br, bt = np.asarray(baseline[0], float), np.asarray(baseline[1], float)
+        if br.shape[-3] != n:
+            raise ValueError(f"a baseline of {br.shape[-3]} frames for a gap of {n}")
     if single:
         cr, ct, tr_, tt = cr[None], ct[None], tr_[None], tt[None]
+        if br is not None and bt is not None:
+            br, bt = br[None], bt[None]
     C = sizes.context
     if cr.shape[1] >= C:
         cr, ct = cr[:, -C:], ct[:, -C:]
@@ -45,9 +58,12 @@ def fill(
         ct = np.concatenate([np.repeat(ct[:, :1], k, axis=1), ct], axis=1)
     rig = model.rig
     sk = rig.skeleton
-    rot = np.concatenate([cr, tr_[:, None]], axis=1)  # (B, C + 1, J, 4)
-    trn = np.concatenate([ct, tt[:, None]], axis=1)
+    mid_r = [] if br is None else [br]
+    mid_t = [] if bt is None else [bt]
+    rot = np.concatenate([cr, *mid_r, tr_[:, None]], axis=1)  # (B, C [+ n] + 1, J, 4)
+    trn = np.concatenate([ct, *mid_t, tt[:, None]], axis=1)
     lr, lt = motion_root.lift_motion(sk, rot, trn)
+    T = C + (n if br is not None else 0)  # the target's frame
     joints = rig.joints
     m = int(joints[0])
     r = quat.unroll(lr[:, :, joints], axis=1)
@@ -55,17 +71,24 @@ def fill(
     B = r.shape[0]
     yaw, origin = canonical_frame(rig, r[:, C - 1, 0], p[:, C - 1])
     r[:, :, 0], p = to_canonical(yaw, origin, r[:, :, 0], p)
-    # the window with placeholders where the missing frames go
-    wr = np.concatenate([r[:, :C], np.repeat(r[:, C - 1 : C], n, axis=1), r[:, C:]], axis=1)
-    wp = np.concatenate([p[:, :C], np.repeat(p[:, C - 1 : C], n, axis=1), p[:, C:]], axis=1)
-    tok = tokens(wr, wp, n, sizes, model.pos_scale)
+    if br is None:  # the window with placeholders where the missing frames go
+        wr = np.concatenate([r[:, :C], np.repeat(r[:, C - 1 : C], n, axis=1), r[:, C:]], axis=1)
+        wp = np.concatenate([p[:, :C], np.repeat(p[:, C - 1 : C], n, axis=1), p[:, C:]], axis=1)
+    else:
+        wr, wp = r, p
+    tok = tokens(wr, wp, n, sizes, model.pos_scale, baseline_given=br is not None)
     gap = slice(C, C + n)
-    q, root = model.apply(model.forward(tok.x)[:, gap], tok.rot[:, gap], tok.root[:, gap])
+    out = model.forward(tok.x)[:, gap]
+    q, root = model.apply(out, tok.rot[:, gap], tok.root[:, gap])
     q[:, :, 0], root = from_canonical(yaw, origin, q[:, :, 0], root)
-    # the lifted motion of every joint: the model's, the rest lerped from the last context frame
-    u = (np.arange(1, n + 1) / (n + 1))[None, :, None, None]
-    out_r = np.repeat(lr[:, C - 1 : C], n, axis=1)
-    out_t = lt[:, C - 1 : C] + (lt[:, C : C + 1] - lt[:, C - 1 : C]) * u
+    # the lifted motion of every joint: the model's, the rest the baseline's (or the last
+    # context frame's rotations and the translations lerped to the target's)
+    if br is not None:
+        out_r, out_t = lr[:, C:T].copy(), lt[:, C:T].copy()
+    else:
+        u = (np.arange(1, n + 1) / (n + 1))[None, :, None, None]
+        out_r = np.repeat(lr[:, C - 1 : C], n, axis=1)
+        out_t = lt[:, C - 1 : C] + (lt[:, T : T + 1] - lt[:, C - 1 : C]) * u
     ends = sk.end_sites
     out_r[:, :, ends] = sk.rest_rotations[ends]
     out_r[:, :, joints] = q

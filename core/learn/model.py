@@ -110,10 +110,14 @@ class Tokens:
     root: np.ndarray
 
 
-def tokens(rot: np.ndarray, root: np.ndarray, n, sizes: Sizes, pos_scale: np.ndarray) -> Tokens:
+def tokens(
+    rot: np.ndarray, root: np.ndarray, n, sizes: Sizes, pos_scale: np.ndarray, baseline_given: bool = False
+) -> Tokens:
     """The tokens of canonical windows: local rotations (B, T, Jm, 4) and root positions
-    (B, T, 3) whose frames 0..C-1 are the context and C + n[b] the target (missing frames'
-    values are not read); n (B,) or one int."""
+    (B, T, 3) whose frames 0..C-1 are the context and C + n[b] the target; n (B,) or one
+    int. The missing frames' baseline is the interpolation (their values are not read),
+    or, with `baseline_given`, the missing frames' values themselves (a searched piece's
+    frames to refine)."""
     B, T = rot.shape[:2]
     C = sizes.context
     n = np.broadcast_to(np.asarray(n, np.int64), (B,))
@@ -125,8 +129,11 @@ def tokens(rot: np.ndarray, root: np.ndarray, n, sizes: Sizes, pos_scale: np.nda
     last_r, tgt_r = rot[:, C - 1], rot[b, C + n]
     last_p, tgt_p = root[:, C - 1], root[b, C + n]
     u = np.clip((t - (C - 1)) / (n[:, None] + 1.0), 0.0, 1.0)
-    base_r = np.where(missing[..., None, None], quat.slerp(last_r[:, None], tgt_r[:, None], u[..., None]), rot)
-    base_p = np.where(missing[..., None], last_p[:, None] + (tgt_p - last_p)[:, None] * u[..., None], root)
+    if baseline_given:
+        base_r, base_p = rot, root
+    else:
+        base_r = np.where(missing[..., None, None], quat.slerp(last_r[:, None], tgt_r[:, None], u[..., None]), rot)
+        base_p = np.where(missing[..., None], last_p[:, None] + (tgt_p - last_p)[:, None] * u[..., None], root)
     after = (t - (C - 1)) / sizes.fps
     before = (target - t) / sizes.fps
     x = np.concatenate(

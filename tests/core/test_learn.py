@@ -95,6 +95,31 @@ def test_a_zero_output_layer_fills_with_the_interpolation_baseline(source):
     np.testing.assert_allclose(t, bt[0], atol=1e-9)
 
 
+def test_a_given_baseline_is_refined_as_the_interpolation_is(source):
+    """Learned refining a searched piece: the gap's frames given as the baseline. A zero
+    output layer returns them as they are (every joint); the interpolation given as the
+    baseline fills as no baseline does; and another baseline changes what the model makes."""
+    clip = demo.box_turn(30.0).clip
+    C, n, s = 10, 24, 40
+    ctx = (clip.rotations[s : s + C], clip.translations[s : s + C])
+    tgt = (clip.rotations[s + C + n], clip.translations[s + C + n])
+    truth = (clip.rotations[s + C : s + C + n], clip.translations[s + C : s + C + n])
+    r, t = fill(_model(source), *ctx, *tgt, n, baseline=truth)
+    np.testing.assert_allclose(quat.canonical(r), quat.canonical(truth[0]), atol=1e-9)
+    np.testing.assert_allclose(t, truth[1], atol=1e-9)
+    model = _model(source, out_scale=0.05, seed=4)
+    rot = quat.unroll(clip.rotations[s : s + C + n + 1])[None]
+    br, bt = protocol.interpolation(rot, clip.translations[None, s : s + C + n + 1], n, C)
+    plain = fill(model, *ctx, *tgt, n)
+    given = fill(model, *ctx, *tgt, n, baseline=(br[0], bt[0]))
+    np.testing.assert_allclose(quat.canonical(given[0]), quat.canonical(plain[0]), atol=1e-6)
+    np.testing.assert_allclose(given[1], plain[1], atol=1e-6)
+    other = fill(model, *ctx, *tgt, n, baseline=truth)
+    assert np.abs(other[1] - plain[1]).max() > 0.5
+    with pytest.raises(ValueError, match="baseline of 3 frames"):
+        fill(model, *ctx, *tgt, n, baseline=(br[0, :3], bt[0, :3]))
+
+
 def test_fill_keeps_shapes_unit_quaternions_and_batches(source):
     model = _model(source, out_scale=0.02, seed=5)
     clip = demo.step_touch(30.0).clip
