@@ -194,6 +194,18 @@ def _open_model(path):
         return None, f"{path}: cannot read: {e.strerror or e}"
 
 
+def mode_help(first: str = "") -> str:
+    """The transition commands' --mode help: the default, and where learned searches."""
+    from core.transition.learned import SEARCH_BELOW_S
+
+    return (
+        f"{first}default: learned with --model, else search with --db, else direct. learned with --db "
+        f"searches gaps under {SEARCH_BELOW_S:g} s, where the search wins (bench/learned.py on LAFAN1: "
+        "search's L2P 0.69x interpolation's at 0.5 s against the model's 0.74x; the model's 0.71x at 1 s "
+        "against 0.76x)"
+    )
+
+
 def default_mode(db, model) -> str:
     """The transition commands' mode when none is given: learned with a model, else search
     with a database, else direct."""

@@ -19,6 +19,7 @@ from app.cli.common import (
     _warning_line,
     default_mode,
     frame_range,
+    mode_help,
 )
 
 
@@ -140,7 +141,7 @@ def cmd_sequence(argv) -> int:
         "--mode",
         choices=MODES,
         default=None,
-        help="direct, search, graph or learned (default: learned with --model, else search with --db, else direct)",
+        help=mode_help("direct, search, graph or learned; "),
     )
     p.add_argument("--model", metavar="MODEL", help="the in-betweening model (seam train-inbetween) of --mode learned")
     p.add_argument("--length", default="auto", metavar="L|auto", help="transition frames, or auto (default)")

@@ -21,6 +21,7 @@ from app.cli.common import (
     _open_model,
     _warning_line,
     default_mode,
+    mode_help,
 )
 
 
@@ -99,7 +100,7 @@ def cmd_transition(argv) -> int:
         "--mode",
         choices=make.MODES,
         default=None,
-        help="default: learned with --model, else search with --db, else direct",
+        help=mode_help(),
     )
     p.add_argument("--top-k", type=int, default=join.TOP_K, metavar="K", help="pieces looked at (default %(default)s)")
     p.add_argument(
@@ -236,7 +237,7 @@ def cmd_inbetween(argv) -> int:
     )
     p.add_argument("input", metavar="IN_DIR")
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR")
-    p.add_argument("--mode", choices=inbetween.MODES, default=None, help="default: learned with --model, else search")
+    p.add_argument("--mode", choices=inbetween.MODES, default=None, help=mode_help())
     p.add_argument("--json", action="store_true", help="print the report as JSON: each window's mode and warnings")
     _db_args(p, required=False)
     _model_args(p)

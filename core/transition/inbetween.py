@@ -151,6 +151,8 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None, model=None):
         mode = "direct"
         if model is None:
             notes.append("no in-betweening model: joined directly")
+    if mode == "learned" and learned.searched_instead(model, w.n, clip.fps, group is not None, notes):
+        mode = "search"
     if mode == "learned":
         j = learned.joined(a, w.first - 1, b, 0, model, w.n, seams, b_fixed=True, group=group)
     elif mode == "direct":
@@ -171,6 +173,7 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None, model=None):
         j = graph.joined(a, w.first - 1, b, 0, db, w.n, seams, b_fixed=True)
     else:
         raise ValueError(f"mode is one of {', '.join(MODES)}, not {mode!r}")
+    j.notes = notes + [n for n in j.notes if n not in notes]
     return j.clip.rotations[j.transition], j.clip.translations[j.transition], j
 
 

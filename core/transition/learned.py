@@ -25,6 +25,21 @@ from .piece import VELOCITY_MATCH_S, correct
 from .placement import direct_move, place
 from .seams import Seams
 
+# Where the search beats the model: bench/learned.py, LAFAN1 subjects 1-3 as the database and
+# the training data (35 min), subject 4's 576 windows, L2P against interpolation's: search
+# 0.60 / 0.69 / 0.71 / 0.75 at n = 5 / 15 / 20 / 25 frames, the model 0.86 / 0.74 / 0.72 /
+# 0.71, and the model ahead from there (0.71 / 0.72 at 30 / 45, search 0.76 / 0.79).
+SEARCH_BELOW_S = 0.75  # with a database, gaps shorter than this are searched in mode learned
+
+
+def searched_instead(model: Model, length: int, fps: float, has_database: bool, notes: list[str]) -> bool:
+    """Whether a learned transition of `length` frames is better searched (a database at
+    hand and a gap shorter than SEARCH_BELOW_S); if so, says so in the notes."""
+    if not has_database or length >= SEARCH_BELOW_S * fps:
+        return False
+    notes.append(f"{length / fps:.2f} s: under {SEARCH_BELOW_S:g} s the search joins better than the model: searched")
+    return True
+
 
 def usable(model: Model, a: Clip, length: int | None, notes: list[str]) -> bool:
     """Whether the model can fill this transition; if not, why, in the notes."""

@@ -10,7 +10,8 @@ search, graph  the pieces found (find_pieces: join.find or graph.find), the `pic
                the direct join pops less (join.unless_it_pops)
 learned        the frames a model trained on the user's clips makes (learned.joined,
                core.learn), unless the model is not for this clip or this length, or its
-               frames pop where the direct join pops less
+               frames pop where the direct join pops less; with a database, a gap shorter
+               than learned.SEARCH_BELOW_S is searched (the search wins there)
 direct         join.direct; also what the others fall back to, and what a transition is
                without a motion database (search, graph) or a model (learned)
 """
@@ -85,6 +86,9 @@ def transition(
     result: Join | None = None
     warnings: list[Warning] | None = None
     group = database.group_for(a.skeleton) if database is not None else None
+    if mode == "learned" and model is not None and learned.usable(model, a, length, []):
+        if learned.searched_instead(model, learned.length_of(model, length), a.fps, group is not None, notes):
+            mode = "search"
     if mode == "learned":
         if model is None:
             notes.append("no in-betweening model: joined directly")

@@ -157,3 +157,20 @@ def test_a_learned_join_under_a_static_reference_joint_does_not_jump_into_b():
     seams = np.r_[acc[f - 3 : f + 2], acc[f + L - 3 : f + L + 2]].max(axis=0)  # either seam
     own = np.r_[acc[f - 30 : f - 3], acc[f + L + 2 : f + L + 30]].max(axis=0)  # A's and B's
     assert (seams <= 3.0 * own + 0.5).all(), (seams - 3.0 * own).max()
+
+
+def test_with_a_database_short_gaps_are_searched_and_said(clips, model, tmp_path):
+    """Keep what wins at each length (bench/learned.py): under learned.SEARCH_BELOW_S the
+    search beats the model, so mode learned searches there when it has a database."""
+    from core.transition import learned
+
+    a, b = clips
+    db = database.build(clips, cache_dir=tmp_path)
+    short = int(learned.SEARCH_BELOW_S * a.fps) - 5
+    j, _ = make.transition(a, 200, b, 100, "learned", short, Seams(), db, model=model)
+    assert j.mode in ("search", "direct") and any("the search joins better" in n for n in j.notes), j.notes
+    long = int(learned.SEARCH_BELOW_S * a.fps) + 5
+    j, _ = make.transition(a, 200, b, 100, "learned", long, Seams(), db, model=model)
+    assert not any("the search joins better" in n for n in j.notes) and j.mode in ("learned", "direct")
+    j, _ = make.transition(a, 200, b, 100, "learned", short, Seams(), None, model=model)
+    assert j.mode in ("learned", "direct") and not any("search" in n for n in j.notes)
