@@ -3,12 +3,14 @@ benchmark, scored exactly as bench/transition.py scores the searched methods (be
 test windows from the subject-4 files, std from the subject-1-3 database's windows):
 L2Q, L2P, NPSS and foot skate at n = 5, 15, 30, 45 of interpolation, the search (the
 subject-1-3 database, as bench/transition.py), the model alone (from the interpolation) and
-the model refining the searched piece (the piece as its baseline); the ratios against
+the model refining the searched piece (the piece as its baseline), and the model's frames as
+Seam joins with them ("joined": met to A's and B's poses and velocities, feet locked, as the
+search's are); the ratios against
 interpolation, the milliseconds per window (filled in batches, and one window alone), which
 of the three wins at each n, and the learning curve the model file records.
 
     .venv/bin/python bench/learned.py MODEL [--lengths 5 15 30 45] [--limit N]
-        [--methods interp search learned refine]
+        [--methods interp search learned refine joined]
 """
 
 from __future__ import annotations
@@ -31,7 +33,24 @@ from core.learn import check, evaluate, fill, load  # noqa: E402
 from core.transition import join, protocol  # noqa: E402
 from core.transition.seams import Seams  # noqa: E402
 
-METHODS = ("interp", "search", "learned", "refine")
+METHODS = ("interp", "search", "learned", "refine", "joined")
+
+
+def joined(bench, model, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The windows with their gaps filled as Seam joins with the model (learned.joined: its
+    frames met to A's and B's poses and velocities, the feet locked), B fixed as the search
+    has it here."""
+    from core.transition import learned
+
+    ws, sk, C = bench.windows, bench.skeleton, protocol.CONTEXT
+    rot, tr = ws.rotations.copy(), ws.translations.copy()
+    sl = slice(C, C + n)
+    for i in range(len(ws)):
+        a = Clip(sk, ws.rotations[i, :C], ws.translations[i, :C], 1.0 / 30, name="context")
+        b = Clip(sk, ws.rotations[i, C + n : C + n + 1], ws.translations[i, C + n : C + n + 1], 1.0 / 30, name="target")
+        j = learned.joined(a, C - 1, b, 0, model, n, Seams(), b_fixed=True, group=bench.group)
+        rot[i, sl], tr[i, sl] = j.clip.rotations[j.transition], j.clip.translations[j.transition]
+    return rot, tr
 
 
 def searched(bench, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -96,6 +115,8 @@ def main(argv=None) -> int:
                 rot, tr = found = searched(bench, n)
             elif m == "learned":
                 rot, tr = evaluate.filled(model, ws, n)
+            elif m == "joined":
+                rot, tr = joined(bench, model, n)
             else:  # the search's frames as the model's baseline (the search's time not counted)
                 assert found is not None
                 rot, tr = evaluate.filled(model, ws, n, baseline=(found[0][:, sl], found[1][:, sl]))
@@ -118,7 +139,7 @@ def main(argv=None) -> int:
         print(f"n = {n} done", file=sys.stderr)
     lengths = [n for n in args.lengths if (n, "learned") in rows]
     lafan.print_table(rows, lengths, methods)
-    rivals = [m for m in methods if m != "interp"]
+    rivals = [m for m in methods if m not in ("interp", "joined")]
     if len(rivals) > 1:
         best = {n: min(rivals, key=lambda m: rows[(n, m)]["L2P"]) for n in lengths}
         print("lowest L2P at each n: " + ", ".join(f"{n}: {best[n]}" for n in lengths))
