@@ -137,7 +137,7 @@ def main(argv=None) -> int:
             }
         rows[(n, "truth")] = {"skate": lafan.truth_skate(bench, n)}
         print(f"n = {n} done", file=sys.stderr)
-    lengths = [n for n in args.lengths if (n, "learned") in rows]
+    lengths = [n for n in args.lengths if (n, "interp") in rows]
     lafan.print_table(rows, lengths, methods)
     rivals = [m for m in methods if m not in ("interp", "joined")]
     if len(rivals) > 1:

@@ -201,8 +201,8 @@ def mode_help(first: str = "") -> str:
     return (
         f"{first}default: learned with --model, else search with --db, else direct. learned with --db "
         f"searches gaps under {SEARCH_BELOW_S:g} s, where the search wins (bench/learned.py on LAFAN1: "
-        "search's L2P 0.69x interpolation's at 0.5 s against the model's 0.74x; the model's 0.71x at 1 s "
-        "against 0.76x)"
+        "search's L2P 0.64x interpolation's at 1/3 s against the model's 0.65x; the model's 0.68x at 0.5 s "
+        "against 0.69x, 0.68x at 1 s against 0.76x)"
     )
 
 

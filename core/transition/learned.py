@@ -18,18 +18,19 @@ from ..learn.modelfile import Mismatch, check
 from .assembly import Join, assemble, b_translations_on_a
 from .database import Group
 from .distance import Alignment
-from .ends import Ends, ends_of, from_rotvec, planted, rotvec, velocity
+from .ends import Ends, ends_of, planted, velocity
 from .feet import lock_feet
 from .join import on_body
-from .piece import VELOCITY_MATCH_S, correct
+from .piece import match_velocities
 from .placement import direct_move, place
 from .seams import Seams
 
-# Where the search beats the model: bench/learned.py, LAFAN1 subjects 1-3 as the database and
-# the training data (35 min), subject 4's 576 windows, L2P against interpolation's: search
-# 0.60 / 0.69 / 0.71 / 0.75 at n = 5 / 15 / 20 / 25 frames, the model 0.86 / 0.74 / 0.72 /
-# 0.71, and the model ahead from there (0.71 / 0.72 at 30 / 45, search 0.76 / 0.79).
-SEARCH_BELOW_S = 0.75  # with a database, gaps shorter than this are searched in mode learned
+# Where the search beats the model: bench/learned.py ("joined": the model's frames as this
+# module joins them, against the search), LAFAN1 subjects 1-3 as the database and the
+# training data (35 min), subject 4's 576 windows, L2P against interpolation's: search
+# 0.604 / 0.643 / 0.690 / 0.764 / 0.790 at n = 5 / 10 / 15 / 30 / 45 frames, the model
+# 0.605 / 0.652 / 0.677 / 0.684 / 0.705 (its foot skate lower at every n).
+SEARCH_BELOW_S = 0.4  # with a database, gaps shorter than this are searched in mode learned
 
 
 def searched_instead(model: Model, length: int, fps: float, has_database: bool, notes: list[str]) -> bool:
@@ -101,7 +102,13 @@ def _joined(
         r_[..., idle, :] = [1.0, 0.0, 0.0, 0.0]
         t_[..., idle, :] = 0.0
     rot, tr = fill(model, ctx_r, ctx_t, tgt_r, tgt_t, L)
-    rot, tr = _onto_the_ends(a, a_out, bp, b_in, rot, tr)
+    # the seams as a piece's: A's and B's own velocities carried into the frames' ends (met
+    # to B's frame as the joined clip holds it, End Sites included)
+    whole_r = np.concatenate([a.rotations[a_out : a_out + 1], rot, bp.rotations[b_in : b_in + 1]])
+    whole_t = np.concatenate([a.translations[a_out : a_out + 1], tr, tgt_t[None]])
+    vel = (velocity(a, a_out, forward=False), velocity(bp, b_in, forward=True))
+    whole_r, whole_t = match_velocities(whole_r, whole_t, a.skeleton.roots, *vel, a.fps)
+    rot, tr = whole_r[1:-1], whole_t[1:-1]
     out = assemble(a, a_out, bp, b_in, rot, tr)
     first = a_out + 1
     legs = ends.legs
@@ -116,38 +123,3 @@ def _joined(
     if seams.foot_lock and masks:
         out, masks = lock_feet(out, first, first + L, masks, legs, ends.ground_a)
     return Join(out, first, L, move, "learned", [], list(notes or []), masks)
-
-
-def _onto_the_ends(a: Clip, a_out: int, bp: Clip, b_in: int, rot: np.ndarray, tr: np.ndarray):
-    """The model's frames met to A's out-pose and B's placed in-pose as a piece's are (the
-    inertialize seam: piece.correct): the frames run on one step either way, the offsets to
-    A's and B's frames there, and the velocity differences, decay from each seam over
-    VELOCITY_MATCH_S. The model comes near its target but not onto it (a small database's
-    model missed B's first frame by 10 cm at the head on a Bandai Namco pair): matching
-    velocities alone left that as a one-frame jump."""
-    roots = list(a.skeleton.roots)
-    L = len(rot)
-    if L < 2:
-        return rot, tr
-    # one frame before the first and after the last, stepped on at the model's own pace
-    before_r = from_rotvec(rot[0], -rotvec(rot[0], rot[1]))
-    after_r = from_rotvec(rot[-1], rotvec(rot[-2], rot[-1]))
-    whole_r = np.concatenate([before_r[None], rot, after_r[None]])
-    whole_t = np.concatenate([(2 * tr[0] - tr[1])[None], tr, (2 * tr[-1] - tr[-2])[None]])
-    vel = (velocity(a, a_out, forward=False), velocity(bp, b_in, forward=True))
-    k = max(1, min(L, int(round(VELOCITY_MATCH_S * a.fps))))
-    whole_r, whole_t = correct(
-        whole_r,
-        whole_t,
-        a.rotations[a_out],
-        a.translations[a_out, roots],
-        bp.rotations[b_in],
-        b_translations_on_a(a, a_out, bp, slice(b_in, b_in + 1))[0, roots],
-        roots,
-        "inertialize",
-        (k, k),
-        start_vel=vel[0],
-        end_vel=vel[1],
-        fps=a.fps,
-    )
-    return whole_r[1:-1], whole_t[1:-1]
