@@ -1,13 +1,15 @@
 """Frame time of the real editor playing two actors, against the floor of the stack.
 
     xvfb-run -a -s "-screen 0 1920x1080x24 -noreset" .venv/bin/python bench/app_frames.py [--frames 300] [--drag]
+        [--learned MODEL]
 
 The editor runs at 1280x720 with fairmotion_01_01 (31 joints) on A and iclonecmu_005_02
 (100 joints) on B, playing. In the same process, the floor: a bare hello_imgui window of
 the same size showing an empty moderngl framebuffer of the viewport's size. With --drag, a
 third run: a 3-cut LAFAN1 sequence with search transitions plays on A (its direct twin on B)
 while transition 1's length is dragged a frame every frame, re-blended in the worker as the
-timeline's handle does it. Frame time is
+timeline's handle does it; with --learned MODEL, a fourth: the same with the transitions in
+mode learned. Frame time is
 the wall time between frames; Python time is the time in Seam's callbacks (core and GUI
 code) minus the time in the renderer's GL calls.
 """
@@ -31,8 +33,10 @@ WARMUP = 30
 DRAG_TAKES = ("walk4_subject1", "multipleActions1_subject2", "dance2_subject3")
 
 
-def drag_sequence(ed) -> None:
-    """Three LAFAN1 cuts joined by search transitions, on a database of the other takes."""
+def drag_sequence(ed, model: str | None = None) -> None:
+    """Three LAFAN1 cuts joined by search transitions, on a database of the other takes (or,
+    with `model`, by learned ones: the in-betweening model read as File > In-betweening
+    model... reads it)."""
     from core.transition import database
 
     st = ed.state
@@ -44,16 +48,25 @@ def drag_sequence(ed) -> None:
     for item, (a, b) in zip(st.bin, ((200, 1475), (2293, 3000), (400, 1200))):
         st.edit.marks[id(item)] = [a, b]
         st.add_cut(item)
+    if model is not None:
+        from core.learn import load
+
+        st.edit.model, st.edit.model_path = load(model), model
+        seq = st.edit.sequence
+        for i in range(len(seq.transitions)):
+            seq = seq.with_transition(i, mode="learned")
+        st.edit.apply(seq, "learned transitions")
+        st.render_sequence()
     st.edit.worker.wait(120)
     st.poll_jobs()
 
 
-def editor_run(frames: int, size, drag: bool = False, sequence: bool = False):
+def editor_run(frames: int, size, drag: bool = False, sequence: bool = False, model: str | None = None):
     from app.main import Editor
 
     ed = Editor([], size=size, ini_path=None, config_dir=None, demo_clips=False)
     if drag or sequence:
-        drag_sequence(ed)
+        drag_sequence(ed, model)
     else:
         ed.open_files_now([DATA / "bvh" / "fairmotion_01_01.bvh", DATA / "bvh" / "iclonecmu_005_02.bvh"])
     stamps, python, last = [], [], {"py": 0.0, "gl": 0.0}
@@ -83,13 +96,16 @@ def editor_run(frames: int, size, drag: bool = False, sequence: bool = False):
         last["py"], last["gl"] = py, gl
         if e.frames >= frames + WARMUP:
             e.params.app_shall_exit = True
+            if st.edit.rendered is not None:
+                shown["modes"] = sorted({t.mode for t in st.edit.rendered.transitions})
 
     ed.on_frame = on_frame
     ed.params.fps_idling.enable_idling = False
     ed.run()
     vp = ed.renderer.size
     dt = np.diff(stamps)[WARMUP:]
-    return dt, np.array(python[WARMUP + 1 :]), vp, ed.state.playback.time, shown["results"]
+    modes = "/".join(shown.get("modes", []))
+    return dt, np.array(python[WARMUP + 1 :]), vp, ed.state.playback.time, f"{shown['results']} ({modes})"
 
 
 def floor_run(frames: int, size, fb_size):
@@ -135,6 +151,11 @@ def main():
         action="store_true",
         help="also: a 3-cut LAFAN1 search sequence playing while transition 1's length is dragged every frame",
     )
+    ap.add_argument(
+        "--learned",
+        metavar="MODEL",
+        help="also: the --drag run with the sequence's transitions in mode learned (a LAFAN1 model)",
+    )
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     from app.allocator import reuse_freed_memory
@@ -144,6 +165,10 @@ def main():
     if args.drag:
         runs.append(("editor, the sequence playing", editor_run(args.frames, size, sequence=True)))
         runs.append(("editor, sequence playing, a length dragged", editor_run(args.frames, size, drag=True)))
+    if args.learned:
+        runs.append(
+            ("editor, learned sequence, a length dragged", editor_run(args.frames, size, drag=True, model=args.learned))
+        )
     fb = runs[0][1][2]
     floor = floor_run(args.frames, size, fb)
     ms = lambda x, q=50: float(np.percentile(x, q) * 1000)

@@ -139,7 +139,7 @@ def main(argv=None) -> int:
         print(f"n = {n} done", file=sys.stderr)
     lengths = [n for n in args.lengths if (n, "interp") in rows]
     lafan.print_table(rows, lengths, methods)
-    rivals = [m for m in methods if m not in ("interp", "joined")]
+    rivals = [m for m in methods if m != "interp"]
     if len(rivals) > 1:
         best = {n: min(rivals, key=lambda m: rows[(n, m)]["L2P"]) for n in lengths}
         print("lowest L2P at each n: " + ", ".join(f"{n}: {best[n]}" for n in lengths))
