@@ -4,8 +4,8 @@ test windows from the subject-4 files, std from the subject-1-3 database's windo
 L2Q, L2P, NPSS and foot skate at n = 5, 15, 30, 45 of interpolation, the search (the
 subject-1-3 database, as bench/transition.py), the model alone (from the interpolation) and
 the model refining the searched piece (the piece as its baseline), and the model's frames as
-Seam joins with them ("joined": met to A's and B's poses and velocities, feet locked, as the
-search's are); the ratios against
+Seam joins with them ("joined": A's and B's velocities carried into their ends, feet locked,
+as the search's are); the ratios against
 interpolation, the milliseconds per window (filled in batches, and one window alone), which
 of the three wins at each n, and the learning curve the model file records.
 
@@ -36,34 +36,35 @@ from core.transition.seams import Seams  # noqa: E402
 METHODS = ("interp", "search", "learned", "refine", "joined")
 
 
-def joined(bench, model, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The windows with their gaps filled as Seam joins with the model (learned.joined: its
-    frames met to A's and B's poses and velocities, the feet locked), B fixed as the search
-    has it here."""
-    from core.transition import learned
-
+def _each_window(bench, n: int, join_one) -> tuple[np.ndarray, np.ndarray]:
+    """The windows with their gaps filled window by window: join_one(context, target) is
+    the Join of a clip of the context frames to a one-frame clip of the target (B fixed)."""
     ws, sk, C = bench.windows, bench.skeleton, protocol.CONTEXT
     rot, tr = ws.rotations.copy(), ws.translations.copy()
     sl = slice(C, C + n)
     for i in range(len(ws)):
         a = Clip(sk, ws.rotations[i, :C], ws.translations[i, :C], 1.0 / 30, name="context")
         b = Clip(sk, ws.rotations[i, C + n : C + n + 1], ws.translations[i, C + n : C + n + 1], 1.0 / 30, name="target")
-        j = learned.joined(a, C - 1, b, 0, model, n, Seams(), b_fixed=True, group=bench.group)
+        j = join_one(a, b)
         rot[i, sl], tr[i, sl] = j.clip.rotations[j.transition], j.clip.translations[j.transition]
     return rot, tr
+
+
+def joined(bench, model, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The gaps filled as Seam joins with the model (learned.joined: A's and B's velocities
+    carried into its frames' ends, the feet locked), B fixed as the search has it here."""
+    from core.transition import learned
+
+    C = protocol.CONTEXT
+    return _each_window(
+        bench, n, lambda a, b: learned.joined(a, C - 1, b, 0, model, n, Seams(), b_fixed=True, group=bench.group)
+    )
 
 
 def searched(bench, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The windows with their gaps filled by the search, as bench/transition.py fills them."""
-    ws, sk, C = bench.windows, bench.skeleton, protocol.CONTEXT
-    rot, tr = ws.rotations.copy(), ws.translations.copy()
-    sl = slice(C, C + n)
-    for i in range(len(ws)):
-        a = Clip(sk, ws.rotations[i, :C], ws.translations[i, :C], 1.0 / 30, name="context")
-        b = Clip(sk, ws.rotations[i, C + n : C + n + 1], ws.translations[i, C + n : C + n + 1], 1.0 / 30, name="target")
-        j = join.searched(a, C - 1, b, 0, bench.group, n, Seams(), b_fixed=True)
-        rot[i, sl], tr[i, sl] = j.clip.rotations[j.transition], j.clip.translations[j.transition]
-    return rot, tr
+    """The gaps filled by the search, as bench/transition.py fills them."""
+    C = protocol.CONTEXT
+    return _each_window(bench, n, lambda a, b: join.searched(a, C - 1, b, 0, bench.group, n, Seams(), b_fixed=True))
 
 
 def main(argv=None) -> int:
