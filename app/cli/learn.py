@@ -16,13 +16,17 @@ from app.cli.common import COMMANDS, _at, _bar, _fail, _open_db
 INSTALL = "training needs PyTorch, which is not installed: pip install seam[train]"
 
 
+REPLAN_S = 120.0  # seconds of training after which a --minutes budget is planned again
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="seam train-inbetween",
         description=COMMANDS["train-inbetween"]
         + ". One model per skeleton: the database's largest group, or the one --skeleton names. "
         "The same data, --seed and --steps give the same model; --minutes turns a time budget "
-        "into a number of steps from a short timing at the start (the file records it).",
+        "into a number of steps from a short timing at the start, planned again from the first "
+        "2 minutes' pace (the file records the steps).",
     )
     p.add_argument("--db", metavar="DIR", required=True, help="folder of capture files to train on (as `seam index`)")
     p.add_argument("-o", "--output", metavar="MODEL", required=True, help="the model file to write (.seamnn)")
@@ -241,8 +245,22 @@ def _train(args) -> int:
     bar = _bar(trainer.total, "step", args.progress)
     bar.n = trainer.step
 
+    # a --minutes budget: the steps planned from the start's timing are planned again once,
+    # from the steps the first REPLAN_S took (the start's timing came out 30% slow: each
+    # new gap length's first step is slower, and the timing meets most for the first time)
+    budget_s = None if args.steps is not None else 60.0 * (args.minutes or 30.0)
+    replan = {"from": trainer.step, "done": budget_s is None}
+
     def on_step(t, losses) -> None:
         _at(bar, t.step, f"loss {losses['total']:.4f}")
+        if replan["done"]:
+            return
+        spent = time.monotonic() - t_start
+        if spent >= REPLAN_S and budget_s is not None:
+            rate = (t.step - replan["from"]) / spent
+            t.total = max(t.step + 1, t.step + int((budget_s - spent) * rate))
+            bar.total = t.total
+            replan["done"] = True
 
     stop = _Interrupt()
     try:

@@ -278,6 +278,26 @@ def test_the_training_command_writes_a_model_that_loads_and_resumes(tmp_path):
     assert "demo.seamnn.ckpt" in one_line(r, 1)
 
 
+def test_a_time_budget_is_planned_again_from_the_pace_of_the_first_steps(tmp_path, monkeypatch, capsys):
+    """The start's timing came out 30% slow on LAFAN1 (each gap length's first step is
+    slower), so a 39-minute budget trained 30. The plan is made again from the steps the
+    first REPLAN_S seconds took: here from the first step, the start's plan made absurd."""
+    pytest.importorskip("torch")
+    from app.cli import learn
+    from core.learn import train
+
+    folder = tmp_path / "db"
+    write_demo_folder(folder)
+    out = tmp_path / "demo.seamnn"
+    monkeypatch.setattr(learn, "REPLAN_S", 0.0)
+    monkeypatch.setattr(train, "steps_for", lambda trainer, seconds: 10**6)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    argv = ["--db", str(folder), "-o", str(out), "--size", "32,1,2,64", "--batch", "8", "--threads", "1"]
+    assert learn.cmd_train_inbetween([*argv, "--minutes", "0.02", "--json"]) == 0
+    tr = json.loads(capsys.readouterr().out)["training"]
+    assert 1 <= tr["steps"] == tr["planned_steps"] < 10**6
+
+
 def test_without_torch_the_command_says_how_to_get_it(tmp_path):
     code = (
         "import sys; sys.modules['torch'] = None\n"
