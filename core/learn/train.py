@@ -222,14 +222,9 @@ class Trainer:
         return s.lr * (s.final_lr + (1.0 - s.final_lr) * 0.5 * (1.0 + math.cos(math.pi * min(u, 1.0))))
 
     def batch(self, k: int):
-        """Step k's windows as tensors: tokens, key and missing masks, the baseline and the truth.
-        One gap length a step (random, as the windows' were), the windows cut to it: a
-        batch of mixed lengths padded every window to the longest (56 tokens at 30 fps
-        for 36 on average), and a step cost as much as the longest window's."""
+        """Step k's windows as tensors: tokens, key and missing masks, the baseline and the truth."""
         rng = np.random.default_rng([self.settings.seed, k])
-        s = self.sizes
-        longest = int(min(s.max_missing, self.source.lengths.max() - s.context - 1))
-        rot, root, n = self.source.sample(rng, self.settings.batch, s, n=int(rng.integers(s.min_missing, longest + 1)))
+        rot, root, n = self.source.sample(rng, self.settings.batch, self.sizes)
         t = tokens(rot, root, n, self.sizes, self.pos_scale)
         f = lambda a: torch.from_numpy(np.ascontiguousarray(a, np.float32))
         return f(t.x), torch.from_numpy(t.key), torch.from_numpy(t.missing), f(t.rot), f(t.root), f(rot), f(root)
@@ -299,7 +294,7 @@ class Trainer:
         self.opt.load_state_dict(sd)
 
 
-def seconds_per_step(trainer: Trainer, steps: int = 30) -> float:
+def seconds_per_step(trainer: Trainer, steps: int = 10) -> float:
     """What a step takes on this machine: measured on a copy (the trainer is not moved),
     after three steps that warm the allocator up (the first steps are the slowest: timed
     from the first, a budget of 2.8 min trained 2.4)."""

@@ -202,31 +202,25 @@ class Source:
             h.update(np.ascontiguousarray(a).tobytes())
         return h.hexdigest()[:32]
 
-    def sample(self, rng: np.random.Generator, batch: int, sizes: Sizes, n: int | None = None):
+    def sample(self, rng: np.random.Generator, batch: int, sizes: Sizes):
         """`batch` canonical windows of random length: local rotations (B, T, Jm, 4), root
         positions (B, T, 3) (T = sizes.tokens; frames after the target repeat it) and the
-        missing frames of each (B,). Clips too short for the shortest window are not used.
-        With `n`, every window has n missing frames and T = context + n + 1 (no padding)."""
+        missing frames of each (B,). Clips too short for the shortest window are not used."""
         C = sizes.context
-        shortest = sizes.min_missing if n is None else int(n)
-        room = self.lengths - (C + shortest + 1) + 1
+        room = self.lengths - (C + sizes.min_missing + 1) + 1
         if not (room > 0).any():
             raise ValueError(
                 f"no clip is long enough for a training window ({C + sizes.min_missing + 1} frames at {self.fps:g} fps)"
             )
         w = np.maximum(room, 0).astype(float)
         k = rng.choice(len(w), size=batch, p=w / w.sum())
-        if n is None:
-            most = np.minimum(sizes.max_missing, self.lengths[k] - C - 1)
-            n_ = rng.integers(sizes.min_missing, most + 1)
-            T = sizes.tokens
-        else:
-            n_, T = np.full(batch, int(n)), C + int(n) + 1
-        s = rng.integers(0, self.lengths[k] - (C + n_ + 1) + 1)
-        t = np.minimum(np.arange(T)[None], (C + n_)[:, None])
+        most = np.minimum(sizes.max_missing, self.lengths[k] - C - 1)
+        n = rng.integers(sizes.min_missing, most + 1)
+        s = rng.integers(0, self.lengths[k] - (C + n + 1) + 1)
+        t = np.minimum(np.arange(sizes.tokens)[None], (C + n)[:, None])
         idx = (self.starts[k] + s)[:, None] + t
         rot = self.rotations[idx].astype(float)
         root = self.roots[idx].astype(float)
         yaw, origin = canonical_frame(self.rig, rot[:, C - 1, 0], root[:, C - 1])
         rot[:, :, 0], root = to_canonical(yaw, origin, rot[:, :, 0], root)
-        return rot, root, n_
+        return rot, root, n
