@@ -86,13 +86,14 @@ def transition(
     result: Join | None = None
     warnings: list[Warning] | None = None
     group = database.group_for(a.skeleton) if database is not None else None
-    if mode == "learned" and model is not None and learned.usable(model, a, length, []):
-        if learned.searched_instead(model, learned.length_of(model, length), a.fps, group is not None, notes):
-            mode = "search"
     if mode == "learned":
         if model is None:
             notes.append("no in-betweening model: joined directly")
-        elif learned.usable(model, a, length, notes):
+        elif not learned.usable(model, a, length, notes):
+            pass
+        elif learned.searched_instead(model, learned.length_of(model, length), a.fps, group is not None, notes):
+            mode = "search"
+        else:
             L = learned.length_of(model, length)
             result = learned.joined(a, a_out, b, b_in, model, L, seams, group=group, notes=notes, ends=ends)
             result, warnings = join.unless_it_pops(
@@ -101,9 +102,9 @@ def transition(
                 lambda: join.direct(a, a_out, b, b_in, length, seams, group=group, notes=list(notes), ends=ends),
                 "the model's frames",
             )
-    elif mode != "direct" and database is None:
+    if mode in ("search", "graph") and database is None:
         notes.append("no motion database: joined directly")
-    elif mode != "direct":
+    elif mode in ("search", "graph"):
         assert database is not None
         found = find() if find is not None else find_pieces(a, a_out, b, b_in, mode, database, length, top_k)
         pieces, g, found_notes, found_length = found
