@@ -247,15 +247,12 @@ def find(skeleton: Skeleton, override: dict[str, str] | None = None, pose: np.nd
     if neck is not None:
         joints["neck"] = neck
     spine = path[: path.index(neck)] if neck in path else [j for j in path if j != neck]
-    spots: list[tuple[str, int | None]] = [("spine", 0), ("chest", 1), ("upperChest", len(spine) - 1)]
-    for bone, k in spots:
-        if bone == "upperChest" and len(spine) < 3:
-            continue
+    for bone, at in (("spine", 0), ("chest", 1), ("upperChest", len(spine) - 1)):
         if bone in fixed:
             joints[bone] = fixed[bone]
-        elif k is not None and k < len(spine):
-            joints[bone] = spine[k]
-            how[bone] = "name" if spine[k] in cands.get(bone, []) else "structure"
+        elif at < len(spine) and (bone != "upperChest" or len(spine) >= 3):
+            joints[bone] = spine[at]
+            how[bone] = "name" if spine[at] in cands.get(bone, []) else "structure"
 
     # the limbs: the bones in their order on the path to each foot and hand
     for s in SIDES:
