@@ -297,6 +297,9 @@ def _assign(side, bones, q, cands, fixed, joints, how, names) -> None:
         # a first reading wins; a second one ('shoulder' as the upper arm) only when a
         # first reading of the bone above sits above it
         i = pool[-1] if pool else None
+        # one bone in segments (Rigify's thigh.L, thigh.L.001) is taken at its top
+        while i and i - 1 in pool and split_name(names[q[i - 1]]) == split_name(names[q[i]]):
+            i -= 1
         if i is None and second:
             above = key[key.index(k) - 1] if key.index(k) > 0 else None
             if above and any(q[x] in cands.get(above, []) for x in range(second[-1])):
@@ -323,9 +326,10 @@ def _toe(sk: Skeleton, foot: int, named: list[int], ends: set[int]) -> int | Non
 
 def _structural_ends(sk: Skeleton, rest: np.ndarray, ends_of: dict, how: dict) -> None:
     """Head, feet and hands from the rest pose where names did not give them: the tips of
-    the longest branches; the lowest two are the feet, the highest the head, the two
-    farthest sideways of the rest the hands. Left is +X for a rig facing +Z (the toes,
-    when there are any, say where it faces)."""
+    the longest branches; the lowest two are the feet, the highest the head, the farthest
+    sideways of the rest on either side the hands' fingertips (the hand is where the tips
+    near it part). Left is +X for a rig facing +Z (the toes, when there are any, say where
+    it faces)."""
     tips = [j for j in range(sk.n_joints) if not sk.children(j)]
     if len(tips) < 5:
         raise PartsError(
@@ -340,7 +344,8 @@ def _structural_ends(sk: Skeleton, rest: np.ndarray, ends_of: dict, how: dict) -
     low = sorted(tips, key=lambda t: rest[t, 1])[:2]
     high = max(tips, key=lambda t: rest[t, 1])
     others = [t for t in tips if t not in low and t != high]
-    side_x = sorted(others, key=lambda t: -abs(rest[t, 0] - centre[0]))[:2]
+    # one tip each side: the two farthest overall may be two fingers of one hand
+    side_x = [max(others, key=lambda t: rest[t, 0]), min(others, key=lambda t: rest[t, 0])] if others else []
     doubt = []
     for pair, end in ((low, "Foot"), (side_x, "Hand")):
         if len(pair) < 2 or np.sign(rest[pair[0], 0] - centre[0]) == np.sign(rest[pair[1], 0] - centre[0]):
@@ -350,7 +355,9 @@ def _structural_ends(sk: Skeleton, rest: np.ndarray, ends_of: dict, how: dict) -
         for s, t in (("left", left), ("right", right)):
             key = s + end
             if ends_of.get(key) is None:
-                ends_of[key] = limb[t] if end == "Hand" else _foot_of(sk, t, limb[t], end_sites)
+                ends_of[key] = (
+                    _hand_of(sk, rest, t, tips, limb, centre) if end == "Hand" else _foot_of(rest, sk, limb[t])
+                )
                 how[key] = "structure"
     if ends_of.get("head") is None:
         ends_of["head"] = limb[high]
@@ -364,11 +371,23 @@ def _structural_ends(sk: Skeleton, rest: np.ndarray, ends_of: dict, how: dict) -
         )
 
 
-def _foot_of(sk: Skeleton, tip: int, limb: int, end_sites: set[int]) -> int:
-    """A leg's tip is the toe's end: the foot is the joint above the toe when the leg is
-    long enough to have one."""
-    chain = sk.chain(limb)
-    return chain[-2] if len(chain) >= 5 else limb
+def _foot_of(rest: np.ndarray, sk: Skeleton, limb: int) -> int:
+    """The joint a leg ends at is the foot, or its toe when the bone to it runs along the
+    ground rather than down the leg: then the foot is the joint above it."""
+    parent = int(sk.parents[limb])
+    if parent < 0:
+        return limb
+    d = rest[limb] - rest[parent]
+    return parent if abs(d[1]) < np.hypot(d[0], d[2]) else limb
+
+
+def _hand_of(sk: Skeleton, rest: np.ndarray, tip: int, tips: list[int], limb: dict, centre: np.ndarray) -> int:
+    """The hand of the fingertip `tip`: where the tips near it (within a quarter of its
+    distance to the root: the other fingers, not a twist bone up the arm) part."""
+    reach = 0.25 * float(np.linalg.norm(rest[tip] - centre))
+    near = [sk.chain(t) for t in tips if np.linalg.norm(rest[t] - rest[tip]) <= reach]
+    common = [j for j in near[0] if all(j in c for c in near[1:])]
+    return limb.get(common[-1], common[-1])
 
 
 def _check(parts: Parts, rest: np.ndarray) -> None:
