@@ -28,6 +28,7 @@ from .jobs import Jobs
 from .match_view import MatchView, preview_pose
 from .placement import placement
 from .render.camera import Camera
+from .rigs import Held, Rig, database_families, rig_of
 
 if TYPE_CHECKING:
     from core.sequence import Cut
@@ -49,10 +50,20 @@ class BinItem:
     error: str | None = None
     derived: bool = False  # made in the editor (a decoded preview), not read from a file
     preview: PreviewResult | None = None  # a compression result
+    _rig: tuple | None = field(default=None, repr=False, compare=False)  # (the motion, its Rig)
 
     @property
     def ok(self) -> bool:
         return self.motion is not None
+
+    @property
+    def rig(self) -> Rig | None:
+        """The motion's rig family and body-part map (app.rigs), found once per motion: the
+        file readers find it off the UI thread; a motion set later, on first asking."""
+        m = self.motion
+        if self._rig is None or self._rig[0] is not m:
+            self._rig = (m, rig_of(m))
+        return self._rig[1]
 
     @property
     def can_export(self) -> bool:
@@ -166,7 +177,9 @@ def read_file(path) -> BinItem:
     path = os.fspath(path)
     name = os.path.basename(path)
     try:
-        return BinItem(name, path, motion=load(path))
+        motion = load(path)
+        # its rig is found here, in the job that reads the file, not in a frame of the bin
+        return BinItem(name, path, motion=motion, _rig=(motion, rig_of(motion)))
     except FormatError as e:
         return BinItem(name, path, error=str(e))
     except OSError as e:
@@ -281,6 +294,17 @@ class AppState:
         self._sequence_start: Cut | None = None  # the first cut A was placed for
         self.picked: Pick | None = None
         self._path: tuple | None = None  # (clip, joint, its path): the trail's cache
+        self._families: tuple | None = None  # (the database, its frames per rig family)
+
+    def database_families(self) -> list[Held]:
+        """What the motion database holds of each rig family, most frames first; found once
+        per database (app.rigs)."""
+        db = self.edit.database
+        if db is None:
+            return []
+        if self._families is None or self._families[0] is not db:
+            self._families = (db, database_families(db))
+        return self._families[1]
 
     # --- the status bar ------------------------------------------------------------------
 

@@ -1,6 +1,7 @@
-"""Clip Bin: the loaded clips with their metadata; show one on A or B; remove it. A file
-that failed to load stays listed with its error, to be read again (Retry) or removed.
-Long names are shortened in the middle; the full path is in the tooltip."""
+"""Clip Bin: the loaded clips with their metadata (their rig family too, the body-part map
+in its tooltip); show one on A or B; remove it. A file that failed to load stays listed
+with its error, to be read again (Retry) or removed. Long names are shortened in the
+middle; the full path is in the tooltip."""
 
 from __future__ import annotations
 
@@ -100,6 +101,10 @@ def show(state: AppState, actions) -> None:
             tip(full)
             imgui.text_disabled(line2)
             tip(full)
+            rig = item.rig  # found once per clip (BinItem.rig), not every frame
+            if rig is not None:  # no map is no fault of the file's: not in the notes' colour
+                imgui.text_disabled(f"rig {rig.label}")
+                tip(rig.tooltip())
             # what the reader forgave or assumed (seam info shows the same notes)
             imgui.push_text_wrap_pos(0.0)
             for note in item.summary()["notes"]:

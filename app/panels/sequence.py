@@ -94,6 +94,13 @@ def _database(state: AppState, actions) -> None:
     if imgui.small_button("Database..."):
         actions.choose_database()
     _tip("The folder of capture files transition pieces are searched in (File > Motion database...)")
+    if ed.database is not None:
+        imgui.indent()
+        for h in state.database_families():  # found once per database
+            imgui.text_disabled(f"{h.family}: {h.frames:,} frames")
+            mirrored = f", {h.mirrored:,} of them their left/right mirror" if h.mirrored else ""
+            _tip(f"{h.frames:,} frames of the {h.family} rig family: {h.clips} clip(s){mirrored}")
+        imgui.unindent()
     learned = any(t.mode == "learned" for t in ed.sequence.transitions)
     if ed.model is not None:
         s = ed.model.sizes
