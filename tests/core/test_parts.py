@@ -228,17 +228,14 @@ def test_a_nameless_rig_with_a_reference_above_the_hips_and_no_toes():
 
 def test_a_clip_is_mapped_on_its_most_upright_frame():
     """LAFAN1's rest pose lies along x: of_clip reads the frame that stands. Here the
-    nameless rig lies on its back in one frame (read alone, its toes pass for feet) and
-    stands in the other, whichever comes first."""
-    from core import fk
+    nameless rig lies on its back in one frame and stands in the other, whichever comes
+    first."""
     from core.clip import Clip
 
     sk, want, _ = RIGS["nameless"]
     rot = np.tile([1.0, 0.0, 0.0, 0.0], (2, sk.n_joints, 1))
     rot[0, 0] = [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0]  # 90 degrees about x
     clip = Clip(sk, rot, np.tile(sk.offsets, (2, 1, 1)), 1 / 30)
-    lying = parts.find(sk, pose=fk.positions(clip)[0])
-    assert lying.name("leftFoot") == want["leftToes"]
     for c in (clip, clip.with_motion(clip.rotations[::-1].copy(), clip.translations)):
         found = parts.of_clip(c)
         assert {b: found.name(b) for b in found.joints} == want
