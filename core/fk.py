@@ -144,12 +144,17 @@ def positions(clip: Clip) -> np.ndarray:
 def joint_path(clip: Clip, j: int) -> np.ndarray:
     """World positions (F, 3) of joint j at every frame, through its chain only: the trail
     of one joint over a long take costs its few ancestors, not the whole skeleton."""
-    chain = clip.skeleton.chain(j)
-    q = clip.rotations[:, chain[0]]
-    p = clip.translations[:, chain[0]].copy()
+    return joint_path_of(clip.skeleton, clip.rotations, clip.translations, j)
+
+
+def joint_path_of(skeleton: Skeleton, rotations: np.ndarray, translations: np.ndarray, j: int) -> np.ndarray:
+    """joint_path() of local motion (F, J, 4), (F, J, 3)."""
+    chain = skeleton.chain(j)
+    q = rotations[:, chain[0]]
+    p = translations[:, chain[0]].copy()
     for k in chain[1:]:
-        p = p + quat.mul_vec(q, clip.translations[:, k])
-        q = quat.mul(q, clip.rotations[:, k])
+        p = p + quat.mul_vec(q, translations[:, k])
+        q = quat.mul(q, rotations[:, k])
     return p
 
 

@@ -51,6 +51,7 @@ HANDLERS = {
     "sequence": ("sequence", "cmd_sequence"),
     "render-sequence": ("sequence", "cmd_render_sequence"),
     "train-inbetween": ("learn", "cmd_train_inbetween"),
+    "retarget": ("retarget", "cmd_retarget"),
 }
 
 

@@ -21,6 +21,7 @@ COMMANDS = {
     "inbetween": "fill the transition frames of in-betweening windows (a folder with windows.json)",
     "sequence": "join pieces of clips (FILE@IN:OUT ...) with transitions into one BVH, and save it as a project",
     "render-sequence": "render a saved project (.seamproj) into one BVH",
+    "retarget": "put a clip's motion on another rig's skeleton, by body-part directions",
     "train-inbetween": "train a learned in-betweening model on the clips of a database folder (the train extra)",
 }
 
