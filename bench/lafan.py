@@ -48,14 +48,16 @@ class Bench:
         return self.group.skeleton
 
 
-def setup(db_subjects: str = "123", test_subjects: str = "4", limit: int = 0, cache=None) -> Bench:
+def setup(db_subjects: str = "123", test_subjects: str = "4", limit: int = 0, cache=None, db_folder=None) -> Bench:
+    """`db_folder`: the database is that folder's clips instead (of any rig: other rigs'
+    are searched retargeted onto LAFAN1's)."""
     t0 = time.perf_counter()
-    db = database.build(files(db_subjects), cache_dir=cache)
-    t_db = time.perf_counter() - t0
     clips = [io.load(p) for p in files(test_subjects)]
-    sk = db.groups[database.skeleton_key(clips[0].skeleton)].skeleton
-    g = db.group_for(sk)
+    db = database.build([db_folder] if db_folder else files(db_subjects), cache_dir=cache)
+    g = db.group_for(clips[0].skeleton, clips[0])
+    t_db = time.perf_counter() - t0
     assert g is not None
+    sk = g.skeleton
     ws = protocol.join([protocol.windows(c) for c in clips])
     if limit:
         ws = protocol.Windows(ws.rotations[::limit], ws.translations[::limit], ws.origin[::limit])

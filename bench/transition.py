@@ -33,6 +33,7 @@ def main(argv=None) -> int:
     ap.add_argument("--limit", type=int, default=0, help="use every k-th window only (0: all)")
     ap.add_argument("--test", default="4", help="test subjects (default 4)")
     ap.add_argument("--db", default="123", help="database subjects (default 1, 2, 3)")
+    ap.add_argument("--db-folder", default=None, help="the database is this folder's clips instead (any rig)")
     ap.add_argument("--shape", default=Seams().shape)
     ap.add_argument("--no-lock", action="store_true")
     ap.add_argument("--no-alternate", action="store_true")
@@ -57,7 +58,7 @@ def main(argv=None) -> int:
         print(f"the LAFAN1 files are not at {lafan.DATA}")
         return 1
 
-    bench = lafan.setup(args.db, args.test, args.limit, args.cache)
+    bench = lafan.setup(args.db, args.test, args.limit, args.cache, args.db_folder)
     db, g, ws, sk = bench.db, bench.group, bench.windows, bench.skeleton
     seams = Seams(shape=args.shape, foot_alternating=not args.no_alternate, foot_lock=not args.no_lock)
     print(

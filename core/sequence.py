@@ -354,7 +354,7 @@ class Renderer:
         n = max(int(round(CONTEXT_S * a.fps)), window_frames(a.fps))
         A = a.slice(max(0, a_out - n), a_out + 1)
         B = b.slice(b_in, min(b.n_frames, b_in + n + 1))
-        group = self.database.group_for(A.skeleton) if self.database is not None else None
+        group = self.database.group_for(A.skeleton, A) if self.database is not None else None
         out = (A, B, ends_of(A, A.n_frames - 1, B, 0, group, short=False))
         self._context[key] = (a, b, out)
         return out

@@ -521,24 +521,50 @@ class Group:
 
 @dataclass
 class Database:
+    """Groups of clips by skeleton. A query on one skeleton searches its own group and,
+    unless `across_rigs` is off, every other humanoid rig's clips retargeted onto it (core.
+    retarget, by body-part directions; made once per skeleton and cached on disk like the
+    files' records): clips of every rig serve every join."""
+
     groups: dict[tuple, Group]
     notes: list[str] = field(default_factory=list)
     n_files: int = 0
     from_cache: int = 0
+    records: dict[tuple, list[Record]] = field(default_factory=dict)
+    settings: Settings = field(default_factory=Settings)
+    cache_dir: Path | None = None
+    use_cache: bool = True
+    across_rigs: bool = True
+    _joined: dict[tuple, tuple[Group | None, list[str]]] = field(default_factory=dict, repr=False)
 
     @property
     def n_frames(self) -> int:
         return sum(g.n_frames for g in self.groups.values())
 
-    def group_for(self, skeleton: Skeleton) -> Group | None:
-        return self.groups.get(skeleton_key(skeleton))
+    def group_for(self, skeleton: Skeleton, like: Clip | None = None) -> Group | None:
+        """The group a query on `skeleton` searches: its own clips, and (across_rigs) the
+        other rigs' retargeted onto it. `like`: a clip of that skeleton, whose most upright
+        frame checks its body-part map (else its own group's first clip, else its rest pose)."""
+        key = skeleton_key(skeleton)
+        own = self.groups.get(key)
+        others = [k for k in self.records if k != key]
+        if not self.across_rigs or not others:
+            return own
+        if key not in self._joined:
+            from . import rigs
+
+            self._joined[key] = rigs.joined_group(self, skeleton, like, key)
+        return self._joined[key][0]
 
     def others(self, skeleton: Skeleton) -> str | None:
-        """One line saying which clips a query on `skeleton` does not search, or None."""
+        """One line saying which clips a query on `skeleton` does not search (or searches
+        retargeted), or None."""
         key = skeleton_key(skeleton)
         other = [g for k, g in self.groups.items() if k != key]
         if not other:
             return None
+        if self.across_rigs and key in self._joined:
+            return "; ".join(self._joined[key][1]) or None
         n = sum(sum(not e.mirrored for e in g.entries) for g in other)
         return (
             f"{n} clip(s) of {len(other)} other skeleton(s) were not searched "
@@ -682,7 +708,7 @@ def build(
         g = Group(recs, settings)
         notes.extend(g.notes)
         groups[key] = g
-    return Database(groups, notes, len(records), hits)
+    return Database(groups, notes, len(records), hits, by_key, settings, cache, use_cache)
 
 
 def _file_size(path) -> int:

@@ -145,7 +145,7 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None, model=None):
     a.name = f"{w.name} context"
     b = clip.slice(w.target, w.target + 1)
     b.name = f"{w.name} target"
-    group = db.group_for(clip.skeleton) if db is not None else None
+    group = db.group_for(clip.skeleton, clip) if db is not None else None
     notes: list[str] = []
     if mode == "learned" and (model is None or not learned.usable(model, clip, w.n, notes)):
         mode = "direct"

@@ -226,7 +226,7 @@ def searcher(g: Group) -> Searcher:
 
 def group_of(a: Clip, db: Database | Group, notes: list[str]) -> Group | None:
     """The group holding clips of A's skeleton; what is not searched, and why, in `notes`."""
-    g = db if isinstance(db, Group) else db.group_for(a.skeleton)
+    g = db if isinstance(db, Group) else db.group_for(a.skeleton, a)
     if isinstance(db, Database):
         other = db.others(a.skeleton)
         if other:

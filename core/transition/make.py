@@ -85,7 +85,7 @@ def transition(
     notes: list[str] = []
     result: Join | None = None
     warnings: list[Warning] | None = None
-    group = database.group_for(a.skeleton) if database is not None else None
+    group = database.group_for(a.skeleton, a) if database is not None else None
     if mode == "learned":
         if model is None:
             notes.append("no in-betweening model: joined directly")
