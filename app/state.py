@@ -40,6 +40,11 @@ SIZE_RANGE = (0.25, 3.0)
 FLOOR_RANGE = (2.0, 40.0)
 
 
+def _same_rig(a, b) -> bool:
+    """Clips a sequence joins without retargeting: the same joints and parents."""
+    return a.skeleton.n_joints == b.skeleton.n_joints and bool(np.array_equal(a.skeleton.parents, b.skeleton.parents))
+
+
 @dataclass
 class BinItem:
     """One entry of the clip bin: a motion, or the error that stopped it from loading."""
@@ -464,11 +469,27 @@ class AppState:
             a, b = b, a
         seq = self.edit.sequence
         at = len(seq.cuts) if at is None else at
+        first = self._first_cut_item(seq, at)
         self.edit_sequence(seq.insert(at, Cut(index, a, b)), f"add {item.name}")
         self.edit.selection = ("cut", min(at, len(self.edit.sequence.cuts) - 1))
         self.sequence_on_actors = True
         self.status = f"Cut {at + 1}: {item.name} frames {a}-{b}"
+        if first is not None and not _same_rig(first.motion, item.motion):
+            theirs, mine = first.rig, item.rig
+            self.status += (
+                f", retargeted from its rig ({mine.family if mine else 'other'}) onto "
+                f"{first.name}'s ({theirs.family if theirs else 'other'}): Ctrl+Z undoes"
+            )
         return True
+
+    def _first_cut_item(self, seq, at: int) -> BinItem | None:
+        """The bin clip whose rig the sequence has when a cut goes in at `at`: the first
+        cut's; None when the new cut goes first (its own rig is the sequence's then)."""
+        if not seq.cuts or at == 0:
+            return None
+        k = seq.cuts[0].clip
+        item = self.bin[k] if 0 <= k < len(self.bin) else None
+        return item if item is not None and isinstance(item.motion, Clip) else None
 
     def mark(self, which: int) -> None:
         """I (which 0) or O (1): the bin-selected clip's in or out point at the frame its

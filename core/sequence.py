@@ -316,13 +316,35 @@ class Renderer:
 
     # --- the parts ----------------------------------------------------------------------------
 
+    def _retarget_note(self, i: int, first: int, src: Clip, ref: Clip) -> str:
+        from core import parts as body_parts
+
+        return (
+            f"cut {i + 1}: {src.name or 'its clip'} is of another rig ({body_parts.family(src.skeleton)}, "
+            f"{src.n_joints} joints): retargeted onto cut {first + 1}'s ({body_parts.family(ref.skeleton)}, "
+            f"{ref.n_joints} joints)"
+        )
+
     def _conform(self, clip: Clip, ref: Clip) -> Clip:
-        """`clip` on the sequence's frame rate and units (its own skeleton's offsets kept)."""
+        """`clip` on the sequence's frame rate and units (its own skeleton's offsets kept);
+        a clip of another rig first retargeted onto `ref`'s (core.retarget)."""
         key = (id(clip), id(ref))
         hit = self._conformed.get(key)
         if hit is not None and hit[0] is clip and hit[1] is ref:
             return hit[2]
         c = clip
+        if not _same_skeleton(c, ref):
+            from core import parts as body_parts
+            from core.retarget import retarget
+
+            try:
+                c, _ = retarget(c, ref)
+            except body_parts.PartsError as e:
+                raise SequenceError(
+                    f"{clip.name or 'a clip'} has another skeleton ({clip.n_joints} joints) than "
+                    f"{ref.name or 'the first cut'}'s ({ref.n_joints} joints) and cannot be retargeted onto it: {e}"
+                ) from None
+            c.name = clip.name
         if abs(c.fps - ref.fps) > 1e-6 * ref.fps:
             c = resample(c, ref.fps)
         if abs(c.cm_per_unit - ref.cm_per_unit) > 1e-12 * ref.cm_per_unit:
@@ -424,22 +446,23 @@ class Renderer:
         if not isinstance(ref, Clip):
             raise SequenceError(f"cut {valid[0] + 1}: {ref.name or 'its clip'} has markers, not a skeleton")
         parts = []
+        notes: list[str] = []
         for i in valid:
             cut = sequence.cuts[i]
             src = clips[cut.clip]
             if not isinstance(src, Clip):
                 raise SequenceError(f"cut {i + 1}: {src.name or 'its clip'} has markers, not a skeleton")
-            if not _same_skeleton(src, ref):
-                raise SequenceError(
-                    f"cut {i + 1}: {src.name or 'its clip'} has another skeleton ({src.n_joints} joints) than "
-                    f"cut {valid[0] + 1}'s {ref.name or 'clip'} ({ref.n_joints} joints): a sequence is of one skeleton"
-                )
             if not (0 <= cut.start <= cut.end < src.n_frames):
                 raise SequenceError(
                     f"cut {i + 1}: frames {cut.start}-{cut.end} are outside {src.name or 'its clip'} "
                     f"(frames 0-{src.n_frames - 1})"
                 )
-            c = self._conform(src, ref)
+            if not _same_skeleton(src, ref):
+                notes.append(self._retarget_note(i, valid[0], src, ref))
+            try:
+                c = self._conform(src, ref)
+            except SequenceError as err:
+                raise SequenceError(f"cut {i + 1}: {err}") from None
             parts.append((i, c, self._frame(c, src, cut.start), self._frame(c, src, cut.end)))
         rots, trs = [], []
         cuts, spans = [], []
@@ -483,7 +506,7 @@ class Renderer:
             if progress is not None:
                 progress(k + 1, total)
         out = ref.with_motion(np.concatenate(rots), np.concatenate(trs), name="sequence", source=None)
-        return Rendered(out, cuts, spans, missing)
+        return Rendered(out, cuts, spans, missing, notes)
 
 
 # --- how good the joins are ---------------------------------------------------------------------

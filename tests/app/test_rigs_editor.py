@@ -127,3 +127,44 @@ def test_the_bin_and_the_database_show_rig_families(shots, rigs, monkeypatch, tm
         ("Bandai Namco", 972, 1, 486),
         ("Mixamo", 540, 1, 0),
     ]
+
+
+def test_a_clip_of_another_rig_cut_into_a_sequence_is_retargeted(shots, tmp_path):
+    """A Bandai-like clip (other names, no hip joints or fingers, an A-pose, 1.1 times the
+    size) cut after a CMU-named one: the sequence plays it on the first cut's rig, the
+    status and the render's notes say so, and Ctrl+Z takes the cut out again."""
+    from tests.core.test_rigs_database import _bandai_like
+
+    step, box = (d.clip for d in demo.demos())
+    bvh.write(step, tmp_path / "step_touch.bvh")
+    bvh.write(_bandai_like(box), tmp_path / "box_turn_bandai.bvh")
+    files = [tmp_path / "step_touch.bvh", tmp_path / "box_turn_bandai.bvh"]
+    ed = Editor(files, demo_clips=False, ini_path=None, config_dir=str(tmp_path / "config"), size=(1600, 960))
+    st = ed.state
+    seen: dict = {}
+
+    def test(ctx):
+        settle(ctx, ed)
+        st.add_cut(st.bin[0])
+        settle(ctx, ed)
+        st.add_cut(st.bin[1])
+        seen["status"] = st.status
+        settle(ctx, ed)
+        r = st.edit.result
+        seen["names"] = r.rendered.clip.skeleton.names if r and r.rendered and r.rendered.clip else None
+        seen["notes"] = list(r.rendered.notes) if r and r.rendered else []
+        seen["error"] = r.error if r else None
+        seen["cuts"] = len(st.edit.sequence.cuts)
+        ctx.yield_(10)
+        testing.capture(ctx, str(shots / "31_retargeted_cut.png"))
+        ctx.window_focus("//Viewport")
+        ctx.key_press(imgui.Key.z | imgui.Key.mod_ctrl)
+        settle(ctx, ed)
+        seen["after_undo"] = len(st.edit.sequence.cuts)
+
+    run(ed, test)
+    assert "retargeted from its rig" in seen["status"] and "Ctrl+Z undoes" in seen["status"]
+    assert seen["error"] is None
+    assert seen["names"] == step.skeleton.names
+    assert any("cut 2:" in n and "retargeted onto cut 1's" in n for n in seen["notes"])
+    assert seen["cuts"] == 2 and seen["after_undo"] == 1

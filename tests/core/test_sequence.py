@@ -269,3 +269,21 @@ def test_moving_a_cut_keeps_the_others_in_order():
     assert [c.start for c in moved.cuts] == [20, 0, 0] and moved.cuts[1].clip == 0
     assert seq.remove(0).cuts == seq.cuts[1:]
     assert seq.without_clip(0).cuts == (Cut(0, 0, 10),)
+
+
+def test_a_cut_of_another_rig_is_retargeted_onto_the_first_cuts(clips, db):
+    """A clip of another humanoid rig (other names, no hip joints or fingers, an A-pose,
+    1.1 times the size) cut into a sequence is put on the first cut's rig, and says so."""
+    from tests.core.test_rigs_database import _bandai_like
+
+    other = _bandai_like(clips[1])
+    seq = Sequence((Cut(0, 0, 150), Cut(1, 20, 180)), (Transition("direct", 20),))
+    out = Renderer(db).render(seq, [clips[0], other])
+    assert out.clip is not None and out.clip.skeleton.names == clips[0].skeleton.names
+    assert any("cut 2:" in n and "retargeted onto cut 1's" in n for n in out.notes)
+    same = Renderer(db).render(seq, [clips[0], clips[1]])
+    span = out.cuts[1]
+    mine = fk.positions(out.clip)[span.start : span.start + span.frames]
+    theirs = fk.positions(same.clip)[span.start : span.start + span.frames]
+    # the same dance on the first cut's rig: within the feet's hold of the round trip
+    assert np.percentile(np.linalg.norm(mine - theirs, axis=-1) * out.clip.cm_per_unit, 95) < 2.0
