@@ -200,20 +200,24 @@ def paired(sparts: Parts, tparts: Parts) -> Parts:
 
 
 def _between(tparts: Parts, sparts: Parts, t_rest: np.ndarray) -> dict[int, tuple[int, int, float]]:
-    """Target body joints the source lacks, between two it has: joint -> (the mapped
-    joint below, the one above, how far up between them by rest length)."""
+    """The target's joints on the way from the hips to the head that the source has no
+    bone for (a spine joint it lacks, CMU's Neck1, Mixamo's Spine2 between the chest and
+    the upper chest), between two it has: joint -> (the mapped joint below, the one above,
+    how far up between them by rest length)."""
+    sk = tparts.skeleton
+    both = {tparts.joints[b] for b in _BODY if b in tparts.joints and b in sparts.joints}
+    path = sk.chain(tparts.joints["head"], tparts.joints["hips"])
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(t_rest[path], axis=0), axis=1))]
     out = {}
-    have = [b for b in _BODY if b in tparts.joints and b in sparts.joints]
-    for b in _BODY[1:-1]:
-        if b not in tparts.joints or b in sparts.joints:
+    for i, j in enumerate(path):
+        if j in both or not sk.has_rotation(j):
             continue
-        lo = next((x for x in _BODY[: _BODY.index(b)][::-1] if x in have), None)
-        hi = next((x for x in _BODY[_BODY.index(b) + 1 :] if x in have), None)
+        lo = next((k for k in range(i - 1, -1, -1) if path[k] in both), None)
+        hi = next((k for k in range(i + 1, len(path)) if path[k] in both), None)
         if lo is None or hi is None:
             continue
-        jl, j, jh = tparts.joints[lo], tparts.joints[b], tparts.joints[hi]
-        a, c = np.linalg.norm(t_rest[j] - t_rest[jl]), np.linalg.norm(t_rest[jh] - t_rest[j])
-        out[j] = (jl, jh, float(a / (a + c)) if a + c > 0 else 0.5)
+        span = along[hi] - along[lo]
+        out[j] = (path[lo], path[hi], float((along[i] - along[lo]) / span) if span > 0 else 0.5)
     return out
 
 
@@ -248,14 +252,14 @@ def plan(source: Skeleton, target: Skeleton, sparts: Parts, tparts: Parts, cm_s:
             fs, ft = (_frame(ds, us), _frame(dt, ut)) if along else (_frame(ds, fws), _frame(dt, fwt))
         c = quat.from_matrix(fs @ ft.T)
         bones[tj] = (sj, quat.normalize(c))
-    between = {} if same else _between(tparts, sparts, t_rest)
     # a joint both rigs have by name under a parent of the same name (fingers of two
     # CMU-named rigs) turns as the source's, through the rest difference of the nearest
-    # mapped bone above it
+    # mapped bone above it; the other joints between the hips and the head that the source
+    # has no bone for turn part-way between their mapped neighbours
     s_index = {n: i for i, n in enumerate(source.names)}
     copied = {}
     for tj, name in enumerate(target.names):
-        if tj in bones or tj in between or not target.has_rotation(tj):
+        if tj in bones or not target.has_rotation(tj):
             continue
         sj = s_index.get(name)
         if sj is None or not source.has_rotation(sj):
@@ -266,6 +270,7 @@ def plan(source: Skeleton, target: Skeleton, sparts: Parts, tparts: Parts, cm_s:
         above = next((a for a in target.chain(tj)[::-1][1:] if a in bones), None)
         bones[tj] = (sj, bones[above][1] if above is not None else quat.identity())
         copied[tj] = sj
+    between = {} if same else {j: v for j, v in _between(tparts, sparts, t_rest).items() if j not in copied}
     t_hips = tparts.joints["hips"]
     carrier = next((j for j in target.chain(t_hips)[::-1] if target.has_translation(j)), target.chain(t_hips)[0])
     scale = 1.0 if same else (tparts.leg_length(t_rest) * cm_t) / (sparts.leg_length(s_rest) * cm_s)
