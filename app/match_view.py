@@ -54,14 +54,34 @@ class CutPoints:
         return None
 
 
-def cut_points(sequence, clips: list, names: list, index: int) -> CutPoints | str:
+def cut_points(sequence, clips: list, names: list, index: int, retargeted=None) -> CutPoints | str:
     """The cut of transition `index` of `sequence` (clips: the bin's clips, None where
-    there is none), or why there is none."""
+    there is none), or why there is none. A cut's clip of another rig than the first
+    cut's is matched as the sequence plays it, retargeted onto that rig:
+    `retargeted(clip, ref)` gives it (core.sequence.Renderer.retargeted), None until the
+    render has made it, the reason (a str) where it cannot be."""
     ca, cb = sequence.cuts[index], sequence.cuts[index + 1]
     for k, c in ((index, ca), (index + 1, cb)):
         if not (0 <= c.clip < len(clips)) or clips[c.clip] is None:
             return f"Cut {k + 1}'s clip is missing: there is nothing to match"
-    return CutPoints(index, clips[ca.clip], clips[cb.clip], ca.end, cb.start, ca.start, cb.end, *names)
+    a, b = clips[ca.clip], clips[cb.clip]
+    first = clips[sequence.cuts[0].clip] if 0 <= sequence.cuts[0].clip < len(clips) else None
+    if retargeted is not None and isinstance(first, Clip):
+        on_rig = []
+        for k, c in ((index, a), (index + 1, b)):
+            if isinstance(c, Clip) and not _same_rig(c, first):
+                r = retargeted(c, first)
+                if r is None:
+                    return f"Cut {k + 1}'s clip is of another rig: Match shows it once the sequence has retargeted it"
+                if isinstance(r, Clip):  # else it cannot be retargeted: match says why
+                    c = r
+            on_rig.append(c)
+        a, b = on_rig
+    return CutPoints(index, a, b, ca.end, cb.start, ca.start, cb.end, *names)
+
+
+def _same_rig(a: Clip, b: Clip) -> bool:
+    return a.skeleton.n_joints == b.skeleton.n_joints and bool(np.array_equal(a.skeleton.parents, b.skeleton.parents))
 
 
 def span(clip: Clip, at: int, seconds: float | None) -> tuple[int, int] | None:

@@ -291,6 +291,7 @@ class Renderer:
         self._blends: dict = {}
         self._pieces: dict = {}
         self._conformed: dict = {}
+        self._retargeted: dict = {}  # (id(clip), id(ref)) -> (clip, ref, clip on ref's rig)
         self._context: dict = {}
         self.blends_made = 0  # how many transitions were blended (tests count re-blends)
         self.searches_made = 0
@@ -312,6 +313,7 @@ class Renderer:
         self._blends.clear()
         self._pieces.clear()
         self._conformed.clear()
+        self._retargeted.clear()
         self._context.clear()
 
     # --- the parts ----------------------------------------------------------------------------
@@ -325,6 +327,36 @@ class Renderer:
             f"{ref.n_joints} joints)"
         )
 
+    def retargeted(self, clip: Clip, ref: Clip, make: bool = False) -> Clip | str | None:
+        """`clip` retargeted onto `ref`'s rig (core.retarget; its own frames and rate), made
+        once: by a render (make=True), and read by the editor's Match view (None until
+        then). A rig that cannot be retargeted is a SequenceError when made, and the reason
+        (a str) when read."""
+        key = (id(clip), id(ref))
+        hit = self._retargeted.get(key)
+        if hit is not None and hit[0] is clip and hit[1] is ref:
+            if isinstance(hit[2], str) and make:
+                raise SequenceError(hit[2])
+            return hit[2]
+        if not make:
+            return None
+        from core import parts as body_parts
+        from core.retarget import retarget
+
+        try:
+            c, _ = retarget(clip, ref)
+        except body_parts.PartsError as e:
+            why = (
+                f"{clip.name or 'a clip'} has another skeleton ({clip.n_joints} joints) than "
+                f"{ref.name or 'the first cut'}'s ({ref.n_joints} joints) and cannot be retargeted onto it: {e}"
+            )
+            self._retargeted[key] = (clip, ref, why)
+            raise SequenceError(why) from None
+        c.name = clip.name
+        c.source = clip.source
+        self._retargeted[key] = (clip, ref, c)
+        return c
+
     def _conform(self, clip: Clip, ref: Clip) -> Clip:
         """`clip` on the sequence's frame rate and units (its own skeleton's offsets kept);
         a clip of another rig first retargeted onto `ref`'s (core.retarget)."""
@@ -332,19 +364,9 @@ class Renderer:
         hit = self._conformed.get(key)
         if hit is not None and hit[0] is clip and hit[1] is ref:
             return hit[2]
-        c = clip
-        if not _same_skeleton(c, ref):
-            from core import parts as body_parts
-            from core.retarget import retarget
-
-            try:
-                c, _ = retarget(c, ref)
-            except body_parts.PartsError as e:
-                raise SequenceError(
-                    f"{clip.name or 'a clip'} has another skeleton ({clip.n_joints} joints) than "
-                    f"{ref.name or 'the first cut'}'s ({ref.n_joints} joints) and cannot be retargeted onto it: {e}"
-                ) from None
-            c.name = clip.name
+        made = clip if _same_skeleton(clip, ref) else self.retargeted(clip, ref, make=True)
+        assert isinstance(made, Clip)
+        c = made
         if abs(c.fps - ref.fps) > 1e-6 * ref.fps:
             c = resample(c, ref.fps)
         if abs(c.cm_per_unit - ref.cm_per_unit) > 1e-12 * ref.cm_per_unit:

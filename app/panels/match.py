@@ -59,7 +59,7 @@ def selected(state: AppState) -> CutPoints | str | None:
         if i is None:
             return None
     names = [state.bin[c.clip].name if 0 <= c.clip < len(state.bin) else "" for c in seq.cuts[i : i + 2]]
-    return cut_points(seq, clips_of(state.bin), names, i)
+    return cut_points(seq, clips_of(state.bin), names, i, state.edit.worker.renderer.retargeted)
 
 
 def move_cut(state: AppState, p: CutPoints, a_out: int, b_in: int, label: str, what: str) -> bool:

@@ -52,6 +52,11 @@ def show(state: AppState, actions) -> None:
         imgui.push_text_wrap_pos(0.0)
         imgui.text_colored(WARN, r.error)
         imgui.pop_text_wrap_pos()
+    if rendered is not None and rendered.notes:  # cuts of another rig, retargeted
+        imgui.push_text_wrap_pos(0.0)
+        for note in rendered.notes:
+            imgui.text_disabled(note)
+        imgui.pop_text_wrap_pos()
     changed, compare = imgui.checkbox("Compare: B plays it joined directly", ed.worker.compare)
     _tip("Actor B plays the same sequence with every transition a direct interpolation of the same length")
     if changed:

@@ -14,7 +14,9 @@ from imgui_bundle import imgui
 from imgui_bundle.immapp import testing
 
 import app.state as state_module
+from app import match_view
 from app.main import Editor
+from app.panels import match as match_panel
 from app.panels import tips
 from core import demo, demo_rigs
 from core.clip import Clip
@@ -155,6 +157,19 @@ def test_a_clip_of_another_rig_cut_into_a_sequence_is_retargeted(shots, tmp_path
         seen["notes"] = list(r.rendered.notes) if r and r.rendered else []
         seen["error"] = r.error if r else None
         seen["cuts"] = len(st.edit.sequence.cuts)
+        # the Match view compares the two cuts as the sequence plays them: B on A's rig
+        ctx.window_focus("//Match")
+        st.edit.selection = ("transition", 0)
+        for _ in range(600):
+            ctx.yield_(1)
+            p = match_panel.selected(st)
+            mv = st.match
+            if isinstance(p, match_view.CutPoints) and mv.shown is not None and not mv.busy:
+                if mv.shown.is_for(p.a, p.b, mv.ranges(p)):
+                    break
+        p = match_panel.selected(st)
+        seen["match_b"] = p.b.skeleton.names if isinstance(p, match_view.CutPoints) else p
+        seen["match_error"] = st.match.shown.error if st.match.shown else "no grid"
         ctx.yield_(10)
         testing.capture(ctx, str(shots / "31_retargeted_cut.png"))
         ctx.window_focus("//Viewport")
@@ -168,3 +183,4 @@ def test_a_clip_of_another_rig_cut_into_a_sequence_is_retargeted(shots, tmp_path
     assert seen["names"] == step.skeleton.names
     assert any("cut 2:" in n and "retargeted onto cut 1's" in n for n in seen["notes"])
     assert seen["cuts"] == 2 and seen["after_undo"] == 1
+    assert seen["match_b"] == step.skeleton.names and seen["match_error"] is None
