@@ -397,3 +397,11 @@ def test_seam_info_parts_of_markers_and_of_a_rig_it_cannot_map():
     assert err[0] == f"seam: {trc}: a TRC file has markers, not a skeleton: no body-part map"
     assert "  format     trc" in r.stdout  # the usual info still
     assert "Traceback" not in r.stderr
+
+
+def test_a_rig_without_hands_is_refused_not_shifted_by_a_bone():
+    """Rokoko's names without hand joints: the arm ends at the forearm, which is not taken
+    for the hand (everything above it would shift one bone up): one error naming it."""
+    spec = {k: v for k, v in fx.ROKOKO.items() if k not in ("hand", "fingers")}
+    with pytest.raises(parts.PartsError, match=r"no joint for (left|right)Hand: the limb ends at (Left|Right)ForeArm"):
+        parts.find(fx.humanoid(spec))
