@@ -213,12 +213,12 @@ def find(skeleton: Skeleton, override: dict[str, str] | None = None, pose: np.nd
     if any(v is None for v in ends_of.values()):
         _structural_ends(sk, rest, ends_of, how)
         # an end the rest pose gave whose name says it is another bone: the rig has none
-        named_as = {j: b for b, js in cands.items() if not b.startswith("~") for j in js}
-        for key, j in ends_of.items():
-            other = named_as.get(j) if how.get(key) == "structure" and j is not None else None
-            if other is not None and other != key:
+        named_as = {k: b for b, ks in cands.items() if not b.startswith("~") for k in ks}
+        for key, tip in ends_of.items():
+            other = named_as.get(tip) if how.get(key) == "structure" and tip is not None else None
+            if tip is not None and other is not None and other != key:
                 raise PartsError(
-                    f"no joint for {key}: the limb ends at {names[j]}, which is named as the {other}; "
+                    f"no joint for {key}: the limb ends at {names[tip]}, which is named as the {other}; "
                     "give the map with --map"
                 )
     head = ends_of["head"]

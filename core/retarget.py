@@ -170,6 +170,11 @@ def _body_axes(parts: Parts, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return up, fwd / np.linalg.norm(fwd)
 
 
+def _cos(a: np.ndarray, b: np.ndarray) -> float:
+    """|cos| of the angle between two directions."""
+    return float(abs(np.dot(a, b)) / (np.linalg.norm(a) * np.linalg.norm(b)))
+
+
 def _frame(primary: np.ndarray, secondary: np.ndarray) -> np.ndarray:
     """An orthonormal frame (3, 3), columns: primary, secondary's part across it, their cross."""
     x = primary / np.linalg.norm(primary)
@@ -245,11 +250,14 @@ def plan(source: Skeleton, target: Skeleton, sparts: Parts, tparts: Parts, cm_s:
         ds, dt = dirs
         if bone in _BODY:
             fs, ft = _frame(ds, _width(sparts, bone, s_rest)), _frame(dt, _width(tparts, bone, t_rest))
-        else:  # a limb's twist: against the way the body faces (along it: against its up)
-            us, fws = body_s
-            ut, fwt = body_t
-            along = max(abs(np.dot(ds, fws)) / np.linalg.norm(ds), abs(np.dot(dt, fwt)) / np.linalg.norm(dt)) > 0.8
-            fs, ft = (_frame(ds, us), _frame(dt, ut)) if along else (_frame(ds, fws), _frame(dt, fwt))
+        else:  # a limb's twist: against the way the body faces, else its up, else its width
+            ws_, wt_ = _width(sparts, "hips", s_rest), _width(tparts, "hips", t_rest)
+            axes = ((body_s[1], body_t[1]), (body_s[0], body_t[0]), (ws_, wt_))
+            a_s, a_t = next(
+                ((x, y) for x, y in axes if max(_cos(ds, x), _cos(dt, y)) < 0.8),
+                min(axes, key=lambda xy: max(_cos(ds, xy[0]), _cos(dt, xy[1]))),
+            )
+            fs, ft = _frame(ds, a_s), _frame(dt, a_t)
         c = quat.from_matrix(fs @ ft.T)
         bones[tj] = (sj, quat.normalize(c))
     # a joint both rigs have by name under a parent of the same name (fingers of two

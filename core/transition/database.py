@@ -578,7 +578,7 @@ class Database:
 # made of the clip's digest, S's and the retarget's version, so the next session reads it
 # back. Rigs without a body-part map are left out, with a note saying so.
 
-RETARGET_VERSION = 2  # of what a retargeted record holds: change it when core.retarget changes
+RETARGET_VERSION = 3  # of what a retargeted record holds: change it when core.retarget changes
 
 
 def _skeleton_digest(sk: Skeleton, cm_per_unit: float) -> str:
