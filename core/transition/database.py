@@ -674,6 +674,8 @@ def _retargeted(
         clip, _ = retarget.retarget(src, rig, sparts, tparts)
     except (ValueError, parts.PartsError) as e:
         return f"{r.name}: cannot be retargeted onto this rig ({e})"
+    if not (_finite(clip.rotations) and _finite(clip.translations)):
+        return f"{r.name}: its retarget onto this rig is not finite: left out"
     clip.name = name
     rec = _record_of(clip, name, r.source, digest, db.settings)
     if path is not None and db.use_cache:
