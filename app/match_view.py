@@ -19,6 +19,7 @@ import numpy as np
 from core import fk
 from core.clip import Clip
 from core.motion_root import body_joints
+from core.sequence import same_skeleton
 from core.transition import match
 
 from .jobs import Cancelled, Job, Jobs
@@ -69,7 +70,7 @@ def cut_points(sequence, clips: list, names: list, index: int, retargeted=None) 
     if retargeted is not None and isinstance(first, Clip):
         on_rig = []
         for k, c in ((index, a), (index + 1, b)):
-            if isinstance(c, Clip) and not _same_rig(c, first):
+            if isinstance(c, Clip) and not same_skeleton(c, first):
                 r = retargeted(c, first)
                 if r is None:
                     return f"Cut {k + 1}'s clip is of another rig: Match shows it once the sequence has retargeted it"
@@ -78,10 +79,6 @@ def cut_points(sequence, clips: list, names: list, index: int, retargeted=None) 
             on_rig.append(c)
         a, b = on_rig
     return CutPoints(index, a, b, ca.end, cb.start, ca.start, cb.end, *names)
-
-
-def _same_rig(a: Clip, b: Clip) -> bool:
-    return a.skeleton.n_joints == b.skeleton.n_joints and bool(np.array_equal(a.skeleton.parents, b.skeleton.parents))
 
 
 def span(clip: Clip, at: int, seconds: float | None) -> tuple[int, int] | None:

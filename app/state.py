@@ -40,11 +40,6 @@ SIZE_RANGE = (0.25, 3.0)
 FLOOR_RANGE = (2.0, 40.0)
 
 
-def _same_rig(a, b) -> bool:
-    """Clips a sequence joins without retargeting: the same joints and parents."""
-    return a.skeleton.n_joints == b.skeleton.n_joints and bool(np.array_equal(a.skeleton.parents, b.skeleton.parents))
-
-
 @dataclass
 class BinItem:
     """One entry of the clip bin: a motion, or the error that stopped it from loading."""
@@ -474,7 +469,9 @@ class AppState:
         self.edit.selection = ("cut", min(at, len(self.edit.sequence.cuts) - 1))
         self.sequence_on_actors = True
         self.status = f"Cut {at + 1}: {item.name} frames {a}-{b}"
-        if first is not None and not _same_rig(first.motion, item.motion):
+        from core.sequence import same_skeleton
+
+        if first is not None and isinstance(first.motion, Clip) and not same_skeleton(first.motion, item.motion):
             theirs, mine = first.rig, item.rig
             self.status += (
                 f", retargeted from its rig ({mine.family if mine else 'other'}) onto "

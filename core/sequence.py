@@ -271,7 +271,9 @@ class _Blend:
     warnings: list[Warning]  # frames counted from the transition's first
 
 
-def _same_skeleton(a: Clip, b: Clip) -> bool:
+def same_skeleton(a: Clip, b: Clip) -> bool:
+    """Clips a sequence joins as they are (the same joints, parented alike); a cut of
+    another skeleton is retargeted onto the first cut's."""
     return a.skeleton.n_joints == b.skeleton.n_joints and np.array_equal(a.skeleton.parents, b.skeleton.parents)
 
 
@@ -364,7 +366,7 @@ class Renderer:
         hit = self._conformed.get(key)
         if hit is not None and hit[0] is clip and hit[1] is ref:
             return hit[2]
-        made = clip if _same_skeleton(clip, ref) else self.retargeted(clip, ref, make=True)
+        made = clip if same_skeleton(clip, ref) else self.retargeted(clip, ref, make=True)
         assert isinstance(made, Clip)
         c = made
         if abs(c.fps - ref.fps) > 1e-6 * ref.fps:
@@ -479,7 +481,7 @@ class Renderer:
                     f"cut {i + 1}: frames {cut.start}-{cut.end} are outside {src.name or 'its clip'} "
                     f"(frames 0-{src.n_frames - 1})"
                 )
-            if not _same_skeleton(src, ref):
+            if not same_skeleton(src, ref):
                 notes.append(self._retarget_note(i, valid[0], src, ref))
             try:
                 c = self._conform(src, ref)
