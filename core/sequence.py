@@ -294,6 +294,7 @@ class Renderer:
         self._pieces: dict = {}
         self._conformed: dict = {}
         self._retargeted: dict = {}  # (id(clip), id(ref)) -> (clip, ref, clip on ref's rig)
+        self._families: dict = {}  # (id(clip), id(ref)) -> (clip, ref, their rig families)
         self._context: dict = {}
         self.blends_made = 0  # how many transitions were blended (tests count re-blends)
         self.searches_made = 0
@@ -316,17 +317,24 @@ class Renderer:
         self._pieces.clear()
         self._conformed.clear()
         self._retargeted.clear()
+        self._families.clear()
         self._context.clear()
 
     # --- the parts ----------------------------------------------------------------------------
 
     def _retarget_note(self, i: int, first: int, src: Clip, ref: Clip) -> str:
+        """What a render says of cut i, of another rig than cut `first`'s (the families
+        found once per pair of clips: a drag renders again and again)."""
         from core import parts as body_parts
 
+        key = (id(src), id(ref))
+        hit = self._families.get(key)
+        if hit is None or hit[0] is not src or hit[1] is not ref:
+            hit = (src, ref, body_parts.family(src.skeleton), body_parts.family(ref.skeleton))
+            self._families[key] = hit
         return (
-            f"cut {i + 1}: {src.name or 'its clip'} is of another rig ({body_parts.family(src.skeleton)}, "
-            f"{src.n_joints} joints): retargeted onto cut {first + 1}'s ({body_parts.family(ref.skeleton)}, "
-            f"{ref.n_joints} joints)"
+            f"cut {i + 1}: {src.name or 'its clip'} is of another rig ({hit[2]}, {src.n_joints} joints): "
+            f"retargeted onto cut {first + 1}'s ({hit[3]}, {ref.n_joints} joints)"
         )
 
     def retargeted(self, clip: Clip, ref: Clip, make: bool = False) -> Clip | str | None:
