@@ -307,6 +307,7 @@ class Entry:
     start: int
     n: int
     mirrored: bool = False
+    digest: str = ""  # the clip's record's (its file's content hash, or its Clip's)
 
 
 class Group:
@@ -365,7 +366,7 @@ class Group:
             rot.append(r.rotations)
             pos.append(r.positions)
             masks.append(m)
-            entries.append(Entry(r.name, r.source, n, r.n_frames))
+            entries.append(Entry(r.name, r.source, n, r.n_frames, digest=r.digest))
             n += r.n_frames
         self.symmetry = mirror.symmetry(self.skeleton) if settings.mirror else None
         if settings.mirror and self.symmetry is None:
@@ -531,7 +532,6 @@ class Database:
     notes: list[str] = field(default_factory=list)
     n_files: int = 0
     from_cache: int = 0
-    records: dict[tuple, list[Record]] = field(default_factory=dict)
     settings: Settings = field(default_factory=Settings)
     cache_dir: Path | None = None
     use_cache: bool = True
@@ -548,7 +548,7 @@ class Database:
         frame checks its body-part map (else its own group's first clip, else its rest pose)."""
         key = skeleton_key(skeleton)
         own = self.groups.get(key)
-        others = [k for k in self.records if k != key]
+        others = [k for k in self.groups if k != key]
         if not self.across_rigs or not others:
             return own
         if key not in self._joined:
@@ -592,47 +592,67 @@ def _rig_clip(db: Database, skeleton: Skeleton, like: Clip | None, key: tuple) -
     """A clip of the query's skeleton to read its map from."""
     if like is not None and like.skeleton.n_joints == skeleton.n_joints:
         return like
-    own = db.records.get(key)
-    if own:
-        return own[0].clip()
+    own = db.groups.get(key)
+    if own is not None:
+        return own.clip(0)
     rest = np.tile(skeleton.rest_rotations, (1, 1, 1))
     return Clip(skeleton, rest, np.tile(skeleton.offsets, (1, 1, 1)), 1 / 30.0, name="rig")
+
+
+def _clips_of(g: Group) -> list[int]:
+    """The group's own clips (not their mirrors, which a group makes itself)."""
+    return [i for i, e in enumerate(g.entries) if not e.mirrored]
+
+
+def _cache_path(db: Database, digest: str) -> Path | None:
+    return Path(db.cache_dir) / f"{digest}-{db.settings.file_key}.npz" if db.cache_dir is not None else None
+
+
+def _record_again(db: Database, g: Group, i: int) -> Record:
+    """Clip i of a group as a record again: its file's, read back from the cache, else
+    made anew from the group's frames (the groups keep no records: they would double
+    the database's memory)."""
+    e = g.entries[i]
+    path = _cache_path(db, e.digest)
+    hit = _load_record(path, e.digest) if path is not None and db.use_cache and e.digest else None
+    if hit is not None and hit.n_frames == e.n and abs(hit.fps - g.fps) <= 1e-3 * g.fps:
+        hit.name, hit.source = e.name, e.source
+        return hit
+    return _record_of(g.clip(i), e.name, e.source, e.digest, db.settings)
 
 
 def joined_group(db: Database, skeleton: Skeleton, like: Clip | None, key: tuple) -> tuple[Group | None, list[str]]:
     """The group of `skeleton`'s own clips and the other rigs' retargeted onto it, and the
     notes on what was left out."""
-    own = db.records.get(key, [])
+    own = db.groups.get(key)
+    others = {k: g for k, g in db.groups.items() if k != key}
     rig = _rig_clip(db, skeleton, like, key)
     notes: list[str] = []
     try:
         tparts = parts.of_clip(rig)
     except parts.PartsError as e:
-        n = sum(len(r) for k, r in db.records.items() if k != key)
+        n = sum(len(_clips_of(g)) for g in others.values())
         notes.append(
-            f"{n} clip(s) of {len(db.records) - (key in db.records)} other skeleton(s) were not searched: "
-            f"this rig has no body-part map ({e})"
+            f"{n} clip(s) of {len(others)} other skeleton(s) were not searched: this rig has no body-part map ({e})"
         )
-        return db.groups.get(key), notes
+        return own, notes
     target_id = _skeleton_digest(rig.skeleton, rig.cm_per_unit)
-    cache = Path(db.cache_dir) if db.cache_dir is not None else None
     moved: list[Record] = []
     by_family: dict[str, int] = {}
-    for k, recs in db.records.items():
-        if k == key or not recs:
-            continue
-        first = recs[0].clip()
+    for g in others.values():
+        mine = _clips_of(g)
+        first = g.clip(mine[0])
         try:
             sparts = parts.of_clip(first)
         except parts.PartsError as e:
             notes.append(
-                f"{len(recs)} clip(s) of 1 other skeleton(s) were not searched: the rig of {first.name} "
+                f"{len(mine)} clip(s) of 1 other skeleton(s) were not searched: the rig of {first.name} "
                 f"has no body-part map ({e})"
             )
             continue
         family = parts.family(first.skeleton)
-        for r in recs:
-            rec = _retargeted(r, rig, sparts, tparts, target_id, family, db, cache)
+        for i in mine:
+            rec = _retargeted(g, i, rig, sparts, tparts, target_id, family, db)
             if isinstance(rec, str):
                 notes.append(rec)
                 continue
@@ -644,40 +664,42 @@ def joined_group(db: Database, skeleton: Skeleton, like: Clip | None, key: tuple
             + ", ".join(f"{n:,} frames of {f}" for f, n in sorted(by_family.items(), key=lambda x: -x[1]))
         )
     if not moved:  # nothing to add: the group is the rig's own, the very same
-        return db.groups.get(key), notes
-    records = list(own) + moved
-    g = Group(records, db.settings)
-    db.notes.extend(n for n in g.notes if n not in db.notes)
-    return g, notes
+        return own, notes
+    records = ([_record_again(db, own, i) for i in _clips_of(own)] if own is not None else []) + moved
+    joined = Group(records, db.settings)
+    db.notes.extend(n for n in joined.notes if n not in db.notes)
+    return joined, notes
 
 
 def _retargeted(
-    r: Record,
+    g: Group,
+    i: int,
     rig: Clip,
     sparts: parts.Parts,
     tparts: parts.Parts,
     target_id: str,
     family: str,
     db: Database,
-    cache: Path | None,
 ) -> Record | str:
-    digest = hashlib.sha256(f"{r.digest}:{target_id}:{RETARGET_VERSION}".encode()).hexdigest()[:32]
-    path = cache / f"{digest}-{db.settings.file_key}.npz" if cache is not None else None
-    name = f"{r.name} (from {family})"
+    """Clip i of group g on the rig of `rig`: read back from the cache, or retargeted now
+    (and cached)."""
+    e = g.entries[i]
+    digest = hashlib.sha256(f"{e.digest}:{g.fps:.6f}:{target_id}:{RETARGET_VERSION}".encode()).hexdigest()[:32]
+    path = _cache_path(db, digest)
+    name = f"{e.name} (from {family})"
     if path is not None and db.use_cache:
         hit = _load_record(path, digest)
         if hit is not None:
-            hit.name, hit.source = name, r.source
+            hit.name, hit.source = name, e.source
             return hit
-    src = r.clip()
     try:
-        clip, _ = retarget.retarget(src, rig, sparts, tparts)
-    except (ValueError, parts.PartsError) as e:
-        return f"{r.name}: cannot be retargeted onto this rig ({e})"
+        clip, _ = retarget.retarget(g.clip(i), rig, sparts, tparts)
+    except (ValueError, parts.PartsError) as err:
+        return f"{e.name}: cannot be retargeted onto this rig ({err})"
     if not (_finite(clip.rotations) and _finite(clip.translations)):
-        return f"{r.name}: its retarget onto this rig is not finite: left out"
+        return f"{e.name}: its retarget onto this rig is not finite: left out"
     clip.name = name
-    rec = _record_of(clip, name, r.source, digest, db.settings)
+    rec = _record_of(clip, name, e.source, digest, db.settings)
     if path is not None and db.use_cache:
         try:
             _save_record(path, rec)
@@ -822,7 +844,7 @@ def build(
         g = Group(recs, settings)
         notes.extend(g.notes)
         groups[key] = g
-    return Database(groups, notes, len(records), hits, by_key, settings, cache, use_cache)
+    return Database(groups, notes, len(records), hits, settings, cache, use_cache)
 
 
 def _file_size(path) -> int:
