@@ -3,14 +3,16 @@ benchmark, scored exactly as bench/transition.py scores the searched methods (be
 test windows from the subject-4 files, std from the subject-1-3 database's windows):
 L2Q, L2P, NPSS and foot skate at n = 5, 15, 30, 45 of interpolation, the search (the
 subject-1-3 database, as bench/transition.py), the model alone (from the interpolation) and
-the model refining the searched piece (the piece as its baseline), and the model's frames as
+the model refining the searched piece (the piece as its baseline), the model's frames as
 Seam joins with them ("joined": A's and B's velocities carried into their ends, feet locked,
-as the search's are); the ratios against
+as the search's are), and as Seam joins them with a database ("blend": first moved part of
+the way to the searched piece, learned.piece_weight_for; "blend0.3" with --piece-weights 0.3:
+0.3 of the way); the ratios against
 interpolation, the milliseconds per window (filled in batches, and one window alone), which
 of the three wins at each n, and the learning curve the model file records.
 
     .venv/bin/python bench/learned.py MODEL [--lengths 5 15 30 45] [--limit N]
-        [--methods interp search learned refine joined]
+        [--methods interp search learned refine joined blend] [--piece-weights 0.2 0.3]
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from core.learn import check, evaluate, fill, load  # noqa: E402
 from core.transition import join, protocol  # noqa: E402
 from core.transition.seams import Seams  # noqa: E402
 
-METHODS = ("interp", "search", "learned", "refine", "joined")
+METHODS = ("interp", "search", "learned", "refine", "joined", "blend")
 
 
 def _each_window(bench, n: int, join_one) -> tuple[np.ndarray, np.ndarray]:
@@ -50,14 +52,20 @@ def _each_window(bench, n: int, join_one) -> tuple[np.ndarray, np.ndarray]:
     return rot, tr
 
 
-def joined(bench, model, n: int) -> tuple[np.ndarray, np.ndarray]:
+def joined(bench, model, n: int, piece_weight: float | None = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """The gaps filled as Seam joins with the model (learned.joined: A's and B's velocities
-    carried into its frames' ends, the feet locked), B fixed as the search has it here."""
+    carried into its frames' ends, the feet locked), B fixed as the search has it here;
+    with `piece_weight`, the model's frames first moved that far to the searched piece
+    (None: as far as learned.piece_weight_for says, as Seam joins with a database)."""
     from core.transition import learned
 
     C = protocol.CONTEXT
     return _each_window(
-        bench, n, lambda a, b: learned.joined(a, C - 1, b, 0, model, n, Seams(), b_fixed=True, group=bench.group)
+        bench,
+        n,
+        lambda a, b: learned.joined(
+            a, C - 1, b, 0, model, n, Seams(), b_fixed=True, group=bench.group, piece_weight=piece_weight
+        ),
     )
 
 
@@ -76,9 +84,22 @@ def main(argv=None) -> int:
     ap.add_argument("--db", default="123", help="database subjects, for the std (default 1, 2, 3)")
     ap.add_argument("--cache", default=None)
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    ap.add_argument(
+        "--piece-weights",
+        type=float,
+        nargs="+",
+        default=None,
+        help="blend: the searched piece's shares to score (default: learned.piece_weight_for's)",
+    )
     args = ap.parse_args(argv)
     asked = {"interp", *args.methods} | ({"search"} if "refine" in args.methods else set())
     methods = [m for m in METHODS if m in asked]  # the search before its refinement
+    weights = {}
+    if "blend" in methods:
+        at = methods.index("blend")
+        # "blend": the share learned.piece_weight_for gives each length, as Seam joins
+        weights = {f"blend{w:g}": w for w in args.piece_weights} if args.piece_weights else {"blend": None}
+        methods[at : at + 1] = list(weights)
     if not lafan.DATA.is_dir():
         print(f"the LAFAN1 files are not at {lafan.DATA}")
         return 1
@@ -118,6 +139,8 @@ def main(argv=None) -> int:
                 rot, tr = evaluate.filled(model, ws, n)
             elif m == "joined":
                 rot, tr = joined(bench, model, n)
+            elif m.startswith("blend"):
+                rot, tr = joined(bench, model, n, weights[m])
             else:  # the search's frames as the model's baseline (the search's time not counted)
                 assert found is not None
                 rot, tr = evaluate.filled(model, ws, n, baseline=(found[0][:, sl], found[1][:, sl]))

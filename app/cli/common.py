@@ -196,14 +196,13 @@ def _open_model(path):
 
 
 def mode_help(first: str = "") -> str:
-    """The transition commands' --mode help: the default, and where learned searches."""
-    from core.transition.learned import SEARCH_BELOW_S
-
+    """The transition commands' --mode help: the default, and what learned does with --db."""
     return (
         f"{first}default: learned with --model, else search with --db, else direct. learned with --db "
-        f"searches gaps under {SEARCH_BELOW_S:g} s, where the search wins (bench/learned.py on LAFAN1: "
-        "search's L2P 0.64x interpolation's at 1/3 s against the model's 0.65x; the model's 0.68x at 0.5 s "
-        "against 0.69x, 0.68x at 1 s against 0.76x)"
+        "moves the model's frames part of the way to the searched piece (0.5 up to 0.5 s, 0.3 from 1 s), "
+        "which wins at every length (bench/learned.py on LAFAN1, L2P against interpolation's at 1/6, 1/2, "
+        "1 and 1.5 s: 0.59, 0.64, 0.66, 0.67; search 0.60, 0.69, 0.76, 0.79; the model alone 0.64, 0.69, "
+        "0.68, 0.69)"
     )
 
 

@@ -151,8 +151,6 @@ def fill(clip: Clip, w: Window, db, mode: str, seams=None, model=None):
         mode = "direct"
         if model is None:
             notes.append("no in-betweening model: joined directly")
-    if mode == "learned" and learned.searched_instead(model, w.n, clip.fps, group is not None, notes):
-        mode = "search"
     if mode == "learned":
         j = learned.joined(a, w.first - 1, b, 0, model, w.n, seams, b_fixed=True, group=group)
     elif mode == "direct":

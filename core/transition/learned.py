@@ -1,8 +1,9 @@
 """Joining A to B through frames a learned model makes (core.learn): B placed as a direct
 transition places it (placement.direct_move; the clips lifted onto their body joint when
 a static reference chain is above it, join.on_body), the model filling the gap from A's last
-context frames to B's placed in-point, then the feet held as every mode holds them
-(feet.lock_feet on the contacts found in the frames made). A clip the model was not
+context frames to B's placed in-point; with a database, those frames moved part of the way
+to the piece the search finds between the same two frames (with_piece); then the feet held
+as every mode holds them (feet.lock_feet on the contacts found in the frames made). A clip the model was not
 trained for (another skeleton or frame rate), or a gap longer than it fills, is joined
 directly with a note saying why.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import quat
 from ..clip import Clip
 from ..learn.infill import fill
 from ..learn.model import Model
@@ -20,26 +22,25 @@ from .database import Group
 from .distance import Alignment
 from .ends import Ends, ends_of, planted, velocity
 from .feet import lock_feet
-from .join import on_body
+from .join import on_body, searched
 from .piece import match_velocities
 from .placement import direct_move, place
 from .seams import Seams
 
-# Where the search beats the model: bench/learned.py ("joined": the model's frames as this
-# module joins them, against the search), LAFAN1 subjects 1-3 as the database and the
-# training data (35 min), subject 4's 576 windows, L2P against interpolation's: search
-# 0.604 / 0.643 / 0.690 / 0.764 / 0.790 at n = 5 / 10 / 15 / 30 / 45 frames, the model
-# 0.605 / 0.652 / 0.677 / 0.684 / 0.705 (its foot skate lower at every n).
-SEARCH_BELOW_S = 0.4  # with a database, gaps shorter than this are searched in mode learned
+# With a database, the model's frames are moved part of the way to the piece the search
+# finds between the same two frames: bench/learned.py, LAFAN1 subjects 1-3 as the database
+# and the training data (40 min), subject 4's 576 windows, L2P against interpolation's at
+# n = 5 / 15 / 30 / 45 frames: search 0.604 / 0.690 / 0.764 / 0.790, the model alone 0.643 /
+# 0.686 / 0.676 / 0.686, moved 0.3 of the way 0.606 / 0.649 / 0.656 / 0.669, moved 0.5 0.591
+# / 0.643 / 0.666 / 0.680. So the share is 0.5 up to half a second and 0.3 from one second,
+# linear between (no jump while a length is dragged), and the blend wins at every length.
+PIECE_WEIGHTS = ((0.5, 0.5), (1.0, 0.3))  # (gap seconds, the searched piece's share)
 
 
-def searched_instead(model: Model, length: int, fps: float, has_database: bool, notes: list[str]) -> bool:
-    """Whether a learned transition of `length` frames is better searched (a database at
-    hand and a gap shorter than SEARCH_BELOW_S); if so, says so in the notes."""
-    if not has_database or length >= SEARCH_BELOW_S * fps:
-        return False
-    notes.append(f"{length / fps:.2f} s: under {SEARCH_BELOW_S:g} s the search joins better than the model: searched")
-    return True
+def piece_weight_for(length: int, fps: float) -> float:
+    """The searched piece's share of a learned transition of `length` frames (PIECE_WEIGHTS)."""
+    (s0, w0), (s1, w1) = PIECE_WEIGHTS
+    return float(np.interp(length / fps, [s0, s1], [w0, w1]))
 
 
 def usable(model: Model, a: Clip, length: int | None, notes: list[str]) -> bool:
@@ -84,9 +85,12 @@ def _joined(
     group: Group | None = None,
     notes: list[str] | None = None,
     ends: Ends | None = None,
+    piece_weight: float | None = None,
 ) -> Join:
     """A's frames up to a_out, `length` frames the model makes, B's from b_in (moved by the
-    direct transition's move unless B is fixed)."""
+    direct transition's move unless B is fixed); with a database, the model's frames moved
+    `piece_weight` (default: piece_weight()) of the way to the piece the search finds between
+    the same two frames."""
     ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
     L = int(length)
     move = Alignment.identity() if b_fixed else direct_move(a, a_out, b, b_in, L)
@@ -102,6 +106,9 @@ def _joined(
         r_[..., idle, :] = [1.0, 0.0, 0.0, 0.0]
         t_[..., idle, :] = 0.0
     rot, tr = fill(model, ctx_r, ctx_t, tgt_r, tgt_t, L)
+    w = piece_weight_for(L, a.fps) if piece_weight is None else piece_weight
+    if group is not None and w > 0:
+        rot, tr = with_piece(a, a_out, bp, b_in, group, rot, tr, w)
     # the seams as a piece's: A's and B's own velocities carried into the frames' ends (met
     # to B's frame as the joined clip holds it, End Sites included)
     whole_r = np.concatenate([a.rotations[a_out : a_out + 1], rot, bp.rotations[b_in : b_in + 1]])
@@ -123,3 +130,16 @@ def _joined(
     if seams.foot_lock and masks:
         out, masks = lock_feet(out, first, first + L, masks, legs, ends.ground_a)
     return Join(out, first, L, move, "learned", [], list(notes or []), masks)
+
+
+def with_piece(a: Clip, a_out: int, bp: Clip, b_in: int, group, rot, tr, weight: float):
+    """The model's frames (L, J, 4), (L, J, 3) moved `weight` of the way (slerp, lerp) to
+    the searched piece that meets the same two frames (B as placed, held fixed): two
+    guesses whose errors differ, so their blend is nearer the truth than either. Without a
+    piece found, the model's frames as they are."""
+    s = searched(a, a_out, bp, b_in, group, len(rot), Seams(), b_fixed=True)
+    if s.mode != "search":
+        return rot, tr
+    pr, pt = s.clip.rotations[s.transition], s.clip.translations[s.transition]
+    pr = np.where(np.sum(pr * rot, axis=-1, keepdims=True) < 0, -pr, pr)
+    return quat.normalize(quat.slerp(rot, pr, weight)), tr + (pt - tr) * weight

@@ -10,8 +10,8 @@ search, graph  the pieces found (find_pieces: join.find or graph.find), the `pic
                the direct join pops less (join.unless_it_pops)
 learned        the frames a model trained on the user's clips makes (learned.joined,
                core.learn), unless the model is not for this clip or this length, or its
-               frames pop where the direct join pops less; with a database, a gap shorter
-               than learned.SEARCH_BELOW_S is searched (the search wins there)
+               frames pop where the direct join pops less; with a database, its frames
+               moved part of the way to the searched piece (learned.piece_weight_for)
 direct         join.direct; also what the others fall back to, and what a transition is
                without a motion database (search, graph) or a model (learned)
 """
@@ -91,8 +91,6 @@ def transition(
             notes.append("no in-betweening model: joined directly")
         elif not learned.usable(model, a, length, notes):
             pass
-        elif learned.searched_instead(model, learned.length_of(model, length), a.fps, group is not None, notes):
-            mode = "search"
         else:
             L = learned.length_of(model, length)
             result = learned.joined(a, a_out, b, b_in, model, L, seams, group=group, notes=notes, ends=ends)

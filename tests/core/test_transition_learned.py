@@ -13,7 +13,7 @@ import json
 import numpy as np
 import pytest
 
-from core import demo
+from core import demo, quat
 from core import project as proj
 from core.io import bvh
 from core.learn import save
@@ -159,18 +159,72 @@ def test_a_learned_join_under_a_static_reference_joint_does_not_jump_into_b():
     assert (seams <= 3.0 * own + 0.5).all(), (seams - 3.0 * own).max()
 
 
-def test_with_a_database_short_gaps_are_searched_and_said(clips, model, tmp_path):
-    """Keep what wins at each length (bench/learned.py): under learned.SEARCH_BELOW_S the
-    search beats the model, so mode learned searches there when it has a database."""
+def test_with_a_database_every_length_is_the_models_frames_moved_towards_the_search(clips, model, tmp_path):
+    """Keep what wins at each length (bench/learned.py): the blend beats the search and the
+    model alone from 1/6 s to 1.5 s, so mode learned with a database blends at every length
+    (it searched gaps under 0.4 s before), the share falling from 0.5 to 0.3 with no jump."""
     from core.transition import learned
 
     a, b = clips
     db = database.build(clips, cache_dir=tmp_path)
-    short = int(learned.SEARCH_BELOW_S * a.fps) - 5
-    j, _ = make.transition(a, 200, b, 100, "learned", short, Seams(), db, model=model)
-    assert j.mode in ("search", "direct") and any("the search joins better" in n for n in j.notes), j.notes
-    long = int(learned.SEARCH_BELOW_S * a.fps) + 5
-    j, _ = make.transition(a, 200, b, 100, "learned", long, Seams(), db, model=model)
-    assert not any("the search joins better" in n for n in j.notes) and j.mode in ("learned", "direct")
-    j, _ = make.transition(a, 200, b, 100, "learned", short, Seams(), None, model=model)
-    assert j.mode in ("learned", "direct") and not any("search" in n for n in j.notes)
+    for L in (6, 20, 40):
+        j, _ = make.transition(a, 200, b, 100, "learned", L, Seams(), db, model=model)
+        alone, _ = make.transition(a, 200, b, 100, "learned", L, Seams(), None, model=model)
+        assert j.mode in ("learned", "direct") and not any("search" in n for n in j.notes), j.notes
+        if j.mode == alone.mode == "learned":
+            assert not np.allclose(j.clip.rotations[j.transition], alone.clip.rotations[alone.transition])
+    w = [learned.piece_weight_for(n, 30.0) for n in range(1, 46)]
+    assert w[0] == w[14] == 0.5 and w[29] == w[44] == 0.3
+    assert max(abs(np.diff(w))) <= 0.2 / 15 + 1e-12  # linear between 1/2 s and 1 s
+
+
+def test_with_a_database_the_models_frames_are_moved_towards_the_searched_piece(clips, model, tmp_path):
+    """learned.with_piece: no share keeps the model's frames, the whole share gives the
+    piece the search finds between the same two frames, and a share between lies between;
+    a join with it keeps A's and B's frames as every join does."""
+    from core.transition import join, learned
+
+    a, b = clips
+    db = database.build(clips, cache_dir=tmp_path)
+    g = db.group_for(a.skeleton, like=a)
+    rng = np.random.default_rng(0)
+    L = 20
+    rot = quat.normalize(rng.standard_normal((L, a.n_joints, 4)))
+    tr = np.repeat(a.translations[200:201], L, axis=0) + rng.standard_normal((L, a.n_joints, 3))
+    s = join.searched(a, 200, b, 100, g, L, Seams(), b_fixed=True)
+    assert s.mode == "search"
+    pr, pt = s.clip.rotations[s.transition], s.clip.translations[s.transition]
+    r0, t0 = learned.with_piece(a, 200, b, 100, g, rot, tr, 0.0)
+    assert np.allclose(r0, rot) and np.allclose(t0, tr)
+    r1, t1 = learned.with_piece(a, 200, b, 100, g, rot, tr, 1.0)
+    assert np.allclose(np.abs(np.sum(r1 * pr, axis=-1)), 1.0, atol=1e-6) and np.allclose(t1, pt)
+    rh, th = learned.with_piece(a, 200, b, 100, g, rot, tr, 0.5)
+    assert np.allclose(th, 0.5 * (tr + pt))
+    d0, d1 = (np.abs(np.sum(rh * q, axis=-1)) for q in (rot, pr))
+    assert np.allclose(d0, d1, atol=1e-6)  # halfway along each joint's arc
+    plain = learned.joined(a, 200, b, 100, model, L, Seams(), group=g, piece_weight=0.0)
+    mixed = learned.joined(a, 200, b, 100, model, L, Seams(), group=g)
+    assert mixed.mode == plain.mode == "learned" and mixed.b_move == plain.b_move
+    span = plain.transition
+    assert not np.allclose(mixed.clip.rotations[span], plain.clip.rotations[span])
+    assert np.allclose(mixed.clip.rotations[:201], a.rotations[:201])
+    assert np.allclose(np.abs(np.sum(mixed.clip.rotations[221:] * plain.clip.rotations[221:], axis=-1)), 1.0)
+
+
+def test_a_blended_learned_join_under_a_static_reference_joint_does_not_jump(tmp_path):
+    """The searched piece is found on the lifted clips, as the model's frames are made."""
+    from core import fk
+    from core.transition import learned
+
+    a, b = (_under_a_reference(d.clip) for d in demo.demos(fps=30.0))
+    db = database.build([a, b], cache_dir=tmp_path)
+    g = db.group_for(a.skeleton, like=a)
+    model = tiny_model(Source.of_group(g))
+    j = learned.joined(a, 200, b, 100, model, 20, Seams(), group=g)
+    assert j.mode == "learned"
+    _, p = fk.forward(a.skeleton, j.clip.rotations, j.clip.translations)
+    acc = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1)[:, 1:]
+    f, L = j.first, j.length
+    seams = np.r_[acc[f - 3 : f + 2], acc[f + L - 3 : f + L + 2]].max(axis=0)
+    own = np.r_[acc[f - 30 : f - 3], acc[f + L + 2 : f + L + 30]].max(axis=0)
+    assert (seams <= 3.0 * own + 0.5).all(), (seams - 3.0 * own).max()
