@@ -16,7 +16,7 @@ from app.cli.common import COMMANDS, _at, _bar, _fail, _open_db
 INSTALL = "training needs PyTorch, which is not installed: pip install seam[train]"
 
 
-REPLAN_S = 120.0  # seconds of training after which a --minutes budget is planned again
+REPLAN_S = 120.0  # a --minutes budget is planned again after every REPLAN_S seconds of training
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -25,8 +25,8 @@ def _parser() -> argparse.ArgumentParser:
         description=COMMANDS["train-inbetween"]
         + ". One model per skeleton: the database's largest group, or the one --skeleton names. "
         "The same data, --seed and --steps give the same model; --minutes turns a time budget "
-        "into a number of steps from a short timing at the start, planned again from the first "
-        "2 minutes' pace (the file records the steps).",
+        "into a number of steps from a short timing at the start, planned again every 2 minutes "
+        "from the pace so far (the file records the steps).",
     )
     p.add_argument("--db", metavar="DIR", required=True, help="folder of capture files to train on (as `seam index`)")
     p.add_argument("-o", "--output", metavar="MODEL", required=True, help="the model file to write (.seamnn)")
@@ -46,6 +46,12 @@ def _parser() -> argparse.ArgumentParser:
         default="128,3,4,512",
         metavar="D,L,H,F",
         help="the network: model width, layers, heads, feed-forward width (default 128,3,4,512)",
+    )
+    p.add_argument(
+        "--gaps",
+        choices=["by-length", "uniform"],
+        default="by-length",
+        help="the gap lengths trained on: as likely as they are long (default), or uniform",
     )
     p.add_argument("--cache", metavar="DIR", help="where the database cache goes (default: $XDG_CACHE_HOME/seam/db)")
     p.add_argument("--no-mirror", action="store_true", help="do not add the mirror image of each clip")
@@ -145,7 +151,7 @@ def _train(args) -> int:
         "other_skeletons": len(db.groups) - 1,
     }
 
-    settings = train.Settings(arch=arch, batch=args.batch, lr=args.lr, seed=args.seed)
+    settings = train.Settings(arch=arch, batch=args.batch, lr=args.lr, seed=args.seed, gaps=args.gaps.replace("-", "_"))
     done_minutes, curve = 0.0, []
     if args.resume:
         try:
@@ -162,7 +168,14 @@ def _train(args) -> int:
             return 1
         s = head["settings"]
         settings = train.Settings(
-            Architecture(**s["architecture"]), s["batch"], s["lr"], s["warmup"], s["final_lr"], s["clip"], s["seed"]
+            Architecture(**s["architecture"]),
+            s["batch"],
+            s["lr"],
+            s["warmup"],
+            s["final_lr"],
+            s["clip"],
+            s["seed"],
+            gaps=s.get("gaps", "uniform"),
         )
         trainer = train.Trainer(source, sizes, settings, int(head["total"]), model, dict(head, arrays=arrays))
         done_minutes = float(model.info.get("training", {}).get("minutes", 0.0))
@@ -245,22 +258,23 @@ def _train(args) -> int:
     bar = _bar(trainer.total, "step", args.progress)
     bar.n = trainer.step
 
-    # a --minutes budget: the steps planned from the start's timing are planned again once,
-    # from the steps the first REPLAN_S took (the start's timing came out 30% slow: each
-    # new gap length's first step is slower, and the timing meets most for the first time)
+    # a --minutes budget: the steps planned from the start's timing are planned again every
+    # REPLAN_S seconds from the pace so far (the start's timing came out 30% slow, since
+    # each new gap length's first step is slower; planned again once, at 2 minutes, a
+    # 39-minute budget still trained 33)
     budget_s = None if args.steps is not None else 60.0 * (args.minutes or 30.0)
-    replan = {"from": trainer.step, "done": budget_s is None}
+    replan = {"from": trainer.step, "at": REPLAN_S}
 
     def on_step(t, losses) -> None:
         _at(bar, t.step, f"loss {losses['total']:.4f}")
-        if replan["done"]:
+        if budget_s is None:
             return
         spent = time.monotonic() - t_start
-        if spent >= REPLAN_S and budget_s is not None:
+        if spent >= replan["at"]:
             rate = (t.step - replan["from"]) / spent
-            t.total = max(t.step + 1, t.step + int((budget_s - spent) * rate))
+            t.total = t.step + max(0, int((budget_s - spent) * rate))  # spent: the loop ends
             bar.total = t.total
-            replan["done"] = True
+            replan["at"] = spent + REPLAN_S
 
     stop = _Interrupt()
     try:

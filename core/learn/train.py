@@ -30,6 +30,12 @@ from torch import nn
 from .model import Architecture, Model, initial_weights, n_inputs, n_outputs, tokens
 from .windows import Sizes, Source, positions
 
+# the gap lengths a step's windows have: "uniform" over the sizes' range, or "by_length", as
+# likely as they are long. Each missing frame weighs the same in the loss, so uniform gaps
+# already weigh a gap by its length; by_length weighs the long gaps more again (one length
+# a step, which weighs every length the same, trained short gaps better and long ones worse)
+GAPS = ("by_length", "uniform")
+
 
 @dataclass
 class Settings:
@@ -41,6 +47,7 @@ class Settings:
     clip: float = 1.0  # gradient norm
     seed: int = 0
     std_windows: int = 1024  # windows the position spread is measured on
+    gaps: str = "by_length"  # the gap lengths drawn: GAPS
 
     def as_json(self) -> dict:
         return {
@@ -51,6 +58,7 @@ class Settings:
             "final_lr": self.final_lr,
             "clip": self.clip,
             "seed": self.seed,
+            "gaps": self.gaps,
         }
 
 
@@ -142,19 +150,33 @@ def qexp(v: torch.Tensor) -> torch.Tensor:
     return torch.cat([c, v * s], dim=-1)
 
 
-def forward_kinematics(parents, offsets: torch.Tensor, rot: torch.Tensor, root: torch.Tensor):
-    """World rotations (..., J, 4) and positions (..., J, 3) of model-joint motion
-    (windows.positions, in torch)."""
-    wr: list[torch.Tensor] = []
-    wp: list[torch.Tensor] = []
+def levels(parents) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The joints by depth: (joints, their parents) per level, the roots first."""
+    parents = np.asarray(parents, np.int64)
+    depth = np.zeros(len(parents), np.int64)
     for k, p in enumerate(parents):
-        if p < 0:
-            wr.append(rot[..., k, :])
-            wp.append(root if k == 0 else offsets[k].expand_as(root))
-        else:
-            wr.append(qmul(wr[p], rot[..., k, :]))
-            wp.append(wp[p] + qrot(wr[p], offsets[k]))
-    return torch.stack(wr, dim=-2), torch.stack(wp, dim=-2)
+        depth[k] = depth[p] + 1 if p >= 0 else 0
+    return [(np.flatnonzero(depth == d), parents[depth == d]) for d in range(int(depth.max()) + 1)]
+
+
+def forward_kinematics(parents, offsets: torch.Tensor, rot: torch.Tensor, root: torch.Tensor, by_level=None):
+    """World rotations (..., J, 4) and positions (..., J, 3) of model-joint motion
+    (windows.positions, in torch): one level of the hierarchy at a time, every joint of a
+    level in one operation (a third of the operations of joint by joint)."""
+    by_level = by_level or levels(parents)
+    roots = by_level[0][0]
+    wr = rot[..., roots, :]
+    wp = torch.stack([root if k == 0 else offsets[k].expand_as(root) for k in roots], dim=-2)
+    order = list(roots)
+    for joints, ps in by_level[1:]:
+        at = {int(j): i for i, j in enumerate(order)}
+        pi = torch.tensor([at[int(p)] for p in ps])
+        pr, pp = wr[..., pi, :], wp[..., pi, :]
+        wr = torch.cat([wr, qmul(pr, rot[..., joints, :])], dim=-2)
+        wp = torch.cat([wp, pp + qrot(pr, offsets[joints])], dim=-2)
+        order += list(joints)
+    back = torch.from_numpy(np.argsort(np.array(order)))
+    return wr[..., back, :], wp[..., back, :]
 
 
 def _aligned(q: torch.Tensor, to: torch.Tensor) -> torch.Tensor:
@@ -209,6 +231,7 @@ class Trainer:
             self.step = int(state["step"])
             self._load_optimiser(state)
         self._parents = [int(p) for p in source.rig.parents]
+        self._levels = levels(self._parents)
         self._offsets = torch.tensor(source.rig.offsets, dtype=torch.float32)
         self._std = torch.tensor(self.std, dtype=torch.float32)
         self._scale = torch.tensor(self.pos_scale, dtype=torch.float32)
@@ -224,7 +247,7 @@ class Trainer:
     def batch(self, k: int):
         """Step k's windows as tensors: tokens, key and missing masks, the baseline and the truth."""
         rng = np.random.default_rng([self.settings.seed, k])
-        rot, root, n = self.source.sample(rng, self.settings.batch, self.sizes)
+        rot, root, n = self.source.sample(rng, self.settings.batch, self.sizes, self.settings.gaps == "by_length")
         t = tokens(rot, root, n, self.sizes, self.pos_scale)
         f = lambda a: torch.from_numpy(np.ascontiguousarray(a, np.float32))
         return f(t.x), torch.from_numpy(t.key), torch.from_numpy(t.missing), f(t.rot), f(t.root), f(rot), f(root)
@@ -238,9 +261,9 @@ class Trainer:
         q = q / torch.linalg.norm(q, dim=-1, keepdim=True)
         p = base_p[missing] + y[:, 3 * J :] * self._scale
         tq, tp = gt_r[missing], gt_p[missing]
-        wq, wp = forward_kinematics(self._parents, self._offsets, q, p)
+        wq, wp = forward_kinematics(self._parents, self._offsets, q, p, self._levels)
         with torch.no_grad():
-            twq, twp = forward_kinematics(self._parents, self._offsets, tq, tp)
+            twq, twp = forward_kinematics(self._parents, self._offsets, tq, tp, self._levels)
         local = (q - _aligned(tq, q)).abs().mean()
         glob = (wq - _aligned(twq, wq)).abs().mean()
         pos = ((wp - twp) / self._std).abs().mean()

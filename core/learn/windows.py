@@ -202,10 +202,12 @@ class Source:
             h.update(np.ascontiguousarray(a).tobytes())
         return h.hexdigest()[:32]
 
-    def sample(self, rng: np.random.Generator, batch: int, sizes: Sizes):
+    def sample(self, rng: np.random.Generator, batch: int, sizes: Sizes, by_length: bool = False):
         """`batch` canonical windows of random length: local rotations (B, T, Jm, 4), root
         positions (B, T, 3) (T = sizes.tokens; frames after the target repeat it) and the
-        missing frames of each (B,). Clips too short for the shortest window are not used."""
+        missing frames of each (B,). Clips too short for the shortest window are not used.
+        The gap lengths are uniform, or with `by_length` as likely as they are long (a
+        gap of 45 frames nine times as likely as one of 5)."""
         C = sizes.context
         room = self.lengths - (C + sizes.min_missing + 1) + 1
         if not (room > 0).any():
@@ -215,7 +217,12 @@ class Source:
         w = np.maximum(room, 0).astype(float)
         k = rng.choice(len(w), size=batch, p=w / w.sum())
         most = np.minimum(sizes.max_missing, self.lengths[k] - C - 1)
-        n = rng.integers(sizes.min_missing, most + 1)
+        if by_length:
+            lo = sizes.min_missing
+            cum = np.cumsum(np.arange(lo, sizes.max_missing + 1, dtype=float))
+            n = lo + np.searchsorted(cum, rng.random(batch) * cum[most - lo], side="right")
+        else:
+            n = rng.integers(sizes.min_missing, most + 1)
         s = rng.integers(0, self.lengths[k] - (C + n + 1) + 1)
         t = np.minimum(np.arange(sizes.tokens)[None], (C + n)[:, None])
         idx = (self.starts[k] + s)[:, None] + t

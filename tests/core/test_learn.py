@@ -347,3 +347,28 @@ def test_a_rig_under_a_static_reference_joint(source):
     br, bt = protocol.interpolation(quat.unroll(rot[s : s + C + n + 1])[None], tr[None, s : s + C + n + 1], n, C)
     np.testing.assert_allclose(quat.canonical(r), quat.canonical(br[0]), atol=1e-9)
     np.testing.assert_allclose(t, bt[0], atol=1e-9)
+
+
+def test_torch_forward_kinematics_by_level_equals_numpys(source):
+    """The loss's FK (one hierarchy level at a time) against windows.positions (joint by joint)."""
+    torch = pytest.importorskip("torch")
+    from core.learn import train
+    from core.learn.windows import positions
+
+    rot, root, _ = source.sample(np.random.default_rng(3), 4, Sizes.at(source.fps))
+    want_r, want_p = positions(source.rig, rot, root)
+    f = lambda a: torch.from_numpy(np.ascontiguousarray(a, np.float32))
+    got_r, got_p = train.forward_kinematics(source.rig.parents, f(source.rig.offsets), f(rot), f(root))
+    assert np.abs(got_p.numpy() - want_p).max() < 1e-3  # cm, float32
+    assert np.abs(got_r.numpy() - want_r).max() < 1e-5
+
+
+def test_gaps_drawn_by_length_are_as_likely_as_they_are_long(source):
+    sizes = Sizes.at(source.fps)
+    _, _, n = source.sample(np.random.default_rng(0), 4000, sizes, by_length=True)
+    assert n.min() >= sizes.min_missing and n.max() <= sizes.max_missing
+    lo, hi = sizes.min_missing, sizes.max_missing
+    short, long_ = (n < (lo + hi) / 2).mean(), (n >= (lo + hi) / 2).mean()
+    assert long_ > 1.5 * short  # uniform: about equal
+    _, _, u = source.sample(np.random.default_rng(0), 4000, sizes)
+    assert abs((u < (lo + hi) / 2).mean() - 0.5) < 0.05
