@@ -166,18 +166,22 @@ def _train(args) -> int:
         if model.info.get("data", {}).get("hash") != data["hash"]:
             _fail(f"{out}: trained on other data than {args.db} holds now (the data hash differs)")
             return 1
-        s = head["settings"]
-        settings = train.Settings(
-            Architecture(**s["architecture"]),
-            s["batch"],
-            s["lr"],
-            s["warmup"],
-            s["final_lr"],
-            s["clip"],
-            s["seed"],
-            gaps=s.get("gaps", "uniform"),
-        )
-        trainer = train.Trainer(source, sizes, settings, int(head["total"]), model, dict(head, arrays=arrays))
+        try:
+            s = head["settings"]
+            settings = train.Settings(
+                Architecture(**s["architecture"]),
+                s["batch"],
+                s["lr"],
+                s["warmup"],
+                s["final_lr"],
+                s["clip"],
+                s["seed"],
+                gaps=s.get("gaps", "uniform"),
+            )
+            trainer = train.Trainer(source, sizes, settings, int(head["total"]), model, dict(head, arrays=arrays))
+        except (KeyError, TypeError, ValueError) as e:  # a checkpoint written by no Seam
+            _fail(f"{ckpt_path}: not a checkpoint this Seam can resume ({type(e).__name__}: {e})")
+            return 1
         done_minutes = float(model.info.get("training", {}).get("minutes", 0.0))
         curve = list(model.info.get("training", {}).get("curve", []))
         if args.steps is not None:

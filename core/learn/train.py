@@ -210,6 +210,8 @@ class Trainer:
         state: dict | None = None,
     ):
         self.source, self.sizes, self.settings, self.total = source, sizes, settings, total
+        if settings.gaps not in GAPS:
+            raise ValueError(f"gaps {settings.gaps!r}: one of {', '.join(GAPS)}")
         torch.manual_seed(settings.seed)
         J = len(source.rig.joints)
         if model is None:

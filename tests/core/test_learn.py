@@ -273,7 +273,13 @@ def test_the_training_command_writes_a_model_that_loads_and_resumes(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "7 steps" in r.stdout and "L2P(60 frames)" in r.stdout
     assert load(out).info["training"]["steps"] == 7
-    (tmp_path / "demo.seamnn.ckpt").write_bytes(b"nonsense")
+    ckpt = tmp_path / "demo.seamnn.ckpt"
+    head, arrays = modelfile.load_checkpoint(ckpt)
+    head["settings"]["gaps"] = "sometimes"  # whole and checksummed, but no Seam's settings
+    modelfile.save_checkpoint(ckpt, head, arrays)
+    r = seam("train-inbetween", *common, "--steps", "9", "--resume", cache=tmp_path / "cache")
+    assert "not a checkpoint this Seam can resume" in one_line(r, 1) and "sometimes" in r.stderr
+    ckpt.write_bytes(b"nonsense")
     r = seam("train-inbetween", *common, "--steps", "9", "--resume", cache=tmp_path / "cache")
     assert "demo.seamnn.ckpt" in one_line(r, 1)
 
