@@ -150,13 +150,20 @@ def qexp(v: torch.Tensor) -> torch.Tensor:
     return torch.cat([c, v * s], dim=-1)
 
 
-def levels(parents) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The joints by depth: (joints, their parents) per level, the roots first."""
+def levels(parents) -> list[tuple[np.ndarray, torch.Tensor]]:
+    """The joints by depth, the roots first: per level its joints and, for each, where its
+    parent is among the joints of the levels before (made once, not at every FK)."""
     parents = np.asarray(parents, np.int64)
     depth = np.zeros(len(parents), np.int64)
     for k, p in enumerate(parents):
         depth[k] = depth[p] + 1 if p >= 0 else 0
-    return [(np.flatnonzero(depth == d), parents[depth == d]) for d in range(int(depth.max()) + 1)]
+    out: list[tuple[np.ndarray, torch.Tensor]] = []
+    at: dict[int, int] = {}
+    for d in range(int(depth.max()) + 1):
+        joints = np.flatnonzero(depth == d)
+        out.append((joints, torch.tensor([at[int(p)] for p in parents[joints]] if d else [], dtype=torch.long)))
+        at.update({int(j): len(at) + i for i, j in enumerate(joints)})
+    return out
 
 
 def forward_kinematics(parents, offsets: torch.Tensor, rot: torch.Tensor, root: torch.Tensor, by_level=None):
@@ -168,9 +175,7 @@ def forward_kinematics(parents, offsets: torch.Tensor, rot: torch.Tensor, root: 
     wr = rot[..., roots, :]
     wp = torch.stack([root if k == 0 else offsets[k].expand_as(root) for k in roots], dim=-2)
     order = list(roots)
-    for joints, ps in by_level[1:]:
-        at = {int(j): i for i, j in enumerate(order)}
-        pi = torch.tensor([at[int(p)] for p in ps])
+    for joints, pi in by_level[1:]:
         pr, pp = wr[..., pi, :], wp[..., pi, :]
         wr = torch.cat([wr, qmul(pr, rot[..., joints, :])], dim=-2)
         wp = torch.cat([wp, pp + qrot(pr, offsets[joints])], dim=-2)
