@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import motion_root, quat
+from ..transition import mirror
 from .model import Model, tokens
 from .windows import canonical_frame, from_canonical, to_canonical
 
@@ -18,6 +19,7 @@ def fill(
     target_tr: np.ndarray,
     n: int,
     baseline: tuple[np.ndarray, np.ndarray] | None = None,
+    mirrored: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The n frames between a context and a target, on the clip's skeleton (the model's):
     context local rotations (C', J, 4) and translations (C', J, 3), target (J, 4), (J, 3),
@@ -30,7 +32,34 @@ def fill(
 
     `baseline`: the gap's frames to start from instead of the interpolation, local
     rotations (n, J, 4) and translations (n, J, 3) (or with B), e.g. a searched piece
-    placed between the two; the model moves them as it moves the interpolation."""
+    placed between the two; the model moves them as it moves the interpolation.
+
+    `mirrored` (on a left/right symmetric skeleton): the mean of the model's frames for
+    the gap and, mirrored back, for its mirror image. The network is not symmetric (it
+    trained on both), so its two guesses err differently: bench/learned.py, LAFAN1
+    subject 4, L2P of the model alone 1.156 -> 1.126 at n = 30 and 1.658 -> 1.617 at 45."""
+    sym = model.symmetry if mirrored else None
+    if sym is None:
+        return _fill(model, context_rot, context_tr, target_rot, target_tr, n, baseline)
+    single = np.ndim(target_rot) == 2
+    args = [np.asarray(a, float) for a in (context_rot, context_tr, target_rot, target_tr)]
+    if baseline is not None:
+        args += [np.asarray(baseline[0], float), np.asarray(baseline[1], float)]
+    if single:
+        args = [a[None] for a in args]
+    B = len(args[0])
+    both = [np.concatenate([a, (mirror.rotations if a.shape[-1] == 4 else mirror.vectors)(a, sym)]) for a in args]
+    base = (both[4], both[5]) if baseline is not None else None
+    r, t = _fill(model, both[0], both[1], both[2], both[3], n, base)
+    r1, t1 = r[:B], t[:B]
+    r2, t2 = mirror.rotations(r[B:], sym), mirror.vectors(t[B:], sym)
+    r2 = np.where(np.sum(r1 * r2, axis=-1, keepdims=True) < 0, -r2, r2)
+    r, t = quat.normalize(r1 + r2), 0.5 * (t1 + t2)
+    return (r[0], t[0]) if single else (r, t)
+
+
+def _fill(model: Model, context_rot, context_tr, target_rot, target_tr, n: int, baseline=None):
+    """fill() of the window as it is (not mirrored)."""
     sizes = model.sizes
     if not 1 <= n <= sizes.max_missing:
         raise ValueError(
@@ -78,7 +107,7 @@ def fill(
         wr, wp = r, p
     tok = tokens(wr, wp, n, sizes, model.pos_scale, baseline_given=br is not None)
     gap = slice(C, C + n)
-    out = model.forward(tok.x)[:, gap]
+    out = model.forward(tok.x, rows=gap)
     q, root = model.apply(out, tok.rot[:, gap], tok.root[:, gap])
     q[:, :, 0], root = from_canonical(yaw, origin, q[:, :, 0], root)
     # the lifted motion of every joint: the model's, the rest the baseline's (or the last

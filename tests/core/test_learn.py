@@ -81,6 +81,9 @@ def test_numpy_forward_equals_torch(source):
     assert np.abs(y[k]).max() > 0.1
     np.testing.assert_allclose(y[k], y32[k], atol=2e-6)
     np.testing.assert_allclose(y[k], y64[k], atol=2e-5)
+    # only some tokens' output (the last layer run for them alone): the same rows
+    rows = slice(sizes.context, sizes.context + 5)
+    np.testing.assert_allclose(model.forward(t.x, t.key, rows=rows), y[:, rows], atol=1e-6)
 
 
 def test_a_zero_output_layer_fills_with_the_interpolation_baseline(source):
@@ -378,3 +381,33 @@ def test_gaps_drawn_by_length_are_as_likely_as_they_are_long(source):
     assert long_ > 1.5 * short  # uniform: about equal
     _, _, u = source.sample(np.random.default_rng(0), 4000, sizes)
     assert abs((u < (lo + hi) / 2).mean() - 0.5) < 0.05
+
+
+def test_a_mirrored_fill_is_the_mirror_of_the_fill_of_the_mirror(source):
+    """fill() averages the model's guess with its guess for the mirror image, mirrored
+    back: so the window's mirror is filled with the mirror of its frames (what the network
+    alone, trained on both but not symmetric, does not do)."""
+    from core.transition import mirror
+
+    model = _model(source, out_scale=0.05, seed=3)
+    sym = model.symmetry
+    assert sym is not None
+    clip = demo.step_touch(30.0).clip
+    C, n, s = model.sizes.context, 18, 30
+    win = (
+        clip.rotations[s : s + C],
+        clip.translations[s : s + C],
+        clip.rotations[s + C + n],
+        clip.translations[s + C + n],
+    )
+    mirrored = [(mirror.rotations if a.shape[-1] == 4 else mirror.vectors)(a, sym) for a in win]
+    r, t = fill(model, *win, n)
+    mr, mt = fill(model, *mirrored, n)
+    np.testing.assert_allclose(quat.canonical(mirror.rotations(mr, sym)), quat.canonical(r), atol=1e-6)
+    np.testing.assert_allclose(mirror.vectors(mt, sym), t, atol=1e-6)
+    # one guess alone is not symmetric, and the average is not either guess
+    pr, pt = fill(model, *win, n, mirrored=False)
+    qr, qt = fill(model, *mirrored, n, mirrored=False)
+    assert np.abs(mirror.vectors(qt, sym) - pt).max() > 1e-3
+    assert np.abs(t - pt).max() > 1e-4
+    np.testing.assert_allclose(t, 0.5 * (pt + mirror.vectors(qt, sym)), atol=1e-5)  # float32 network
