@@ -1,6 +1,7 @@
 """How long the numpy in-betweening model takes to fill one gap: the median of 50 runs of
 core.learn.fill (one window, 30 missing frames at 30 fps: canonical frame, tokens, the
-network, the frame undone) and of the network's forward pass alone; and, where torch is
+network, the frame undone), as Seam fills (with the window's mirror image, mirrored back
+and averaged) and the window alone, and of the network's forward pass alone; and, where torch is
 installed, how far the numpy forward pass is from torch's on the same weights.
 
     .venv/bin/python bench/learned_speed.py [--model MODEL] [--n 30] [--runs 50]
@@ -72,6 +73,7 @@ def main(argv=None) -> int:
     ctx_r, ctx_t = clip.rotations[s : s + C], clip.translations[s : s + C]
     tgt_r, tgt_t = clip.rotations[s + C + n], clip.translations[s + C + n]
     t_fill = median_ms(lambda: fill(model, ctx_r, ctx_t, tgt_r, tgt_t, n), args.runs)
+    t_alone = median_ms(lambda: fill(model, ctx_r, ctx_t, tgt_r, tgt_t, n, mirrored=False), args.runs)
     J = model.n_joints
     rng = np.random.default_rng(1)
     q = rng.standard_normal((1, C + n + 1, J, 4))
@@ -82,7 +84,9 @@ def main(argv=None) -> int:
         f"model: {model.n_parameters} parameters, {model.arch.layers} layers of width {model.arch.d_model}, "
         f"{J} joints; one window of {C} + {n} + 1 frames at {model.sizes.fps:g} fps"
     )
-    print(f"fill (whole gap):      {t_fill:6.2f} ms  (median of {args.runs})")
+    mirrors = "with its mirror" if model.symmetry is not None else "no mirror: the skeleton is not symmetric"
+    print(f"fill (whole gap):      {t_fill:6.2f} ms  (median of {args.runs}; {mirrors})")
+    print(f"fill, the window alone:{t_alone:6.2f} ms")
     print(f"network forward pass:  {t_fwd:6.2f} ms")
     try:
         import torch
