@@ -42,15 +42,17 @@ def fill(
     if sym is None:
         return _fill(model, context_rot, context_tr, target_rot, target_tr, n, baseline)
     single = np.ndim(target_rot) == 2
-    args = [np.asarray(a, float) for a in (context_rot, context_tr, target_rot, target_tr)]
-    if baseline is not None:
-        args += [np.asarray(baseline[0], float), np.asarray(baseline[1], float)]
-    if single:
-        args = [a[None] for a in args]
-    B = len(args[0])
-    both = [np.concatenate([a, (mirror.rotations if a.shape[-1] == 4 else mirror.vectors)(a, sym)]) for a in args]
-    base = (both[4], both[5]) if baseline is not None else None
-    r, t = _fill(model, both[0], both[1], both[2], both[3], n, base)
+
+    def with_mirror(a, flip):  # the windows, then their mirror images
+        a = np.asarray(a, float)
+        a = a[None] if single else a
+        return np.concatenate([a, flip(a, sym)])
+
+    R, V = mirror.rotations, mirror.vectors
+    base = None if baseline is None else (with_mirror(baseline[0], R), with_mirror(baseline[1], V))
+    cr, ct = with_mirror(context_rot, R), with_mirror(context_tr, V)
+    r, t = _fill(model, cr, ct, with_mirror(target_rot, R), with_mirror(target_tr, V), n, base)
+    B = len(cr) // 2
     r1, t1 = r[:B], t[:B]
     r2, t2 = mirror.rotations(r[B:], sym), mirror.vectors(t[B:], sym)
     r2 = np.where(np.sum(r1 * r2, axis=-1, keepdims=True) < 0, -r2, r2)

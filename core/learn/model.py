@@ -18,10 +18,12 @@ them, and matches the torch forward pass to float32 rounding.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from .. import quat
+from ..transition import mirror
 from .windows import Rig, Sizes
 
 PERIODS_S = (4.0, 2.0, 1.0, 0.5, 0.25, 0.125)  # the time encoding's sines, in seconds
@@ -189,20 +191,15 @@ class Model:
     info: dict = field(default_factory=dict)
     source: str = "<model>"
     _run: dict | None = field(default=None, repr=False)
-    _sym: list = field(default_factory=list, repr=False)  # [symmetry] once found
 
     @property
     def n_joints(self) -> int:
         return len(self.rig.joints)
 
-    @property
-    def symmetry(self):
-        """The skeleton's left/right symmetry (core.transition.mirror), or None."""
-        if not self._sym:
-            from ..transition import mirror
-
-            self._sym.append(mirror.symmetry(self.rig.skeleton))
-        return self._sym[0]
+    @cached_property
+    def symmetry(self) -> mirror.Symmetry | None:
+        """The skeleton's left/right symmetry, or None."""
+        return mirror.symmetry(self.rig.skeleton)
 
     @property
     def n_parameters(self) -> int:
