@@ -3,8 +3,8 @@ transition places it (placement.direct_move; the clips lifted onto their body jo
 a static reference chain is above it, join.on_body), the model filling the gap from A's last
 context frames to B's placed in-point; with a database, those frames moved part of the way
 to the piece the search finds between the same two frames (with_piece); then the feet held
-as every mode holds them (feet.lock_feet on the contacts found in the frames made). A clip the model was not
-trained for (another skeleton or frame rate), or a gap longer than it fills, is joined
+as every mode holds them (feet.lock_feet on the contacts found in the frames made). A clip
+the model was not trained for (another skeleton or frame rate), or a gap longer than it fills, is joined
 directly with a note saying why.
 """
 
@@ -90,7 +90,7 @@ def _joined(
 ) -> Join:
     """A's frames up to a_out, `length` frames the model makes, B's from b_in (moved by the
     direct transition's move unless B is fixed); with a database, the model's frames moved
-    `piece_weight` (default: piece_weight()) of the way to the piece the search finds between
+    `piece_weight` (default: piece_weight_for()) of the way to the piece the search finds between
     the same two frames."""
     ends = ends or ends_of(a, a_out, b, b_in, group, short=b_fixed)
     L = int(length)
@@ -142,5 +142,4 @@ def with_piece(a: Clip, a_out: int, bp: Clip, b_in: int, group, rot, tr, weight:
     if s.mode != "search":
         return rot, tr
     pr, pt = s.clip.rotations[s.transition], s.clip.translations[s.transition]
-    pr = np.where(np.sum(pr * rot, axis=-1, keepdims=True) < 0, -pr, pr)
-    return quat.normalize(quat.slerp(rot, pr, weight)), tr + (pt - tr) * weight
+    return quat.slerp(rot, pr, weight), tr + (pt - tr) * weight  # slerp: the shorter arc, unit
