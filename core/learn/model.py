@@ -134,20 +134,22 @@ def tokens(
     if baseline_given:
         base_r, base_p = rot, root
     else:
-        base_r = np.where(missing[..., None, None], quat.slerp(last_r[:, None], tgt_r[:, None], u[..., None]), rot)
-        base_p = np.where(missing[..., None], last_p[:, None] + (tgt_p - last_p)[:, None] * u[..., None], root)
-    after = (t - (C - 1)) / sizes.fps
-    before = (target - t) / sizes.fps
-    x = np.concatenate(
-        [
-            six_d(base_r).reshape(B, T, -1),
-            base_p / pos_scale,
-            (~missing)[..., None].astype(float),
-            time_features(np.broadcast_to(after, (B, T)), before),
-        ],
-        axis=-1,
-    )
-    x[~key] = 0.0
+        bi, ti = np.nonzero(missing)  # the interpolation at the missing frames only
+        w = u[bi, ti][:, None]
+        base_r, base_p = rot.copy(), root.copy()
+        base_r[bi, ti] = quat.slerp(last_r[bi], tgt_r[bi], w)
+        base_p[bi, ti] = last_p[bi] + (tgt_p - last_p)[bi] * w
+    ki, kt = np.nonzero(key)  # the tokens of real frames (the rest, padding, stay 0)
+    after = (kt - (C - 1)) / sizes.fps
+    before = (target[ki, 0] - kt) / sizes.fps
+    parts = [
+        six_d(base_r[ki, kt]).reshape(len(ki), -1),
+        base_p[ki, kt] / pos_scale,
+        (~missing[ki, kt])[:, None].astype(float),
+        time_features(after, before),
+    ]
+    x = np.zeros((B, T, sum(a.shape[-1] for a in parts)))
+    x[ki, kt] = np.concatenate(parts, axis=-1)
     return Tokens(x, key, missing, base_r, base_p)
 
 

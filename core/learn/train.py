@@ -77,14 +77,22 @@ class Layer(nn.Module):
         self.ff1 = nn.Linear(d, arch.ff)
         self.ff2 = nn.Linear(arch.ff, d)
 
-    def forward(self, h: torch.Tensor, bias: torch.Tensor | None) -> torch.Tensor:
-        B, T, d = h.shape
+    def forward(self, h: torch.Tensor, at: torch.Tensor, shape: tuple[int, int], bias, keep=None) -> torch.Tensor:
+        """The layer on the rows (N, d) of the tokens at flat indices `at` of a (B, T)
+        batch (the others are not keys: zeros in the attention's padded batch); with
+        `keep` (a boolean mask of the N rows), the rows kept only."""
+        B, T = shape
+        d = h.shape[-1]
         H = self.heads
-        qkv = self.qkv(self.ln1(h)).view(B, T, 3, H, d // H).permute(2, 0, 3, 1, 4)
+        a = self.qkv(self.ln1(h))
+        a = a.new_zeros(B * T, 3 * d).index_copy(0, at, a)
+        qkv = a.view(B, T, 3, H, d // H).permute(2, 0, 3, 1, 4)
         s = (qkv[0] @ qkv[1].transpose(-1, -2)) * (1.0 / math.sqrt(d // H))
         if bias is not None:
             s = s + bias
-        o = (torch.softmax(s, dim=-1) @ qkv[2]).transpose(1, 2).reshape(B, T, d)
+        o = (torch.softmax(s, dim=-1) @ qkv[2]).transpose(1, 2).reshape(B * T, d)[at]
+        if keep is not None:
+            h, o = h[keep], o[keep]
         h = h + self.proj(o)
         return h + self.ff2(nn.functional.gelu(self.ff1(self.ln2(h)), approximate="tanh"))
 
@@ -97,14 +105,30 @@ class Net(nn.Module):
         self.norm = nn.LayerNorm(arch.d_model)
         self.out = nn.Linear(arch.d_model, n_outputs(n_joints))
 
-    def forward(self, x: torch.Tensor, key: torch.Tensor | None = None) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, key: torch.Tensor | None = None, rows: torch.Tensor | None = None):
+        """The outputs (B, T, out) of tokens x (B, T, in) whose keys are `key` (B, T) (all
+        when None); with `rows` (a boolean (B, T) mask, within the keys), the outputs of
+        those tokens only (M, out), in row-major order.
+
+        Tokens that are not keys (a short window's padding) are left out of every layer:
+        a training batch of gaps 5..45 long has a quarter of its tokens padding. The last
+        layer runs only for `rows` (the loss reads the missing frames only)."""
+        B, T, _ = x.shape
         bias = None
-        if key is not None:
+        if key is None:
+            at = torch.arange(B * T)
+        else:
+            at = key.reshape(-1).nonzero().squeeze(1)
             bias = torch.zeros(key.shape, dtype=x.dtype).masked_fill(~key, float("-inf"))[:, None, None, :]
-        h = self.embed(x)
-        for layer in self.layers:
-            h = layer(h, bias)
-        return self.out(self.norm(h))
+        keep = None if rows is None else rows.reshape(-1)[at]
+        h = self.embed(x.reshape(B * T, -1)[at])
+        last = len(self.layers) - 1
+        for i, layer in enumerate(self.layers):
+            h = layer(h, at, (B, T), bias, keep if i == last else None)
+        y = self.out(self.norm(h))
+        if rows is not None:
+            return y
+        return y.new_zeros(B * T, y.shape[-1]).index_copy(0, at, y).view(B, T, -1)
 
 
 def net_of(weights: dict[str, np.ndarray], arch: Architecture, n_joints: int) -> Net:
@@ -150,38 +174,56 @@ def qexp(v: torch.Tensor) -> torch.Tensor:
     return torch.cat([c, v * s], dim=-1)
 
 
-def levels(parents) -> list[tuple[np.ndarray, torch.Tensor]]:
-    """The joints by depth, the roots first: per level its joints and, for each, where its
-    parent is among the joints of the levels before (made once, not at every FK)."""
-    parents = np.asarray(parents, np.int64)
-    depth = np.zeros(len(parents), np.int64)
-    for k, p in enumerate(parents):
-        depth[k] = depth[p] + 1 if p >= 0 else 0
-    out: list[tuple[np.ndarray, torch.Tensor]] = []
-    at: dict[int, int] = {}
-    for d in range(int(depth.max()) + 1):
-        joints = np.flatnonzero(depth == d)
-        out.append((joints, torch.tensor([at[int(p)] for p in parents[joints]] if d else [], dtype=torch.long)))
-        at.update({int(j): len(at) + i for i, j in enumerate(joints)})
-    return out
+class Chain:
+    """The model joints by depth, the roots first ("level order"), for forward kinematics
+    in torch one level at a time: every joint of a level in one operation, its parents
+    taken from the level before (a joint's parent is one level up)."""
+
+    def __init__(self, parents, offsets: np.ndarray):
+        parents = np.asarray(parents, np.int64)
+        depth = np.zeros(len(parents), np.int64)
+        for k, p in enumerate(parents):
+            depth[k] = depth[p] + 1 if p >= 0 else 0
+        by_depth = [np.flatnonzero(depth == d) for d in range(int(depth.max()) + 1)]
+        self.order = np.concatenate(by_depth)  # level order -> joint
+        self.index = torch.from_numpy(self.order)
+        self.spans: list[tuple[int, int, torch.Tensor | None]] = []
+        start, prev = 0, by_depth[0]
+        for d, joints in enumerate(by_depth):
+            up = None
+            if d:
+                at = {int(j): i for i, j in enumerate(prev)}
+                where = [at[int(p)] for p in parents[joints]]
+                up = None if where == list(range(len(prev))) else torch.tensor(where, dtype=torch.long)
+            self.spans.append((start, start + len(joints), up))
+            start, prev = start + len(joints), joints
+        self.offsets = torch.tensor(np.asarray(offsets)[self.order], dtype=torch.float32)
+
+    def world(self, rot: torch.Tensor, root: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """World rotations (..., J, 4) and positions (..., J, 3), in level order, of local
+        rotations in level order (..., J, 4) and the root's translation (..., 3)."""
+        s, e, _ = self.spans[0]
+        wr = rot[..., s:e, :]
+        off = self.offsets[s:e].expand(root.shape[:-1] + (e - s, 3))
+        wp = torch.cat([root[..., None, :], off[..., 1:, :]], dim=-2)
+        rs, ps = [wr], [wp]
+        for s, e, up in self.spans[1:]:
+            if up is not None:
+                wr, wp = wr.index_select(-2, up), wp.index_select(-2, up)
+            r = rot[..., s:e, :]
+            wr, wp = qmul(wr, r), wp + qrot(wr, self.offsets[s:e])
+            rs.append(wr)
+            ps.append(wp)
+        return torch.cat(rs, dim=-2), torch.cat(ps, dim=-2)
 
 
-def forward_kinematics(parents, offsets: torch.Tensor, rot: torch.Tensor, root: torch.Tensor, by_level=None):
+def forward_kinematics(parents, offsets: torch.Tensor, rot: torch.Tensor, root: torch.Tensor):
     """World rotations (..., J, 4) and positions (..., J, 3) of model-joint motion
-    (windows.positions, in torch): one level of the hierarchy at a time, every joint of a
-    level in one operation (a third of the operations of joint by joint)."""
-    by_level = by_level or levels(parents)
-    roots = by_level[0][0]
-    wr = rot[..., roots, :]
-    wp = torch.stack([root if k == 0 else offsets[k].expand_as(root) for k in roots], dim=-2)
-    order = list(roots)
-    for joints, pi in by_level[1:]:
-        pr, pp = wr[..., pi, :], wp[..., pi, :]
-        wr = torch.cat([wr, qmul(pr, rot[..., joints, :])], dim=-2)
-        wp = torch.cat([wp, pp + qrot(pr, offsets[joints])], dim=-2)
-        order += list(joints)
-    back = torch.from_numpy(np.argsort(np.array(order)))
-    return wr[..., back, :], wp[..., back, :]
+    (windows.positions, in torch), in the joints' own order."""
+    chain = Chain(parents, offsets.numpy())
+    wr, wp = chain.world(rot.index_select(-2, chain.index), root)
+    back = torch.from_numpy(np.argsort(chain.order))
+    return wr.index_select(-2, back), wp.index_select(-2, back)
 
 
 def _aligned(q: torch.Tensor, to: torch.Tensor) -> torch.Tensor:
@@ -237,10 +279,8 @@ class Trainer:
         if state is not None:
             self.step = int(state["step"])
             self._load_optimiser(state)
-        self._parents = [int(p) for p in source.rig.parents]
-        self._levels = levels(self._parents)
-        self._offsets = torch.tensor(source.rig.offsets, dtype=torch.float32)
-        self._std = torch.tensor(self.std, dtype=torch.float32)
+        self._chain = Chain(source.rig.parents, source.rig.offsets)
+        self._std = torch.tensor(self.std[self._chain.order], dtype=torch.float32)
         self._scale = torch.tensor(self.pos_scale, dtype=torch.float32)
 
     def lr(self, k: int) -> float:
@@ -252,25 +292,30 @@ class Trainer:
         return s.lr * (s.final_lr + (1.0 - s.final_lr) * 0.5 * (1.0 + math.cos(math.pi * min(u, 1.0))))
 
     def batch(self, k: int):
-        """Step k's windows as tensors: tokens, key and missing masks, the baseline and the truth."""
+        """Step k's windows as tensors: the tokens, their key and missing masks, and of
+        the missing frames (M of them, row-major) the baseline, the truth and the truth's
+        world rotations and positions (level order; numpy's FK: no gradient is needed)."""
         rng = np.random.default_rng([self.settings.seed, k])
         rot, root, n = self.source.sample(rng, self.settings.batch, self.sizes, self.settings.gaps == "by_length")
         t = tokens(rot, root, n, self.sizes, self.pos_scale)
+        m = t.missing
+        wr, wp = positions(self.source.rig, rot[m], root[m])
+        o = self._chain.order
         f = lambda a: torch.from_numpy(np.ascontiguousarray(a, np.float32))
-        return f(t.x), torch.from_numpy(t.key), torch.from_numpy(t.missing), f(t.rot), f(t.root), f(rot), f(root)
+        return (
+            *(f(t.x), torch.from_numpy(t.key), torch.from_numpy(m)),
+            *(f(t.rot[m]), f(t.root[m]), f(rot[m]), f(root[m]), f(wr[:, o]), f(wp[:, o])),
+        )
 
     def losses_of(self, batch) -> dict[str, torch.Tensor]:
-        x, key, missing, base_r, base_p, gt_r, gt_p = batch
-        J = len(self._parents)
-        y = self.net(x, key)[missing]
+        x, key, missing, base_r, base_p, tq, tp, twq, twp = batch
+        J = len(self._chain.order)
+        y = self.net(x, key, rows=missing)
         r = y[:, : 3 * J].reshape(-1, J, 3)
-        q = qmul(base_r[missing], qexp(0.5 * r))
+        q = qmul(base_r, qexp(0.5 * r))
         q = q / torch.linalg.norm(q, dim=-1, keepdim=True)
-        p = base_p[missing] + y[:, 3 * J :] * self._scale
-        tq, tp = gt_r[missing], gt_p[missing]
-        wq, wp = forward_kinematics(self._parents, self._offsets, q, p, self._levels)
-        with torch.no_grad():
-            twq, twp = forward_kinematics(self._parents, self._offsets, tq, tp, self._levels)
+        p = base_p + y[:, 3 * J :] * self._scale
+        wq, wp = self._chain.world(q.index_select(1, self._chain.index), p)
         local = (q - _aligned(tq, q)).abs().mean()
         glob = (wq - _aligned(twq, wq)).abs().mean()
         pos = ((wp - twp) / self._std).abs().mean()

@@ -73,9 +73,16 @@ def test_numpy_forward_equals_torch(source):
     t = tokens(rot, root, n, sizes, model.pos_scale)
     assert not t.key.all()
     net = net_of(model.weights, arch, model.n_joints)
+    x32, key = torch.from_numpy(t.x.astype(np.float32)), torch.from_numpy(t.key)
     with torch.no_grad():
-        y32 = net(torch.from_numpy(t.x.astype(np.float32)), torch.from_numpy(t.key)).numpy()
-        y64 = net.double()(torch.from_numpy(t.x), torch.from_numpy(t.key)).numpy()
+        y32 = net(x32, key).numpy()
+        # training's form: the missing frames' outputs only (the last layer run for them alone)
+        np.testing.assert_allclose(net(x32, key, rows=torch.from_numpy(t.missing)).numpy(), y32[t.missing], atol=1e-6)
+        # padding (not keys) is left out of every layer: what it holds changes nothing
+        noisy = x32.clone()
+        noisy[~key] = 5.0
+        np.testing.assert_allclose(net(noisy, key).numpy()[t.key], y32[t.key], atol=1e-6)
+        y64 = net.double()(torch.from_numpy(t.x), key).numpy()
     y = model.forward(t.x, t.key)
     k = t.key
     assert np.abs(y[k]).max() > 0.1
