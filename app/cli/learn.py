@@ -42,6 +42,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--batch", type=int, default=32, help="windows per step (default 32)")
     p.add_argument("--lr", type=float, default=2e-3, help="peak learning rate (default 0.002)")
     p.add_argument(
+        "--weight-decay",
+        type=float,
+        default=0.1,
+        help="decoupled weight decay of the matrices, per unit of learning rate (AdamW's; default 0.1)",
+    )
+    p.add_argument(
         "--size",
         default="128,3,4,512",
         metavar="D,L,H,F",
@@ -151,7 +157,14 @@ def _train(args) -> int:
         "other_skeletons": len(db.groups) - 1,
     }
 
-    settings = train.Settings(arch=arch, batch=args.batch, lr=args.lr, seed=args.seed, gaps=args.gaps.replace("-", "_"))
+    settings = train.Settings(
+        arch=arch,
+        batch=args.batch,
+        lr=args.lr,
+        seed=args.seed,
+        gaps=args.gaps.replace("-", "_"),
+        weight_decay=args.weight_decay,
+    )
     done_minutes, curve = 0.0, []
     if args.resume:
         try:
@@ -177,6 +190,7 @@ def _train(args) -> int:
                 s["clip"],
                 s["seed"],
                 gaps=s.get("gaps", "uniform"),
+                weight_decay=s.get("weight_decay", 0.0),
             )
             trainer = train.Trainer(source, sizes, settings, int(head["total"]), model, dict(head, arrays=arrays))
         except (KeyError, TypeError, ValueError) as e:  # a checkpoint written by no Seam

@@ -6,7 +6,8 @@ trained state is a model file that numpy runs. Windows of random length (core.le
 windows.Source.sample); L1 losses on the missing frames' local quaternions, their global
 quaternions and their global positions divided by the training windows' per-coordinate
 spread (forward kinematics over the model's joints, as core.fk computes); Adam with a
-linear warm-up and a cosine decay over the planned steps.
+linear warm-up and a cosine decay over the planned steps, and AdamW's decoupled weight
+decay of the matrices.
 
 Reproducible: the weights start from a numpy Generator of the seed, step k's windows come
 from default_rng([seed, k]), and every torch operation used is deterministic on the CPU
@@ -48,6 +49,10 @@ class Settings:
     seed: int = 0
     std_windows: int = 1024  # windows the position spread is measured on
     gaps: str = "by_length"  # the gap lengths drawn: GAPS
+    # decoupled (AdamW's), of the matrices only, per unit of lr: the model fits subjects 1-3
+    # far better than subject 4 (L2P 0.48x against 0.68x interpolation's at 1.5 s), and a
+    # decay of 0.1 took subject 4's to 0.66x (bench/learned.py, the model alone)
+    weight_decay: float = 0.1
 
     def as_json(self) -> dict:
         return {
@@ -59,6 +64,7 @@ class Settings:
             "clip": self.clip,
             "seed": self.seed,
             "gaps": self.gaps,
+            "weight_decay": self.weight_decay,
         }
 
 
@@ -330,6 +336,11 @@ class Trainer:
         self.opt.zero_grad(set_to_none=True)
         out["total"].backward()
         nn.utils.clip_grad_norm_(self.net.parameters(), self.settings.clip)
+        if self.settings.weight_decay:
+            with torch.no_grad():
+                for w in self.net.parameters():
+                    if w.ndim == 2:
+                        w.mul_(1.0 - self.lr(k) * self.settings.weight_decay)
         self.opt.step()
         self.step = k + 1
         got = {name: float(v.detach()) for name, v in out.items()}

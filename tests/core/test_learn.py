@@ -238,6 +238,27 @@ def test_a_few_training_steps_make_the_loss_fall(source):
     assert tr.model().n_parameters == sum(p.numel() for p in tr.net.parameters())
 
 
+def test_weight_decay_shrinks_the_matrices_only(source):
+    """AdamW's decoupled decay: each step multiplies every weight matrix by 1 - lr * decay
+    before Adam's update; biases and layer norms are not decayed."""
+    torch = pytest.importorskip("torch")
+    torch.set_num_threads(1)
+    from core.learn import train
+
+    tr = train.Trainer(
+        source, Sizes.at(source.fps), train.Settings(arch=TINY, batch=4, lr=0.1, warmup=5, weight_decay=0.5), 40
+    )
+    before = {k: v.detach().clone() for k, v in tr.net.named_parameters()}
+    tr.opt.step = lambda *a, **k: None  # the decay alone
+    tr.train_step()
+    f = 1.0 - tr.lr(0) * 0.5
+    assert f < 0.999
+    for k, v in tr.net.named_parameters():
+        want = before[k] * f if v.ndim == 2 else before[k]
+        torch.testing.assert_close(v.detach(), want)
+    assert tr.settings.as_json()["weight_decay"] == 0.5
+
+
 def test_the_same_seed_and_steps_give_the_same_weights_and_resuming_too(source, tmp_path):
     torch = pytest.importorskip("torch")
     torch.set_num_threads(1)
