@@ -201,8 +201,8 @@ def mode_help(first: str = "") -> str:
         f"{first}default: learned with --model, else search with --db, else direct. learned with --db "
         "moves the model's frames part of the way to the searched piece (0.5 up to 0.5 s, 0.3 from 1 s), "
         "which wins at every length (bench/learned.py on LAFAN1, L2P against interpolation's at 1/6, 1/2, "
-        "1 and 1.5 s: 0.59, 0.64, 0.65, 0.66; search 0.60, 0.69, 0.76, 0.79; the model alone 0.64, 0.68, "
-        "0.66, 0.67)"
+        "1 and 1.5 s: 0.58, 0.63, 0.63, 0.64; search 0.60, 0.69, 0.76, 0.79; the model alone 0.65, 0.65, "
+        "0.64, 0.65)"
     )
 
 

@@ -29,12 +29,13 @@ from .seams import Seams
 
 # With a database, the model's frames are moved part of the way to the piece the search
 # finds between the same two frames: bench/learned.py, LAFAN1 subjects 1-3 as the database
-# and the training data (40 min), subject 4's 576 windows, L2P against interpolation's at
-# n = 5 / 15 / 30 / 45 frames: search 0.604 / 0.690 / 0.764 / 0.790, the model alone 0.635 /
-# 0.675 / 0.660 / 0.671, moved 0.2 of the way 0.610 / 0.649 / 0.645 / 0.660, 0.3 0.601 /
-# 0.642 / 0.646 / 0.660, 0.5 0.589 / 0.639 / 0.660 / 0.675. So the share is 0.5 up to half a
-# second and 0.3 from one second, linear between (no jump while a length is dragged), and
-# the blend wins at every length.
+# and the training data (40 min, weight decay 0.1), subject 4's 576 windows, L2P against
+# interpolation's at n = 5 / 15 / 30 / 45 frames: search 0.604 / 0.690 / 0.764 / 0.790, the
+# model alone 0.649 / 0.655 / 0.636 / 0.651, moved 0.2 of the way 0.611 / 0.631 / 0.624 /
+# 0.641, 0.3 0.596 / 0.627 / 0.627 / 0.644, 0.5 0.577 / 0.628 / 0.644 / 0.661. So the share
+# is 0.5 up to half a second and 0.3 from one second, linear between (no jump while a
+# length is dragged; within 0.003 of the best share at every n), and the blend wins at
+# every length.
 PIECE_WEIGHTS = ((0.5, 0.5), (1.0, 0.3))  # (gap seconds, the searched piece's share)
 
 
