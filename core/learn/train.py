@@ -216,8 +216,7 @@ class Chain:
         for s, e, up in self.spans[1:]:
             if up is not None:
                 wr, wp = wr.index_select(-2, up), wp.index_select(-2, up)
-            r = rot[..., s:e, :]
-            wr, wp = qmul(wr, r), wp + qrot(wr, self.offsets[s:e])
+            wr, wp = qmul(wr, rot[..., s:e, :]), wp + qrot(wr, self.offsets[s:e])
             rs.append(wr)
             ps.append(wp)
         return torch.cat(rs, dim=-2), torch.cat(ps, dim=-2)
